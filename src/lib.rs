@@ -1,0 +1,26 @@
+//! polyshade: polygon meshes under the classic local illumination model, rendered on
+//! the CPU exactly as OpenGL's fixed-function pipeline lights them.
+//!
+//! The crate is layered (see ARCHITECTURE.md):
+//!
+//! - [`lighting`]: the illumination model as pure functions (no pixels);
+//! - [`mesh`], [`generate`]: triangle meshes, vertex normals, procedural shapes;
+//! - [`scene`]: what is drawn (camera, lights, objects);
+//! - [`render`]: the GL-exact reference pipeline (transform, clip, rasterize, shade);
+//! - [`image`], [`compare`]: RGBA8 images, PNG encoding, image metrics;
+//! - [`case`]: the conformance case format (JSON);
+//! - [`io`]: the loaders that touch files.
+
+pub mod case;
+pub mod compare;
+pub mod generate;
+pub mod image;
+pub mod lighting;
+pub mod mesh;
+pub mod render;
+pub mod scene;
+
+pub use image::Image;
+pub use lighting::{Light, LightModel, Material, Specular};
+pub use mesh::Mesh;
+pub use scene::{Camera, Cull, Object, Projection, Scene, Shading};

@@ -1,0 +1,667 @@
+//! The illumination model: OpenGL 2.1 fixed-function lighting (section 2.14.1), as
+//! pure functions of a material, the lights, a position and a normal.
+//!
+//! Nothing here knows about pixels, vertices or rasters: the renderer calls
+//! [`shade`] at vertices (Gouraud, flat) or at fragments (Phong).
+//!
+//! # Conventions
+//!
+//! Everything is in **eye space** (the camera at the origin looking down -z, as after
+//! gluLookAt). Direction vectors point *away from the surface*: `to_light` from the
+//! surface point towards the light, `to_eye` towards the viewer, `normal` out of the
+//! front face. All of them are unit length unless a name says otherwise. Colors are
+//! linear RGBA in [0, 1] per channel.
+//!
+//! The equation, per channel, for a point P with unit normal n:
+//!
+//! ```text
+//! color = emission + ambient_m * ambient_scene
+//!       + sum_i att_i * spot_i * ( ambient_m * ambient_i
+//!                                + max(n.L_i, 0) * diffuse_m * diffuse_i
+//!                                + f_i * max(n.h_i, 0)^shininess * specular_m * specular_i )
+//! ```
+//!
+//! with `f_i = 1` where `n.L_i > 0`, else 0, and `x^0 = 1`.
+
+use glam::{Vec3, Vec4, Vec4Swizzles};
+
+/// An RGBA color, linear, each channel nominally in [0, 1].
+pub type Rgba = Vec4;
+
+/// Surface reflectance as glMaterial defines it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// GL_AMBIENT: reflectance for ambient light, `ka` in the lecture.
+    pub ambient: Rgba,
+    /// GL_DIFFUSE: Lambertian reflectance `kd`; its alpha is the fragment's alpha.
+    pub diffuse: Rgba,
+    /// GL_SPECULAR: specular reflectance `ks`.
+    pub specular: Rgba,
+    /// GL_EMISSION: light the surface emits itself.
+    pub emission: Rgba,
+    /// GL_SHININESS: the specular exponent `alpha`, in [0, 128].
+    pub shininess: f32,
+}
+
+impl Default for Material {
+    /// OpenGL's default material.
+    fn default() -> Self {
+        Material {
+            ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+            diffuse: Vec4::new(0.8, 0.8, 0.8, 1.0),
+            specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            shininess: 0.0,
+        }
+    }
+}
+
+impl Material {
+    /// The lecture's rule that reflected light should not exceed the incident light:
+    /// returns, for each RGB channel where `ka + kd + ks > 1`, the channel index and
+    /// the sum.
+    pub fn energy_excess(&self) -> Vec<(usize, f32)> {
+        let sum = self.ambient.xyz() + self.diffuse.xyz() + self.specular.xyz();
+        (0..3)
+            .filter(|&c| sum[c] > 1.0 + 1e-6)
+            .map(|c| (c, sum[c]))
+            .collect()
+    }
+}
+
+/// A light source as glLight defines it, in world space. The renderer transforms it
+/// into eye space with the view matrix ([`EyeLight::from_world`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// GL_POSITION: homogeneous; `w = 0` is a directional light shining from direction
+    /// `xyz` (towards the light), `w != 0` a positional light at `xyz / w`.
+    pub position: Vec4,
+    /// GL_AMBIENT
+    pub ambient: Rgba,
+    /// GL_DIFFUSE
+    pub diffuse: Rgba,
+    /// GL_SPECULAR
+    pub specular: Rgba,
+    /// GL_SPOT_DIRECTION: the axis of the spot cone, pointing away from the light.
+    pub spot_direction: Vec3,
+    /// GL_SPOT_EXPONENT, in [0, 128].
+    pub spot_exponent: f32,
+    /// GL_SPOT_CUTOFF in degrees: in [0, 90], or 180 for no spot cone.
+    pub spot_cutoff: f32,
+    /// GL_CONSTANT_, _LINEAR_ and _QUADRATIC_ATTENUATION: `[kc, kl, kq]`.
+    pub attenuation: [f32; 3],
+}
+
+impl Default for Light {
+    /// GL_LIGHT1..7's defaults: a black directional light from +z.
+    fn default() -> Self {
+        Light {
+            position: Vec4::new(0.0, 0.0, 1.0, 0.0),
+            ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            diffuse: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            spot_direction: Vec3::new(0.0, 0.0, -1.0),
+            spot_exponent: 0.0,
+            spot_cutoff: 180.0,
+            attenuation: [1.0, 0.0, 0.0],
+        }
+    }
+}
+
+impl Light {
+    /// A white directional light shining from `direction` (towards the light).
+    pub fn directional(direction: Vec3, color: Vec3) -> Light {
+        Light {
+            position: direction.extend(0.0),
+            diffuse: color.extend(1.0),
+            specular: color.extend(1.0),
+            ..Light::default()
+        }
+    }
+
+    /// A point light at `position`.
+    pub fn point(position: Vec3, color: Vec3) -> Light {
+        Light {
+            position: position.extend(1.0),
+            diffuse: color.extend(1.0),
+            specular: color.extend(1.0),
+            ..Light::default()
+        }
+    }
+
+    /// True for a directional light (GL_POSITION w = 0).
+    pub fn is_directional(&self) -> bool {
+        self.position.w == 0.0
+    }
+
+    /// True when the light has a spot cone (cutoff other than 180).
+    pub fn is_spot(&self) -> bool {
+        self.spot_cutoff != 180.0
+    }
+}
+
+/// GL_LIGHT_MODEL state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightModel {
+    /// GL_LIGHT_MODEL_AMBIENT: the scene's ambient light.
+    pub ambient: Rgba,
+    /// GL_LIGHT_MODEL_LOCAL_VIEWER: the view vector is `normalize(-P)` rather than +z.
+    pub local_viewer: bool,
+    /// GL_LIGHT_MODEL_TWO_SIDE: back faces are lit with the back material and -n.
+    pub two_side: bool,
+    /// GL_SEPARATE_SPECULAR_COLOR: specular is a secondary color, clamped on its own.
+    pub separate_specular: bool,
+}
+
+impl Default for LightModel {
+    /// OpenGL's defaults.
+    fn default() -> Self {
+        LightModel {
+            ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+            local_viewer: false,
+            two_side: false,
+            separate_specular: false,
+        }
+    }
+}
+
+/// Which specular lobe to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Specular {
+    /// Blinn 1977: `max(n.h, 0)^shininess` with `h = normalize(L + v)`: what OpenGL does.
+    #[default]
+    BlinnPhong,
+    /// Phong 1975: `max(r.v, 0)^shininess` with `r = 2(n.L)n - L`, the lecture's form.
+    Phong,
+}
+
+/// A light prepared for shading: in eye space, with the spot axis normalized and the
+/// cosine of the cutoff precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EyeLight {
+    /// Eye-space homogeneous position (w = 0: directional).
+    pub position: Vec4,
+    /// Unit direction towards a directional light (unused for positional lights).
+    pub direction: Vec3,
+    pub ambient: Vec3,
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+    /// Unit eye-space spot axis.
+    pub spot_direction: Vec3,
+    pub spot_exponent: f32,
+    /// `None` for no cone (cutoff 180), else cos(cutoff).
+    pub spot_cos_cutoff: Option<f32>,
+    pub attenuation: [f32; 3],
+}
+
+impl EyeLight {
+    /// Transforms a world-space light into eye space: the position by the whole view
+    /// matrix and the spot direction by its upper-left 3x3 (what glLightfv does with
+    /// the view matrix current).
+    pub fn from_world(light: &Light, view: &glam::Mat4) -> EyeLight {
+        let position = *view * light.position;
+        let spot = glam::Mat3::from_mat4(*view) * light.spot_direction;
+        let positional = position.w != 0.0;
+        let position = if positional {
+            // GL keeps the homogeneous position; dividing by w here is equivalent for
+            // lighting (only xyz/w is used).
+            (position.xyz() / position.w).extend(1.0)
+        } else {
+            position
+        };
+        EyeLight {
+            position,
+            direction: position.xyz().normalize_or_zero(),
+            ambient: light.ambient.xyz(),
+            diffuse: light.diffuse.xyz(),
+            specular: light.specular.xyz(),
+            spot_direction: spot.normalize_or_zero(),
+            spot_exponent: light.spot_exponent,
+            spot_cos_cutoff: light
+                .is_spot()
+                .then(|| (light.spot_cutoff as f64).to_radians().cos() as f32),
+            attenuation: light.attenuation,
+        }
+    }
+
+    /// True for a positional (point or spot) light.
+    pub fn is_positional(&self) -> bool {
+        self.position.w != 0.0
+    }
+}
+
+/// Everything [`shade`] needs besides the surface point: the eye-space lights and the
+/// light model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lighting {
+    pub scene_ambient: Vec3,
+    pub lights: Vec<EyeLight>,
+    pub local_viewer: bool,
+    pub separate_specular: bool,
+    pub specular: Specular,
+}
+
+impl Lighting {
+    /// Prepares world-space lights for shading under the given view matrix.
+    pub fn new(model: &LightModel, lights: &[Light], view: &glam::Mat4, specular: Specular) -> Self {
+        Lighting {
+            scene_ambient: model.ambient.xyz(),
+            lights: lights.iter().map(|l| EyeLight::from_world(l, view)).collect(),
+            local_viewer: model.local_viewer,
+            separate_specular: model.separate_specular,
+            specular,
+        }
+    }
+}
+
+/// The result of the lighting equation at one point, already clamped to [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Shade {
+    /// Primary color (rgb) and alpha: emission, ambient, diffuse, and the specular
+    /// term too unless separate specular is on.
+    pub primary: Vec4,
+    /// Secondary color: the specular terms under separate specular, else zero.
+    pub secondary: Vec3,
+}
+
+impl Shade {
+    /// The final fragment color: `clamp(primary + secondary)`, alpha from primary.
+    pub fn color(&self) -> Vec4 {
+        (self.primary.xyz() + self.secondary)
+            .clamp(Vec3::ZERO, Vec3::ONE)
+            .extend(self.primary.w)
+    }
+
+    /// Linear interpolation helper used by clipping and Gouraud interpolation.
+    pub fn weighted(a: &Shade, wa: f32, b: &Shade, wb: f32, c: &Shade, wc: f32) -> Shade {
+        Shade {
+            primary: a.primary * wa + b.primary * wb + c.primary * wc,
+            secondary: a.secondary * wa + b.secondary * wb + c.secondary * wc,
+        }
+    }
+}
+
+/// Direction from the surface to the viewer: `normalize(-pos_eye)` for a local viewer,
+/// else the constant +z of GL's infinite viewer.
+pub fn to_eye(pos_eye: Vec3, local_viewer: bool) -> Vec3 {
+    if local_viewer {
+        (-pos_eye).normalize_or_zero()
+    } else {
+        Vec3::Z
+    }
+}
+
+/// Mirror reflection of `s` (pointing away from the surface) about the unit normal
+/// `n`: `r = 2(s.n)n - s`.
+pub fn reflect(s: Vec3, n: Vec3) -> Vec3 {
+    2.0 * s.dot(n) * n - s
+}
+
+/// Blinn's half vector `normalize(L + v)`.
+pub fn half_vector(to_light: Vec3, to_eye: Vec3) -> Vec3 {
+    (to_light + to_eye).normalize_or_zero()
+}
+
+/// Attenuation `1 / (kc + kl d + kq d^2)` for a light at distance `d`.
+pub fn attenuation(k: [f32; 3], distance: f32) -> f32 {
+    1.0 / (k[0] + k[1] * distance + k[2] * distance * distance)
+}
+
+/// The spot factor: 1 without a cone; otherwise `max(c, 0)^exponent` where
+/// `c = (-L).axis > cos(cutoff)`, else 0.
+pub fn spot_factor(to_light: Vec3, axis: Vec3, cos_cutoff: Option<f32>, exponent: f32) -> f32 {
+    match cos_cutoff {
+        None => 1.0,
+        Some(cos_cutoff) => {
+            let c = (-to_light).dot(axis);
+            if c > cos_cutoff {
+                power(c.max(0.0), exponent)
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
+/// `x^e` with OpenGL's convention `0^0 = 1` (which `powf` already follows).
+pub fn power(x: f32, e: f32) -> f32 {
+    if e == 0.0 {
+        1.0
+    } else {
+        x.powf(e)
+    }
+}
+
+/// Lambert's cosine factor `max(n.L, 0)`.
+pub fn lambert(normal: Vec3, to_light: Vec3) -> f32 {
+    normal.dot(to_light).max(0.0)
+}
+
+/// The specular factor of one light (without colors): zero where `n.L <= 0`.
+pub fn specular_factor(
+    model: Specular,
+    normal: Vec3,
+    to_light: Vec3,
+    to_eye: Vec3,
+    shininess: f32,
+) -> f32 {
+    let n_dot_l = normal.dot(to_light);
+    if n_dot_l <= 0.0 {
+        return 0.0;
+    }
+    let cosine = match model {
+        Specular::BlinnPhong => normal.dot(half_vector(to_light, to_eye)),
+        Specular::Phong => reflect(to_light, normal).dot(to_eye),
+    };
+    power(cosine.max(0.0), shininess)
+}
+
+/// The whole lighting equation at eye-space point `pos_eye` with unit normal `normal`
+/// (already negated for a back face lit two-sided), for `material`.
+///
+/// A zero normal (a degenerate input) leaves only emission and ambient terms.
+pub fn shade(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Vec3) -> Shade {
+    let ambient_m = material.ambient.xyz();
+    let diffuse_m = material.diffuse.xyz();
+    let specular_m = material.specular.xyz();
+    let v = to_eye(pos_eye, lighting.local_viewer);
+
+    let mut primary = material.emission.xyz() + ambient_m * lighting.scene_ambient;
+    let mut secondary = Vec3::ZERO;
+    for light in &lighting.lights {
+        let (to_light, att) = if light.is_positional() {
+            let d = light.position.xyz() - pos_eye;
+            let dist = d.length();
+            let to_light = if dist > 0.0 { d / dist } else { Vec3::ZERO };
+            (to_light, attenuation(light.attenuation, dist))
+        } else {
+            (light.direction, 1.0)
+        };
+        let spot = spot_factor(
+            to_light,
+            light.spot_direction,
+            light.spot_cos_cutoff,
+            light.spot_exponent,
+        );
+        let k = att * spot;
+        if k == 0.0 {
+            continue;
+        }
+        let ambient = ambient_m * light.ambient;
+        let diffuse = lambert(normal, to_light) * diffuse_m * light.diffuse;
+        let specular = specular_factor(lighting.specular, normal, to_light, v, material.shininess)
+            * specular_m
+            * light.specular;
+        primary += k * (ambient + diffuse);
+        if lighting.separate_specular {
+            secondary += k * specular;
+        } else {
+            primary += k * specular;
+        }
+    }
+    Shade {
+        primary: clamp01(primary).extend(material.diffuse.w.clamp(0.0, 1.0)),
+        secondary: clamp01(secondary),
+    }
+}
+
+fn clamp01(v: Vec3) -> Vec3 {
+    // max/min rather than clamp: NaN from a degenerate input becomes 0, not NaN.
+    Vec3::new(
+        v.x.max(0.0).min(1.0),
+        v.y.max(0.0).min(1.0),
+        v.z.max(0.0).min(1.0),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Mat4;
+
+    fn white_dir(dir: Vec3) -> Light {
+        Light::directional(dir, Vec3::ONE)
+    }
+
+    fn lighting(lights: &[Light], model: LightModel) -> Lighting {
+        Lighting::new(&model, lights, &Mat4::IDENTITY, Specular::BlinnPhong)
+    }
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < 1e-6
+    }
+
+    fn matte(diffuse: Vec3) -> Material {
+        Material {
+            ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            diffuse: diffuse.extend(1.0),
+            specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            shininess: 0.0,
+        }
+    }
+
+    const NO_AMBIENT: LightModel = LightModel {
+        ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        local_viewer: false,
+        two_side: false,
+        separate_specular: false,
+    };
+
+    #[test]
+    fn emission_and_scene_ambient_without_lights() {
+        let m = Material {
+            emission: Vec4::new(0.1, 0.2, 0.3, 1.0),
+            ambient: Vec4::new(0.5, 0.5, 1.0, 1.0),
+            ..Material::default()
+        };
+        let model = LightModel {
+            ambient: Vec4::new(0.2, 0.4, 0.6, 1.0),
+            ..LightModel::default()
+        };
+        let s = shade(&m, &lighting(&[], model), Vec3::ZERO, Vec3::Z);
+        assert!(close(s.primary.xyz(), Vec3::new(0.2, 0.4, 0.9)));
+        assert_eq!(s.secondary, Vec3::ZERO);
+    }
+
+    #[test]
+    fn lambert_diffuse_follows_the_cosine_and_clamps_at_zero() {
+        let m = matte(Vec3::new(0.8, 0.4, 0.2));
+        let l = lighting(&[white_dir(Vec3::new(0.0, 1.0, 1.0))], NO_AMBIENT);
+        let s = shade(&m, &l, Vec3::ZERO, Vec3::Z);
+        let c = std::f32::consts::FRAC_1_SQRT_2;
+        assert!(close(s.primary.xyz(), Vec3::new(0.8, 0.4, 0.2) * c));
+        let behind = shade(&m, &l, Vec3::ZERO, -Vec3::Z);
+        assert_eq!(behind.primary.xyz(), Vec3::ZERO);
+    }
+
+    #[test]
+    fn blinn_specular_peaks_on_the_half_vector() {
+        let m = Material {
+            specular: Vec4::ONE,
+            shininess: 20.0,
+            ..matte(Vec3::ZERO)
+        };
+        // light from +z, viewer +z: h = +z
+        let l = lighting(&[white_dir(Vec3::Z)], NO_AMBIENT);
+        let s = shade(&m, &l, Vec3::ZERO, Vec3::Z);
+        assert!(close(s.primary.xyz(), Vec3::ONE));
+        // a tilted normal: (n.h)^20
+        let n = Vec3::new(0.0, 0.3f32.sin(), 0.3f32.cos());
+        let s = shade(&m, &l, Vec3::ZERO, n);
+        let expect = 0.3f32.cos().powf(20.0);
+        assert!((s.primary.x - expect).abs() < 1e-6);
+    }
+
+    #[test]
+    fn phong_specular_uses_the_reflected_vector() {
+        let to_light = Vec3::new(0.0, 0.6, 0.8);
+        let to_eye = Vec3::new(0.0, -0.6, 0.8);
+        // the mirror direction of to_light about +z is exactly to_eye
+        assert!(close(reflect(to_light, Vec3::Z), to_eye));
+        let f = specular_factor(Specular::Phong, Vec3::Z, to_light, to_eye, 50.0);
+        assert!((f - 1.0).abs() < 1e-5);
+        let f_blinn = specular_factor(Specular::BlinnPhong, Vec3::Z, to_light, to_eye, 50.0);
+        assert!((f_blinn - 1.0).abs() < 1e-5);
+        let off = Vec3::new(0.0, 0.0, 1.0);
+        let rv: f32 = 0.8;
+        let f = specular_factor(Specular::Phong, Vec3::Z, to_light, off, 10.0);
+        assert!((f - rv.powf(10.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn no_specular_where_the_light_is_behind_even_with_shininess_zero() {
+        let to_light = Vec3::new(0.0, 0.0, -1.0);
+        assert_eq!(
+            specular_factor(Specular::BlinnPhong, Vec3::Z, to_light, Vec3::Z, 0.0),
+            0.0
+        );
+        // shininess 0 gives 1 wherever n.L > 0, even when n.h would be 0
+        let grazing = Vec3::new(1.0, 0.0, 1e-3).normalize();
+        assert_eq!(
+            specular_factor(Specular::BlinnPhong, Vec3::Z, grazing, -Vec3::X, 0.0),
+            1.0
+        );
+    }
+
+    #[test]
+    fn attenuation_applies_to_ambient_diffuse_and_specular() {
+        let light = Light {
+            position: Vec4::new(0.0, 0.0, 2.0, 1.0),
+            ambient: Vec4::new(1.0, 0.0, 0.0, 1.0),
+            diffuse: Vec4::new(0.0, 1.0, 0.0, 1.0),
+            specular: Vec4::new(0.0, 0.0, 1.0, 1.0),
+            attenuation: [1.0, 0.5, 0.25],
+            ..Light::default()
+        };
+        let m = Material {
+            ambient: Vec4::ONE,
+            diffuse: Vec4::ONE,
+            specular: Vec4::ONE,
+            emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            shininess: 1.0,
+        };
+        let s = shade(&m, &lighting(&[light], NO_AMBIENT), Vec3::ZERO, Vec3::Z);
+        let att = 1.0 / (1.0 + 0.5 * 2.0 + 0.25 * 4.0);
+        assert!(close(s.primary.xyz(), Vec3::splat(att)));
+    }
+
+    #[test]
+    fn directional_lights_are_not_attenuated() {
+        let light = Light {
+            attenuation: [4.0, 1.0, 1.0],
+            ..white_dir(Vec3::Z)
+        };
+        let s = shade(&matte(Vec3::ONE), &lighting(&[light], NO_AMBIENT), Vec3::ZERO, Vec3::Z);
+        assert!(close(s.primary.xyz(), Vec3::ONE));
+    }
+
+    #[test]
+    fn spot_cone_is_strict_and_exponent_sharpens() {
+        let axis = Vec3::new(0.0, 0.0, -1.0);
+        let cos30 = 30f32.to_radians().cos();
+        // on the axis
+        assert_eq!(spot_factor(Vec3::Z, axis, Some(cos30), 8.0), 1.0);
+        // 20 degrees off: cos^8
+        let d = Vec3::new(20f32.to_radians().sin(), 0.0, 20f32.to_radians().cos());
+        let f = spot_factor(d, axis, Some(cos30), 8.0);
+        assert!((f - 20f32.to_radians().cos().powf(8.0)).abs() < 1e-6);
+        // 40 degrees off: outside
+        let d = Vec3::new(40f32.to_radians().sin(), 0.0, 40f32.to_radians().cos());
+        assert_eq!(spot_factor(d, axis, Some(cos30), 8.0), 0.0);
+        // exactly on the boundary is outside (strict)
+        assert_eq!(spot_factor(Vec3::Z, axis, Some(1.0), 0.0), 0.0);
+        // no cone
+        assert_eq!(spot_factor(-Vec3::Z, axis, None, 8.0), 1.0);
+    }
+
+    #[test]
+    fn local_viewer_changes_the_half_vector() {
+        let m = Material {
+            specular: Vec4::ONE,
+            shininess: 64.0,
+            ..matte(Vec3::ZERO)
+        };
+        let light = white_dir(Vec3::new(1.0, 0.0, 1.0));
+        let p = Vec3::new(-3.0, 0.0, -1.0);
+        let far = shade(&m, &lighting(&[light], NO_AMBIENT), p, Vec3::Z);
+        let local = LightModel {
+            local_viewer: true,
+            ..NO_AMBIENT
+        };
+        let near = shade(&m, &lighting(&[light], local), p, Vec3::Z);
+        assert!(near.primary.x > far.primary.x * 10.0, "{near:?} {far:?}");
+    }
+
+    #[test]
+    fn separate_specular_clamps_primary_and_secondary_apart() {
+        let m = Material {
+            diffuse: Vec4::new(2.0, 2.0, 2.0, 1.0),
+            specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
+            shininess: 0.0,
+            ..matte(Vec3::ZERO)
+        };
+        let light = white_dir(Vec3::Z);
+        let model = LightModel {
+            separate_specular: true,
+            ..NO_AMBIENT
+        };
+        let s = shade(&m, &lighting(&[light], model), Vec3::ZERO, Vec3::Z);
+        assert_eq!(s.primary.xyz(), Vec3::ONE);
+        assert_eq!(s.secondary, Vec3::splat(0.5));
+        assert_eq!(s.color().xyz(), Vec3::ONE);
+    }
+
+    #[test]
+    fn alpha_is_the_diffuse_alpha() {
+        let mut m = Material::default();
+        m.diffuse.w = 0.25;
+        let s = shade(&m, &lighting(&[], LightModel::default()), Vec3::ZERO, Vec3::Z);
+        assert_eq!(s.color().w, 0.25);
+    }
+
+    #[test]
+    fn lights_go_to_eye_space_through_the_view_matrix() {
+        let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0))
+            * Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2);
+        let light = Light {
+            spot_direction: Vec3::new(0.0, 0.0, -2.0),
+            spot_cutoff: 45.0,
+            ..Light::point(Vec3::new(1.0, 0.0, 0.0), Vec3::ONE)
+        };
+        let e = EyeLight::from_world(&light, &view);
+        assert!(close(e.position.xyz(), Vec3::new(0.0, 0.0, -6.0)));
+        assert!(close(e.spot_direction, Vec3::new(-1.0, 0.0, 0.0)));
+        assert!((e.spot_cos_cutoff.unwrap() - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-6);
+    }
+
+    #[test]
+    fn energy_excess_reports_channels_over_one() {
+        let m = Material {
+            ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+            diffuse: Vec4::new(0.8, 0.5, 0.1, 1.0),
+            specular: Vec4::new(0.5, 0.3, 0.1, 1.0),
+            ..Material::default()
+        };
+        let e = m.energy_excess();
+        assert_eq!(e.len(), 1);
+        assert_eq!(e[0].0, 0);
+        assert!((e[0].1 - 1.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_zero_normal_leaves_ambient_and_emission() {
+        let m = Material {
+            specular: Vec4::ONE,
+            shininess: 0.0,
+            ..Material::default()
+        };
+        let s = shade(
+            &m,
+            &lighting(&[white_dir(Vec3::Z)], LightModel::default()),
+            Vec3::ZERO,
+            Vec3::ZERO,
+        );
+        assert!(close(s.primary.xyz(), Vec3::splat(0.04)));
+    }
+}
