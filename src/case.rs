@@ -1,1 +1,761 @@
-//! (in progress)
+//! The conformance case format: a scene as a neutral JSON form of OpenGL state
+//! (defined in `tests/data/conformance/README.md`), validated strictly and resolved
+//! into a [`Scene`].
+//!
+//! Parsing ([`parse_case`]) is pure: it takes the JSON text. Reading the mesh a case
+//! names is the loader's job ([`load_case_mesh`] takes the file's text from the
+//! caller, see `io` for the file system side).
+
+use crate::generate::{self, Generator};
+use crate::lighting::{Light, LightModel, Material, Specular};
+use crate::mesh::Mesh;
+use crate::scene::{Camera, Cull, Object, Projection, Scene, Shading, Transform};
+use glam::{DVec3, Vec4};
+use serde_json::{Map, Value};
+use std::sync::Arc;
+
+/// The largest image side a case may ask for.
+pub const CASE_MAX_SIDE: u32 = 4096;
+
+/// A case that is not valid: the message names the field (`case.lights[1].spot_cutoff`)
+/// or, for JSON syntax, the line and column.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+#[error("{file}: {message}")]
+pub struct CaseError {
+    pub file: String,
+    pub message: String,
+}
+
+/// Where the case's mesh comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CaseMesh {
+    /// A path relative to the suite root (the parent of the case file's directory).
+    File(String),
+    /// A procedural mesh.
+    Generate(Generator),
+}
+
+/// A validated case. Everything but the mesh is already resolved.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub name: String,
+    pub mesh: CaseMesh,
+    /// The scene with an empty object list; [`Case::scene`] adds the mesh.
+    pub scene: Scene,
+    /// The one object's state, without its mesh.
+    pub shading: Shading,
+    pub normalize: bool,
+    pub cull: Cull,
+    pub model: glam::DMat4,
+    pub material: Material,
+    pub back_material: Material,
+}
+
+impl Case {
+    /// The scene to render, with `mesh` as its one object.
+    pub fn scene(&self, mesh: Arc<Mesh>) -> Scene {
+        let mut scene = self.scene.clone();
+        scene.objects = vec![Object {
+            mesh,
+            model: self.model,
+            material: self.material,
+            back_material: self.back_material,
+            shading: self.shading,
+            normalize: self.normalize,
+            cull: self.cull,
+        }];
+        scene
+    }
+}
+
+type R<T> = Result<T, String>;
+
+fn fields(v: &Value, at: &str, required: &[&str], optional: &[&str]) -> R<Map<String, Value>> {
+    let obj = v
+        .as_object()
+        .ok_or_else(|| format!("{at}: expected an object, got {}", short(v)))?;
+    for k in obj.keys() {
+        if !required.contains(&k.as_str()) && !optional.contains(&k.as_str()) {
+            let allowed: Vec<&str> = required.iter().chain(optional).copied().collect();
+            return Err(format!(
+                "{at}: unknown field '{k}' (allowed: {})",
+                allowed.join(", ")
+            ));
+        }
+    }
+    for k in required {
+        if !obj.contains_key(*k) {
+            return Err(format!("{at}: missing field '{k}'"));
+        }
+    }
+    Ok(obj.clone())
+}
+
+fn short(v: &Value) -> String {
+    let s = v.to_string();
+    if s.len() > 60 {
+        format!(
+            "{}...",
+            &s[..s.char_indices().nth(57).map_or(s.len(), |(i, _)| i)]
+        )
+    } else {
+        s
+    }
+}
+
+fn number(v: &Value, at: &str) -> R<f64> {
+    match v.as_f64() {
+        Some(x) if x.is_finite() && !v.is_boolean() => Ok(x),
+        _ => Err(format!("{at}: expected a number, got {}", short(v))),
+    }
+}
+
+fn vector<const N: usize>(v: &Value, at: &str) -> R<[f64; N]> {
+    let arr = v
+        .as_array()
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| format!("{at}: expected a list of {N} numbers, got {}", short(v)))?;
+    let mut out = [0.0; N];
+    for (i, x) in arr.iter().enumerate() {
+        out[i] = number(x, at)
+            .map_err(|_| format!("{at}: expected a list of {N} numbers, got {}", short(v)))?;
+    }
+    Ok(out)
+}
+
+fn color(v: &Value, at: &str) -> R<Vec4> {
+    let c = vector::<4>(v, at)?;
+    if c.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
+        return Err(format!(
+            "{at}: every component must be in [0, 1], got {}",
+            short(v)
+        ));
+    }
+    Ok(Vec4::new(
+        c[0] as f32,
+        c[1] as f32,
+        c[2] as f32,
+        c[3] as f32,
+    ))
+}
+
+fn boolean(v: &Value, at: &str) -> R<bool> {
+    v.as_bool()
+        .ok_or_else(|| format!("{at}: expected true or false, got {}", short(v)))
+}
+
+fn ranged(v: &Value, at: &str, lo: f64, hi: f64) -> R<f64> {
+    let x = number(v, at)?;
+    if x < lo || x > hi {
+        return Err(format!("{at}: must be in [{lo}, {hi}], got {x}"));
+    }
+    Ok(x)
+}
+
+fn dvec3(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+fn material(v: &Value, at: &str) -> R<Material> {
+    let m = fields(
+        v,
+        at,
+        &["ambient", "diffuse", "specular", "emission", "shininess"],
+        &[],
+    )?;
+    let mat = Material {
+        ambient: color(&m["ambient"], &format!("{at}.ambient"))?,
+        diffuse: color(&m["diffuse"], &format!("{at}.diffuse"))?,
+        specular: color(&m["specular"], &format!("{at}.specular"))?,
+        emission: color(&m["emission"], &format!("{at}.emission"))?,
+        shininess: ranged(&m["shininess"], &format!("{at}.shininess"), 0.0, 128.0)? as f32,
+    };
+    if mat.diffuse.w != 1.0 {
+        return Err(format!(
+            "{at}.diffuse: alpha must be 1 (the alpha channel is the coverage mask)"
+        ));
+    }
+    Ok(mat)
+}
+
+fn light(v: &Value, at: &str) -> R<Light> {
+    let l = fields(
+        v,
+        at,
+        &[
+            "position",
+            "ambient",
+            "diffuse",
+            "specular",
+            "spot_direction",
+            "spot_exponent",
+            "spot_cutoff",
+            "attenuation",
+        ],
+        &[],
+    )?;
+    let f = |k: &str| format!("{at}.{k}");
+    let pos = vector::<4>(&l["position"], &f("position"))?;
+    if pos[3] != 0.0 && pos[3] != 1.0 {
+        return Err(format!(
+            "{}: w must be 0 (directional) or 1 (positional), got {}",
+            f("position"),
+            pos[3]
+        ));
+    }
+    if pos[3] == 0.0 && pos[..3] == [0.0; 3] {
+        return Err(format!(
+            "{}: a directional light needs a non-zero direction",
+            f("position")
+        ));
+    }
+    let sd = vector::<3>(&l["spot_direction"], &f("spot_direction"))?;
+    if sd == [0.0; 3] {
+        return Err(format!("{}: must not be zero", f("spot_direction")));
+    }
+    let cutoff = number(&l["spot_cutoff"], &f("spot_cutoff"))?;
+    if !((0.0..=90.0).contains(&cutoff) || cutoff == 180.0) {
+        return Err(format!(
+            "{}: must be in [0, 90] or exactly 180, got {cutoff}",
+            f("spot_cutoff")
+        ));
+    }
+    let att = vector::<3>(&l["attenuation"], &f("attenuation"))?;
+    if att.iter().any(|&a| a < 0.0) || att.iter().all(|&a| a == 0.0) {
+        return Err(format!(
+            "{}: must be non-negative and not all zero, got {:?}",
+            f("attenuation"),
+            att
+        ));
+    }
+    Ok(Light {
+        position: Vec4::new(pos[0] as f32, pos[1] as f32, pos[2] as f32, pos[3] as f32),
+        ambient: color(&l["ambient"], &f("ambient"))?,
+        diffuse: color(&l["diffuse"], &f("diffuse"))?,
+        specular: color(&l["specular"], &f("specular"))?,
+        spot_direction: dvec3(sd).as_vec3(),
+        spot_exponent: ranged(&l["spot_exponent"], &f("spot_exponent"), 0.0, 128.0)? as f32,
+        spot_cutoff: cutoff as f32,
+        attenuation: att.map(|a| a as f32),
+    })
+}
+
+fn choice<'a>(v: &Value, at: &str, choices: &[&'a str]) -> R<&'a str> {
+    let s = v.as_str().unwrap_or("");
+    choices
+        .iter()
+        .find(|c| **c == s)
+        .copied()
+        .ok_or_else(|| format!("{at}: expected one of {choices:?}, got {}", short(v)))
+}
+
+/// Parses and validates a case. `file` names it in errors.
+pub fn parse_case(text: &str, file: &str) -> Result<Case, CaseError> {
+    let err = |message: String| CaseError {
+        file: file.to_string(),
+        message,
+    };
+    let value: Value = serde_json::from_str(text).map_err(|e| {
+        err(format!(
+            "line {} column {}: invalid JSON: {}",
+            e.line(),
+            e.column(),
+            e
+        ))
+    })?;
+    validate(&value).map_err(err)
+}
+
+fn validate(c: &Value) -> R<Case> {
+    let top = fields(
+        c,
+        "case",
+        &[
+            "name",
+            "size",
+            "clear_color",
+            "mesh",
+            "projection",
+            "view",
+            "model",
+            "shading",
+            "normalize",
+            "cull",
+            "light_model",
+            "material",
+            "lights",
+        ],
+        &["back_material"],
+    )?;
+    let name = top["name"].as_str().unwrap_or("");
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || "_-.".contains(ch))
+    {
+        return Err(format!(
+            "case.name: expected a non-empty string of letters, digits, '_', '-', '.', got {}",
+            short(&top["name"])
+        ));
+    }
+    let size = top["size"]
+        .as_array()
+        .filter(|a| a.len() == 2)
+        .and_then(|a| {
+            let w = a[0].as_u64()?;
+            let h = a[1].as_u64()?;
+            ((1..=CASE_MAX_SIDE as u64).contains(&w) && (1..=CASE_MAX_SIDE as u64).contains(&h))
+                .then_some((w as u32, h as u32))
+        })
+        .ok_or_else(|| {
+            format!(
+                "case.size: expected [W, H] with integers in 1..{CASE_MAX_SIDE}, got {}",
+                short(&top["size"])
+            )
+        })?;
+    let clear_color = color(&top["clear_color"], "case.clear_color")?;
+    if clear_color.w != 0.0 {
+        return Err(
+            "case.clear_color: alpha must be 0 (the alpha channel is the coverage mask)".into(),
+        );
+    }
+    let mesh = match &top["mesh"] {
+        Value::String(p) => {
+            if p.is_empty() || p.starts_with('/') || p.starts_with('\\') || p.contains(':') {
+                return Err(format!(
+                    "case.mesh: must be a relative path (relative to the suite root), got {p:?}"
+                ));
+            }
+            CaseMesh::File(p.clone())
+        }
+        v @ Value::Object(_) => {
+            let m = fields(v, "case.mesh", &["generate"], &[])?;
+            CaseMesh::Generate(
+                Generator::from_json(&m["generate"], "case.mesh.generate")
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+        v => {
+            return Err(format!(
+                "case.mesh: expected a path string or {{\"generate\": {{...}}}}, got {}",
+                short(v)
+            ))
+        }
+    };
+
+    let projection = {
+        let p = top["projection"].as_object().filter(|p| p.len() == 1);
+        match p.and_then(|p| p.iter().next()) {
+            Some((k, v)) if k == "perspective" => {
+                let at = "case.projection.perspective";
+                let q = fields(v, at, &["fovy_deg", "near", "far"], &[])?;
+                let fovy = number(&q["fovy_deg"], &format!("{at}.fovy_deg"))?;
+                if !(fovy > 0.0 && fovy <= 179.0) {
+                    return Err(format!("{at}.fovy_deg: must be in (0, 179], got {fovy}"));
+                }
+                let near = number(&q["near"], &format!("{at}.near"))?;
+                let far = number(&q["far"], &format!("{at}.far"))?;
+                if near <= 0.0 {
+                    return Err(format!("{at}.near: must be > 0, got {near}"));
+                }
+                if far <= near {
+                    return Err(format!("{at}: far must be greater than near"));
+                }
+                Projection::Perspective {
+                    fovy_deg: fovy,
+                    near,
+                    far,
+                }
+            }
+            Some((k, v)) if k == "ortho" => {
+                let o = vector::<6>(v, "case.projection.ortho")?;
+                if o[0] == o[1] || o[2] == o[3] || o[4] == o[5] {
+                    return Err(
+                        "case.projection.ortho: l != r, b != t and n != f are required".into(),
+                    );
+                }
+                Projection::Ortho {
+                    left: o[0],
+                    right: o[1],
+                    bottom: o[2],
+                    top: o[3],
+                    near: o[4],
+                    far: o[5],
+                }
+            }
+            _ => {
+                return Err(format!(
+                    "case.projection: expected exactly one of {{\"perspective\": {{...}}}} or {{\"ortho\": [l, r, b, t, n, f]}}, got {}",
+                    short(&top["projection"])
+                ))
+            }
+        }
+    };
+
+    let v = fields(&top["view"], "case.view", &["eye", "center", "up"], &[])?;
+    let eye = dvec3(vector::<3>(&v["eye"], "case.view.eye")?);
+    let center = dvec3(vector::<3>(&v["center"], "case.view.center")?);
+    let up = dvec3(vector::<3>(&v["up"], "case.view.up")?);
+    let forward = center - eye;
+    if forward.length() == 0.0 {
+        return Err("case.view: eye and center must differ".into());
+    }
+    if forward.cross(up).length() < 1e-9 * forward.length() * up.length().max(1e-300) {
+        return Err("case.view.up: must not be parallel to center - eye".into());
+    }
+
+    let model_list = top["model"].as_array().ok_or_else(|| {
+        format!(
+            "case.model: expected a list of transforms, got {}",
+            short(&top["model"])
+        )
+    })?;
+    let mut transforms = Vec::with_capacity(model_list.len().min(1024));
+    for (i, t) in model_list.iter().enumerate() {
+        let at = format!("case.model[{i}]");
+        let entry = t.as_object().filter(|o| o.len() == 1);
+        let (k, val) = entry.and_then(|o| o.iter().next()).ok_or_else(|| {
+            format!("{at}: expected exactly one of {{\"rotate\": [deg, x, y, z]}}, {{\"scale\": [x, y, z]}}, {{\"translate\": [x, y, z]}}, got {}", short(t))
+        })?;
+        let tr = match k.as_str() {
+            "rotate" => {
+                let r = vector::<4>(val, &format!("{at}.rotate"))?;
+                if r[1..] == [0.0; 3] {
+                    return Err(format!("{at}.rotate: the axis must not be zero"));
+                }
+                Transform::Rotate {
+                    angle_deg: r[0],
+                    axis: DVec3::new(r[1], r[2], r[3]),
+                }
+            }
+            "scale" => {
+                let s = vector::<3>(val, &format!("{at}.scale"))?;
+                if s.contains(&0.0) {
+                    return Err(format!("{at}.scale: factors must be non-zero"));
+                }
+                Transform::Scale(dvec3(s))
+            }
+            "translate" => Transform::Translate(dvec3(vector::<3>(val, &format!("{at}.translate"))?)),
+            _ => {
+                return Err(format!("{at}: expected exactly one of {{\"rotate\": [deg, x, y, z]}}, {{\"scale\": [x, y, z]}}, {{\"translate\": [x, y, z]}}, got {}", short(t)))
+            }
+        };
+        transforms.push(tr);
+    }
+
+    let shading = match choice(
+        &top["shading"],
+        "case.shading",
+        &["flat", "gouraud", "phong"],
+    )? {
+        // GL_FLAT: the provoking vertex's color
+        "flat" => Shading::FlatProvoking,
+        "gouraud" => Shading::Gouraud,
+        _ => Shading::Phong,
+    };
+    let normalize = boolean(&top["normalize"], "case.normalize")?;
+    let cull = match choice(&top["cull"], "case.cull", &["none", "back", "front"])? {
+        "none" => Cull::None,
+        "back" => Cull::Back,
+        _ => Cull::Front,
+    };
+    let lm = fields(
+        &top["light_model"],
+        "case.light_model",
+        &["ambient", "local_viewer", "two_side", "separate_specular"],
+        &[],
+    )?;
+    let light_model = LightModel {
+        ambient: color(&lm["ambient"], "case.light_model.ambient")?,
+        local_viewer: boolean(&lm["local_viewer"], "case.light_model.local_viewer")?,
+        two_side: boolean(&lm["two_side"], "case.light_model.two_side")?,
+        separate_specular: boolean(
+            &lm["separate_specular"],
+            "case.light_model.separate_specular",
+        )?,
+    };
+    let front = material(&top["material"], "case.material")?;
+    let back = match top.get("back_material") {
+        Some(b) => material(b, "case.back_material")?,
+        None => front,
+    };
+    let lights_json = top["lights"].as_array().ok_or_else(|| {
+        format!(
+            "case.lights: expected a list of lights, got {}",
+            short(&top["lights"])
+        )
+    })?;
+    if lights_json.len() > 8 {
+        return Err(format!(
+            "case.lights: at most 8 lights (GL_MAX_LIGHTS), got {}",
+            lights_json.len()
+        ));
+    }
+    let lights = lights_json
+        .iter()
+        .enumerate()
+        .map(|(i, l)| light(l, &format!("case.lights[{i}]")))
+        .collect::<R<Vec<_>>>()?;
+
+    Ok(Case {
+        name: name.to_string(),
+        mesh,
+        scene: Scene {
+            width: size.0,
+            height: size.1,
+            clear_color,
+            camera: Camera {
+                eye,
+                center,
+                up,
+                projection,
+            },
+            light_model,
+            lights,
+            specular: Specular::BlinnPhong,
+            objects: Vec::new(),
+        },
+        shading,
+        normalize,
+        cull,
+        model: crate::scene::model_matrix(&transforms),
+        material: front,
+        back_material: back,
+    })
+}
+
+/// Parses the strict OBJ subset of the suite: `v x y z`, `vn x y z`,
+/// `f a//na b//nb c//nc` (1-based, triangles only), `#` comments and blank lines.
+/// Errors name the file and line.
+pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
+    let err = |line: usize, message: String| CaseError {
+        file: if line > 0 {
+            format!("{file}:{line}")
+        } else {
+            file.to_string()
+        },
+        message,
+    };
+    let mut positions: Vec<DVec3> = Vec::new();
+    let mut normals: Vec<DVec3> = Vec::new();
+    let mut faces: Vec<[(u32, u32); 3]> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let lineno = i + 1;
+        let s = line.trim();
+        if s.is_empty() || s.starts_with('#') {
+            continue;
+        }
+        let parts: Vec<&str> = s.split_whitespace().collect();
+        match parts[0] {
+            tag @ ("v" | "vn") => {
+                if parts.len() != 4 {
+                    return Err(err(lineno, format!("'{tag}' needs exactly 3 numbers")));
+                }
+                let mut xyz = [0.0; 3];
+                for k in 0..3 {
+                    xyz[k] = parts[k + 1]
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| {
+                            err(lineno, format!("'{}' is not a finite number", parts[k + 1]))
+                        })?;
+                }
+                if tag == "v" {
+                    positions.push(dvec3(xyz));
+                } else {
+                    normals.push(dvec3(xyz));
+                }
+            }
+            "f" => {
+                if parts.len() != 4 {
+                    return Err(err(
+                        lineno,
+                        "only triangles are supported: 'f a//na b//nb c//nc'".into(),
+                    ));
+                }
+                let mut corner = [(0u32, 0u32); 3];
+                for k in 0..3 {
+                    let p = parts[k + 1];
+                    let (a, b) = p.split_once("//").ok_or_else(|| {
+                        err(
+                            lineno,
+                            format!("face corner '{p}' is not of the form v//vn"),
+                        )
+                    })?;
+                    let parse = |s: &str| s.parse::<u32>().ok().filter(|&x| x >= 1);
+                    let (Some(a), Some(b)) = (parse(a), parse(b)) else {
+                        return Err(err(
+                            lineno,
+                            format!(
+                                "face corner '{p}': indices must be positive integers (1-based)"
+                            ),
+                        ));
+                    };
+                    corner[k] = (a - 1, b - 1);
+                }
+                faces.push(corner);
+            }
+            tag => {
+                return Err(err(
+                    lineno,
+                    format!("unsupported statement '{tag}' (only v, vn, f and comments)"),
+                ))
+            }
+        }
+    }
+    if faces.is_empty() {
+        return Err(err(0, "no faces".into()));
+    }
+    for f in &faces {
+        for &(p, n) in f {
+            if p as usize >= positions.len() {
+                return Err(err(
+                    0,
+                    format!("a face refers to vertex {} of {}", p + 1, positions.len()),
+                ));
+            }
+            if n as usize >= normals.len() {
+                return Err(err(
+                    0,
+                    format!("a face refers to normal {} of {}", n + 1, normals.len()),
+                ));
+            }
+        }
+    }
+    Ok(generate::expand(&positions, &normals, &faces))
+}
+
+/// Builds the case's mesh: `read` returns the text of a file named relative to the
+/// suite root (the caller decides where that is and does the I/O).
+pub fn load_case_mesh(
+    case: &Case,
+    read: impl FnOnce(&str) -> Result<String, CaseError>,
+) -> Result<Mesh, CaseError> {
+    match &case.mesh {
+        CaseMesh::File(rel) => {
+            let text = read(rel)?;
+            parse_case_obj(&text, rel)
+        }
+        CaseMesh::Generate(g) => generate::generate(g).map_err(|e| CaseError {
+            file: case.name.clone(),
+            message: e.to_string(),
+        }),
+    }
+}
+
+/// The dimensions of a case's image, for callers that only need them.
+pub fn case_size(case: &Case) -> (u32, u32) {
+    (case.scene.width, case.scene.height)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    const GOOD: &str = r#"{
+  "name": "t", "size": [16, 8], "clear_color": [0, 0, 0, 0],
+  "mesh": "meshes/x.obj",
+  "projection": {"perspective": {"fovy_deg": 40, "near": 0.5, "far": 20}},
+  "view": {"eye": [0, 0, 4], "center": [0, 0, 0], "up": [0, 1, 0]},
+  "model": [{"rotate": [30, 1, 0, 0]}],
+  "shading": "gouraud", "normalize": true, "cull": "none",
+  "light_model": {"ambient": [0.2, 0.2, 0.2, 1], "local_viewer": false, "two_side": false, "separate_specular": false},
+  "material": {"ambient": [0.2, 0.2, 0.2, 1], "diffuse": [0.8, 0.1, 0.1, 1], "specular": [1, 1, 1, 1], "emission": [0, 0, 0, 1], "shininess": 32},
+  "lights": [{"position": [1, 1, 1, 0], "ambient": [0, 0, 0, 1], "diffuse": [1, 1, 1, 1], "specular": [1, 1, 1, 1], "spot_direction": [0, 0, -1], "spot_exponent": 0, "spot_cutoff": 180, "attenuation": [1, 0, 0]}]
+}"#;
+
+    fn with(from: &str, to: &str) -> String {
+        assert!(GOOD.contains(from), "{from}");
+        GOOD.replacen(from, to, 1)
+    }
+
+    fn error_of(text: &str) -> String {
+        parse_case(text, "c.json").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_valid_case_parses() {
+        let c = parse_case(GOOD, "c.json").unwrap();
+        assert_eq!(c.name, "t");
+        assert_eq!((c.scene.width, c.scene.height), (16, 8));
+        assert_eq!(c.mesh, CaseMesh::File("meshes/x.obj".into()));
+        assert_eq!(c.scene.lights.len(), 1);
+        assert_eq!(c.shading, Shading::Gouraud);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        assert_eq!(
+            error_of(&with("\"spot_cutoff\": 180", "\"spot_cutoff\": 120")),
+            "c.json: case.lights[0].spot_cutoff: must be in [0, 90] or exactly 180, got 120"
+        );
+        assert!(error_of(&with("\"shininess\": 32", "\"shininess\": 129"))
+            .contains("case.material.shininess: must be in [0, 128]"));
+        assert!(error_of(&with(
+            "\"cull\": \"none\",",
+            "\"cull\": \"none\", \"extra\": 1,"
+        ))
+        .contains("case: unknown field 'extra'"));
+        assert!(
+            error_of(&with("\"normalize\": true,", "")).contains("case: missing field 'normalize'")
+        );
+        assert!(error_of(&with("[16, 8]", "[0, 8]")).contains("case.size"));
+        assert!(error_of(&with("[1, 0, 0]}]", "[0, 0, 0]}]")).contains("attenuation"));
+        assert!(error_of(&with("\"up\": [0, 1, 0]", "\"up\": [0, 0, 1]")).contains("parallel"));
+        assert!(error_of(&with("\"meshes/x.obj\"", "\"/abs.obj\"")).contains("relative"));
+    }
+
+    #[test]
+    fn json_syntax_errors_give_line_and_column() {
+        let e = error_of("{\n \"name\": }");
+        assert!(e.starts_with("c.json: line 2 column"), "{e}");
+    }
+
+    #[test]
+    fn case_obj_reads_the_strict_subset() {
+        let m = parse_case_obj(
+            "# c\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+            "m.obj",
+        )
+        .unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        assert_eq!(m.normals, vec![Vec3::Z; 3]);
+    }
+
+    #[test]
+    fn case_obj_errors_name_the_line() {
+        let e = parse_case_obj("v 0 0 0\nv 1 x 0\n", "m.obj").unwrap_err();
+        assert_eq!(e.to_string(), "m.obj:2: 'x' is not a finite number");
+        let e = parse_case_obj("v 0 0 0\nvn 0 0 1\nf 1//1 2//1 0//1\n", "m.obj").unwrap_err();
+        assert!(e.to_string().starts_with("m.obj:3:"), "{e}");
+        let e = parse_case_obj("v 0 0 0\nvn 0 0 1\nf 1//1 2//1 3//1\n", "m.obj").unwrap_err();
+        assert!(e.to_string().contains("vertex 2 of 1"), "{e}");
+        let e = parse_case_obj("vt 0 0\n", "m.obj").unwrap_err();
+        assert!(e.to_string().contains("unsupported statement 'vt'"));
+    }
+}
+
+/// Reads a case file and its mesh from disk. A mesh path is relative to the suite
+/// root, the parent of the directory that holds the case file.
+pub fn load_case_file(path: &std::path::Path) -> Result<(Case, Mesh), CaseError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| CaseError {
+        file: file.clone(),
+        message: format!("cannot read: {e}"),
+    })?;
+    let case = parse_case(&text, &file)?;
+    let root = std::fs::canonicalize(path)
+        .ok()
+        .and_then(|p| p.parent()?.parent().map(|p| p.to_path_buf()))
+        .unwrap_or_else(|| std::path::PathBuf::from(".."));
+    let mesh = load_case_mesh(&case, |rel| {
+        let p = root.join(rel);
+        std::fs::read_to_string(&p).map_err(|e| CaseError {
+            file: p.display().to_string(),
+            message: format!("cannot read mesh: {e}"),
+        })
+    })?;
+    Ok((case, mesh))
+}

@@ -243,10 +243,18 @@ pub struct Lighting {
 
 impl Lighting {
     /// Prepares world-space lights for shading under the given view matrix.
-    pub fn new(model: &LightModel, lights: &[Light], view: &glam::Mat4, specular: Specular) -> Self {
+    pub fn new(
+        model: &LightModel,
+        lights: &[Light],
+        view: &glam::Mat4,
+        specular: Specular,
+    ) -> Self {
         Lighting {
             scene_ambient: model.ambient.xyz(),
-            lights: lights.iter().map(|l| EyeLight::from_world(l, view)).collect(),
+            lights: lights
+                .iter()
+                .map(|l| EyeLight::from_world(l, view))
+                .collect(),
             local_viewer: model.local_viewer,
             separate_specular: model.separate_specular,
             specular,
@@ -552,7 +560,12 @@ mod tests {
             attenuation: [4.0, 1.0, 1.0],
             ..white_dir(Vec3::Z)
         };
-        let s = shade(&matte(Vec3::ONE), &lighting(&[light], NO_AMBIENT), Vec3::ZERO, Vec3::Z);
+        let s = shade(
+            &matte(Vec3::ONE),
+            &lighting(&[light], NO_AMBIENT),
+            Vec3::ZERO,
+            Vec3::Z,
+        );
         assert!(close(s.primary.xyz(), Vec3::ONE));
     }
 
@@ -616,7 +629,12 @@ mod tests {
     fn alpha_is_the_diffuse_alpha() {
         let mut m = Material::default();
         m.diffuse.w = 0.25;
-        let s = shade(&m, &lighting(&[], LightModel::default()), Vec3::ZERO, Vec3::Z);
+        let s = shade(
+            &m,
+            &lighting(&[], LightModel::default()),
+            Vec3::ZERO,
+            Vec3::Z,
+        );
         assert_eq!(s.color().w, 0.25);
     }
 

@@ -85,7 +85,12 @@ pub fn ortho(l: f64, r: f64, b: f64, t: f64, n: f64, f: f64) -> DMat4 {
         DVec4::new(2.0 / (r - l), 0.0, 0.0, 0.0),
         DVec4::new(0.0, 2.0 / (t - b), 0.0, 0.0),
         DVec4::new(0.0, 0.0, -2.0 / (f - n), 0.0),
-        DVec4::new(-(r + l) / (r - l), -(t + b) / (t - b), -(f + n) / (f - n), 1.0),
+        DVec4::new(
+            -(r + l) / (r - l),
+            -(t + b) / (t - b),
+            -(f + n) / (f - n),
+            1.0,
+        ),
     )
 }
 
@@ -240,7 +245,10 @@ mod tests {
         let p = v * DVec4::new(0.0, 0.0, 1.0, 1.0);
         // +z in the world is to the right of a camera on +x looking at the origin... no:
         // looking down -x, +z is to the left (s = f x up = (-1,0,0) x (0,1,0) = (0,0,-1)).
-        assert!((p - DVec4::new(-1.0, 0.0, -3.0, 1.0)).length() < 1e-12, "{p}");
+        assert!(
+            (p - DVec4::new(-1.0, 0.0, -3.0, 1.0)).length() < 1e-12,
+            "{p}"
+        );
     }
 
     #[test]

@@ -1,0 +1,284 @@
+//! Triangle rasterization with OpenGL's rules as Mesa's llvmpipe applies them.
+//!
+//! - Window coordinates have y up (GL); pixel (i, j) has its center at
+//!   (i + 0.5, j + 0.5).
+//! - Vertex window positions are snapped to 1/256 pixel (8 sub-pixel bits, round to
+//!   nearest), and coverage is decided exactly with 64-bit integer edge functions.
+//! - Fill rule: a pixel whose center lies exactly on an edge is covered when that edge
+//!   is a left edge or a horizontal edge at the bottom of the triangle, and not for a
+//!   right or top edge; so a pixel on an edge shared by two triangles is drawn once.
+//! - Depth: window z in [0, 1] interpolated linearly in screen space, quantized to a
+//!   24-bit buffer, test LESS.
+//! - Attributes: perspective-correct barycentric weights at the pixel center.
+//!
+//! This module does no file I/O and keeps no state beyond its arguments.
+
+/// Sub-pixel bits of the snapped vertex positions.
+pub const SUBPIXEL_BITS: u32 = 8;
+/// One pixel in fixed-point units.
+pub const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// The largest representable depth value (24-bit buffer).
+pub const DEPTH_MAX: u32 = (1 << 24) - 1;
+
+/// A vertex after the viewport transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowVertex {
+    /// Window x and y (y up) in pixels.
+    pub x: f32,
+    pub y: f32,
+    /// Window depth in [0, 1].
+    pub z: f32,
+    /// 1 / w_clip, for perspective-correct interpolation.
+    pub inv_w: f32,
+}
+
+/// Snaps a window coordinate to the 1/256 pixel grid.
+pub fn snap(c: f32) -> i64 {
+    (c * ONE as f32).round() as i64
+}
+
+/// Converts a window depth in [0, 1] to the 24-bit depth buffer's value.
+pub fn quantize_depth(z: f32) -> u32 {
+    (z.clamp(0.0, 1.0) * DEPTH_MAX as f32).round() as u32
+}
+
+/// A triangle ready for scanning: snapped, counter-clockwise (positive area).
+#[derive(Clone, Copy, Debug)]
+pub struct Setup {
+    /// Snapped positions (1/256 pixel).
+    pub fx: [i64; 3],
+    pub fy: [i64; 3],
+    /// Twice the signed area in fixed-point units squared (> 0).
+    pub area2: i64,
+    pub z: [f32; 3],
+    pub inv_w: [f32; 3],
+    /// The original vertex each corner came from (0..3): `swapped` reorders them.
+    pub order: [usize; 3],
+}
+
+/// The window-space orientation of a triangle: `Some(true)` counter-clockwise (front
+/// facing with GL's default glFrontFace), `Some(false)` clockwise, `None` zero area
+/// after snapping.
+pub fn facing(v: &[WindowVertex; 3]) -> Option<bool> {
+    let area = signed_area2(&v.map(|v| snap(v.x)), &v.map(|v| snap(v.y)));
+    match area.cmp(&0) {
+        std::cmp::Ordering::Greater => Some(true),
+        std::cmp::Ordering::Less => Some(false),
+        std::cmp::Ordering::Equal => None,
+    }
+}
+
+fn signed_area2(x: &[i64; 3], y: &[i64; 3]) -> i64 {
+    (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
+}
+
+/// Snaps and orients a triangle; `None` when its snapped area is zero.
+pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
+    let mut fx = v.map(|v| snap(v.x));
+    let mut fy = v.map(|v| snap(v.y));
+    let mut z = v.map(|v| v.z);
+    let mut inv_w = v.map(|v| v.inv_w);
+    let mut order = [0, 1, 2];
+    let mut area2 = signed_area2(&fx, &fy);
+    if area2 == 0 {
+        return None;
+    }
+    if area2 < 0 {
+        fx.swap(1, 2);
+        fy.swap(1, 2);
+        z.swap(1, 2);
+        inv_w.swap(1, 2);
+        order.swap(1, 2);
+        area2 = -area2;
+    }
+    Some(Setup {
+        fx,
+        fy,
+        area2,
+        z,
+        inv_w,
+        order,
+    })
+}
+
+/// An edge function `E(p) = (b - a) x (p - a)`, positive inside a counter-clockwise
+/// triangle, with the fill-rule bias folded in: `value + bias > 0` means covered.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    /// Value at the first pixel center of the current row.
+    row: i64,
+    /// Change per pixel step in x and in y.
+    step_x: i64,
+    step_y: i64,
+    /// 0 for an inclusive (left or bottom) edge, -1 otherwise, so that `E + bias >= 0`
+    /// is the coverage test.
+    bias: i64,
+}
+
+impl Edge {
+    fn new(ax: i64, ay: i64, bx: i64, by: i64, px: i64, py: i64) -> Edge {
+        let dx = bx - ax;
+        let dy = by - ay;
+        // inside a CCW triangle (y up) a left edge runs downwards, a bottom edge runs +x
+        let inclusive = dy < 0 || (dy == 0 && dx > 0);
+        Edge {
+            row: dx * (py - ay) - dy * (px - ax),
+            step_x: -dy * ONE,
+            step_y: dx * ONE,
+            bias: if inclusive { 0 } else { -1 },
+        }
+    }
+}
+
+/// A covered pixel handed to the fragment stage.
+#[derive(Clone, Copy, Debug)]
+pub struct Fragment {
+    /// Pixel column and row, row 0 at the bottom (GL window coordinates).
+    pub x: u32,
+    pub y: u32,
+    /// Quantized depth.
+    pub depth: u32,
+    /// Perspective-correct barycentric weights of the original vertices 0, 1, 2.
+    pub weights: [f32; 3],
+}
+
+/// Scans the covered pixels of `s` inside the rectangle `[x0, x1) x [y0, y1)` (GL
+/// window pixels) and calls `frag` for each, in rows bottom to top, left to right.
+/// The depth test is the caller's (it owns the buffer).
+pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
+    let [rx0, ry0, rx1, ry1] = rect;
+    let min_x = *s.fx.iter().min().unwrap_or(&0);
+    let max_x = *s.fx.iter().max().unwrap_or(&0);
+    let min_y = *s.fy.iter().min().unwrap_or(&0);
+    let max_y = *s.fy.iter().max().unwrap_or(&0);
+    // pixel i's center is i * ONE + ONE / 2: the first center at or after min
+    let first = |m: i64| (m - ONE / 2 + ONE - 1).div_euclid(ONE);
+    let last = |m: i64| (m - ONE / 2).div_euclid(ONE);
+    let x_start = first(min_x).max(rx0 as i64);
+    let x_end = (last(max_x) + 1).min(rx1 as i64);
+    let y_start = first(min_y).max(ry0 as i64);
+    let y_end = (last(max_y) + 1).min(ry1 as i64);
+    if x_start >= x_end || y_start >= y_end {
+        return;
+    }
+    let px = x_start * ONE + ONE / 2;
+    let py = y_start * ONE + ONE / 2;
+    let (x, y) = (&s.fx, &s.fy);
+    // edge k is opposite vertex k: its value is vertex k's screen-space weight
+    let mut edges = [
+        Edge::new(x[1], y[1], x[2], y[2], px, py),
+        Edge::new(x[2], y[2], x[0], y[0], px, py),
+        Edge::new(x[0], y[0], x[1], y[1], px, py),
+    ];
+    let inv_area = 1.0 / s.area2 as f32;
+    for j in y_start..y_end {
+        let mut e = edges.map(|e| e.row);
+        for i in x_start..x_end {
+            if e[0] + edges[0].bias >= 0 && e[1] + edges[1].bias >= 0 && e[2] + edges[2].bias >= 0 {
+                let b = [
+                    e[0] as f32 * inv_area,
+                    e[1] as f32 * inv_area,
+                    e[2] as f32 * inv_area,
+                ];
+                let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
+                let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
+                let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
+                let mut weights = [0.0; 3];
+                for k in 0..3 {
+                    weights[s.order[k]] = p[k] * inv_sum;
+                }
+                frag(&Fragment {
+                    x: i as u32,
+                    y: j as u32,
+                    depth: quantize_depth(z),
+                    weights,
+                });
+            }
+            for k in 0..3 {
+                e[k] += edges[k].step_x;
+            }
+        }
+        for edge in &mut edges {
+            edge.row += edge.step_y;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wv(x: f32, y: f32) -> WindowVertex {
+        WindowVertex {
+            x,
+            y,
+            z: 0.5,
+            inv_w: 1.0,
+        }
+    }
+
+    fn covered(tri: [WindowVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        if let Some(s) = setup(&tri) {
+            scan(&s, [0, 0, w, h], |f| out.push((f.x, f.y)));
+        }
+        out
+    }
+
+    #[test]
+    fn pixel_centers_on_left_and_bottom_edges_are_covered() {
+        // the square [1, 3] x [1, 3] as two triangles: its edges pass through no center,
+        // so shift by half a pixel: [0.5, 2.5]^2 passes exactly through centers
+        let a = wv(0.5, 0.5);
+        let b = wv(2.5, 0.5);
+        let c = wv(2.5, 2.5);
+        let d = wv(0.5, 2.5);
+        let mut px = covered([a, b, c], 4, 4);
+        px.extend(covered([a, c, d], 4, 4));
+        px.sort();
+        // left column x = 0 (center 0.5) and bottom row y = 0 are in; right x = 2, top y = 2 are out
+        assert_eq!(px, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
+    }
+
+    #[test]
+    fn clockwise_triangles_cover_the_same_pixels() {
+        let ccw = covered([wv(0.3, 0.2), wv(7.7, 1.1), wv(3.0, 6.5)], 8, 8);
+        let mut cw = covered([wv(0.3, 0.2), wv(3.0, 6.5), wv(7.7, 1.1)], 8, 8);
+        let mut ccw2 = ccw.clone();
+        ccw2.sort();
+        cw.sort();
+        assert_eq!(ccw2, cw);
+        assert!(!ccw.is_empty());
+    }
+
+    #[test]
+    fn zero_area_after_snapping_is_dropped() {
+        assert!(setup(&[wv(1.0, 1.0), wv(2.0, 2.0), wv(3.0, 3.0)]).is_none());
+        assert!(setup(&[wv(1.0, 1.0), wv(1.0001, 1.0), wv(1.0, 1.0001)]).is_none());
+    }
+
+    #[test]
+    fn weights_sum_to_one_and_reproduce_vertices() {
+        let tri = [wv(0.5, 0.5), wv(8.5, 0.5), wv(0.5, 8.5)];
+        let s = setup(&tri).unwrap();
+        scan(&s, [0, 0, 16, 16], |f| {
+            let sum: f32 = f.weights.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-6);
+            if f.x == 0 && f.y == 0 {
+                assert!((f.weights[0] - 1.0).abs() < 1e-6);
+            }
+        });
+    }
+
+    #[test]
+    fn facing_follows_the_winding() {
+        assert_eq!(
+            facing(&[wv(0.0, 0.0), wv(1.0, 0.0), wv(0.0, 1.0)]),
+            Some(true)
+        );
+        assert_eq!(
+            facing(&[wv(0.0, 0.0), wv(0.0, 1.0), wv(1.0, 0.0)]),
+            Some(false)
+        );
+    }
+}
