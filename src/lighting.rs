@@ -596,7 +596,7 @@ mod tests {
             ..matte(Vec3::ZERO)
         };
         let light = white_dir(Vec3::new(1.0, 0.0, 1.0));
-        let p = Vec3::new(-3.0, 0.0, -1.0);
+        let p = Vec3::new(3.0, 0.0, -1.0);
         let far = shade(&m, &lighting(&[light], NO_AMBIENT), p, Vec3::Z);
         let local = LightModel {
             local_viewer: true,

@@ -204,7 +204,7 @@ mod tests {
             ],
             normals: vec![],
             texcoords: vec![],
-            triangles: vec![[0, 1, 2], [0, 3, 1]],
+            triangles: vec![[0, 1, 2], [0, 1, 3]],
         }
     }
 
