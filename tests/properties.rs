@@ -1,0 +1,324 @@
+//! Seeded property loops for the identities the pipeline must keep.
+
+use glam::{DVec3, Vec3, Vec4};
+use polyshade::lighting::{shade, Light, LightModel, Lighting, Material, Specular};
+use polyshade::render::raster::{scan, setup, WindowVertex};
+use polyshade::render::render;
+use polyshade::scene::{Camera, Object, Projection, Scene, Shading};
+use polyshade::Mesh;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use std::sync::Arc;
+
+fn rng(seed: u64) -> Pcg64 {
+    Pcg64::seed_from_u64(seed)
+}
+
+fn rand_unit(r: &mut Pcg64) -> Vec3 {
+    loop {
+        let v = Vec3::new(
+            r.gen_range(-1.0..1.0),
+            r.gen_range(-1.0..1.0),
+            r.gen_range(-1.0..1.0),
+        );
+        if v.length() > 0.1 && v.length() <= 1.0 {
+            return v.normalize();
+        }
+    }
+}
+
+fn rand_color(r: &mut Pcg64, hi: f32) -> Vec4 {
+    Vec4::new(
+        r.gen_range(0.0..hi),
+        r.gen_range(0.0..hi),
+        r.gen_range(0.0..hi),
+        1.0,
+    )
+}
+
+fn scene_with(
+    mesh: Mesh,
+    material: Material,
+    lights: Vec<Light>,
+    model: LightModel,
+    shading: Shading,
+) -> Scene {
+    Scene {
+        width: 64,
+        height: 48,
+        clear_color: Vec4::new(0.0, 0.0, 0.0, 0.0),
+        camera: Camera {
+            eye: DVec3::new(0.0, 0.0, 3.0),
+            center: DVec3::ZERO,
+            up: DVec3::Y,
+            projection: Projection::Perspective {
+                fovy_deg: 50.0,
+                near: 0.5,
+                far: 10.0,
+            },
+        },
+        light_model: model,
+        lights,
+        specular: Specular::BlinnPhong,
+        objects: vec![Object::new(Arc::new(mesh), material, shading)],
+    }
+}
+
+/// A random planar triangle in front of the camera, its vertex normals the face normal.
+fn planar_triangle(r: &mut Pcg64) -> Mesh {
+    loop {
+        let p: Vec<Vec3> = (0..3)
+            .map(|_| {
+                Vec3::new(
+                    r.gen_range(-1.2..1.2),
+                    r.gen_range(-0.9..0.9),
+                    r.gen_range(-1.0..1.0),
+                )
+            })
+            .collect();
+        let Some(n) = polyshade::mesh::face_normal(p[0], p[1], p[2]) else {
+            continue;
+        };
+        if (p[1] - p[0]).cross(p[2] - p[0]).length() < 0.2 {
+            continue;
+        }
+        return Mesh {
+            positions: p,
+            normals: vec![n; 3],
+            texcoords: vec![],
+            triangles: vec![[0, 1, 2]],
+        };
+    }
+}
+
+#[test]
+fn flat_gouraud_and_phong_agree_on_a_planar_triangle_under_a_directional_light() {
+    let mut r = rng(2);
+    for trial in 0..40 {
+        let mesh = planar_triangle(&mut r);
+        let material = Material {
+            ambient: rand_color(&mut r, 0.3),
+            diffuse: rand_color(&mut r, 0.7),
+            specular: rand_color(&mut r, 0.5),
+            emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            shininess: r.gen_range(0.0..128.0),
+        };
+        let light = Light {
+            position: rand_unit(&mut r).extend(0.0),
+            diffuse: rand_color(&mut r, 1.0),
+            specular: rand_color(&mut r, 1.0),
+            ..Light::default()
+        };
+        let model = LightModel {
+            two_side: true,
+            ..LightModel::default()
+        };
+        let images: Vec<_> = [
+            Shading::Flat,
+            Shading::FlatProvoking,
+            Shading::Gouraud,
+            Shading::Phong,
+        ]
+        .iter()
+        .map(|&s| {
+            render(&scene_with(mesh.clone(), material, vec![light], model, s))
+                .unwrap()
+                .image
+        })
+        .collect();
+        for (k, img) in images.iter().enumerate().skip(1) {
+            let mut worst = 0;
+            let mut differing = 0;
+            for (a, b) in images[0].data.chunks(4).zip(img.data.chunks(4)) {
+                assert_eq!(a[3], b[3], "trial {trial}: coverage differs for mode {k}");
+                let d = (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap();
+                worst = worst.max(d);
+                differing += (d > 0) as usize;
+            }
+            // Interpolating equal values in f32 may move a channel across a rounding
+            // boundary; never by more than one level, and rarely.
+            assert!(worst <= 1, "trial {trial} mode {k}: max diff {worst}");
+            assert!(
+                differing * 200 <= images[0].data.len() / 4,
+                "trial {trial} mode {k}: {differing} pixels differ"
+            );
+        }
+    }
+}
+
+#[test]
+fn pixels_inside_a_triangle_fan_are_covered_exactly_once() {
+    let mut r = rng(7);
+    let (w, h) = (40u32, 32u32);
+    for trial in 0..300 {
+        // a convex polygon around a random center, cut into a fan of triangles
+        let c = (r.gen_range(5.0..35.0f32), r.gen_range(5.0..27.0f32));
+        // angles in order with gaps under 180 degrees, so the fan does not fold over
+        let n = r.gen_range(4..9);
+        let step = std::f32::consts::TAU / n as f32;
+        let angles: Vec<f32> = (0..n)
+            .map(|i| (i as f32 + r.gen_range(0.0..0.5)) * step)
+            .collect();
+        // snap some vertices to pixel centers and edges to provoke ties
+        let pick = |r: &mut Pcg64, v: f32| match r.gen_range(0..3) {
+            0 => (v * 2.0).round() / 2.0,
+            1 => v.floor() + 0.5,
+            _ => v,
+        };
+        let ring: Vec<(f32, f32)> = angles
+            .iter()
+            .map(|a| {
+                let rad = r.gen_range(3.0..20.0f32);
+                (
+                    pick(&mut r, c.0 + rad * a.cos()),
+                    pick(&mut r, c.1 + rad * a.sin()),
+                )
+            })
+            .collect();
+        let center = (pick(&mut r, c.0), pick(&mut r, c.1));
+        let mut count = vec![0u32; (w * h) as usize];
+        for i in 0..n {
+            let a = ring[i];
+            let b = ring[(i + 1) % n];
+            let tri = [center, a, b].map(|(x, y)| WindowVertex {
+                x,
+                y,
+                z: 0.5,
+                inv_w: 1.0,
+            });
+            if let Some(s) = setup(&tri) {
+                scan(&s, [0, 0, w, h], |f| count[(f.y * w + f.x) as usize] += 1);
+            }
+        }
+        // The fan's triangles do not overlap (the angles are sorted around the
+        // center, though the ring need not be convex), so no pixel may be drawn twice.
+        assert!(
+            count.iter().all(|&k| k <= 1),
+            "trial {trial}: a pixel was covered twice"
+        );
+        // And the pixels along each shared spoke are covered by one of its two sides.
+        for i in 0..n {
+            let (a, b) = (center, ring[i]);
+            let (prev, next) = (ring[(i + n - 1) % n], ring[(i + 1) % n]);
+            let side = |p: (f32, f32)| (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0);
+            if side(prev) * side(next) >= 0.0 {
+                continue; // the two neighbours are not on opposite sides: no shared interior edge
+            }
+            for y in 0..h {
+                for x in 0..w {
+                    let p = (x as f32 + 0.5, y as f32 + 0.5);
+                    let t = ((p.0 - a.0) * (b.0 - a.0) + (p.1 - a.1) * (b.1 - a.1))
+                        / ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2));
+                    if side(p) == 0.0 && t > 0.0 && t < 1.0 {
+                        assert_eq!(
+                            count[(y * w + x) as usize],
+                            1,
+                            "trial {trial}: pixel ({x}, {y}) on a shared edge"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn two_lights_light_as_the_sum_of_each() {
+    let mut r = rng(11);
+    let no_ambient = LightModel {
+        ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        local_viewer: true,
+        ..LightModel::default()
+    };
+    let random_light = |r: &mut Pcg64| Light {
+        position: if r.gen_bool(0.5) {
+            rand_unit(r).extend(0.0)
+        } else {
+            (rand_unit(r) * 3.0).extend(1.0)
+        },
+        ambient: rand_color(r, 0.1),
+        diffuse: rand_color(r, 0.4),
+        specular: rand_color(r, 0.4),
+        spot_direction: rand_unit(r),
+        spot_exponent: r.gen_range(0.0..20.0),
+        spot_cutoff: if r.gen_bool(0.5) {
+            180.0
+        } else {
+            r.gen_range(20.0..90.0)
+        },
+        attenuation: [1.0, r.gen_range(0.0..0.3), r.gen_range(0.0..0.1)],
+    };
+    let material = Material {
+        ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+        diffuse: Vec4::new(0.5, 0.4, 0.3, 1.0),
+        specular: Vec4::new(0.3, 0.3, 0.3, 1.0),
+        emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        shininess: 20.0,
+    };
+    // In the lighting model: exact up to rounding.
+    for _ in 0..2000 {
+        let (a, b) = (random_light(&mut r), random_light(&mut r));
+        let p = rand_unit(&mut r) * 0.5;
+        let n = rand_unit(&mut r);
+        let lit = |ls: &[Light]| {
+            let l = Lighting::new(&no_ambient, ls, &glam::Mat4::IDENTITY, Specular::BlinnPhong);
+            shade(&material, &l, p, n).primary
+        };
+        let both = lit(&[a, b]);
+        let sum = lit(&[a]) + lit(&[b]);
+        assert!(
+            (both - sum).truncate().abs().max_element() < 1e-5,
+            "{both} vs {sum}"
+        );
+    }
+    // In rendered images: within one level (each image is rounded on its own).
+    let mut sphere = polyshade::mesh::Mesh::default();
+    let (stacks, slices) = (12, 24);
+    for i in 0..=stacks {
+        for j in 0..slices {
+            let phi = std::f32::consts::PI * i as f32 / stacks as f32;
+            let th = std::f32::consts::TAU * j as f32 / slices as f32;
+            let p = Vec3::new(phi.sin() * th.sin(), phi.cos(), phi.sin() * th.cos());
+            sphere.positions.push(p);
+            sphere.normals.push(p);
+        }
+    }
+    for i in 0..stacks {
+        for j in 0..slices {
+            let a = i * slices + j;
+            let b = (i + 1) * slices + j;
+            let c = (i + 1) * slices + (j + 1) % slices;
+            let d = i * slices + (j + 1) % slices;
+            sphere.triangles.push([a, b, c]);
+            sphere.triangles.push([a, c, d]);
+        }
+    }
+    for _ in 0..6 {
+        let (a, b) = (random_light(&mut r), random_light(&mut r));
+        let img = |ls: Vec<Light>| {
+            render(&scene_with(
+                sphere.clone(),
+                material,
+                ls,
+                no_ambient,
+                Shading::Phong,
+            ))
+            .unwrap()
+            .image
+        };
+        let (ia, ib, iab) = (img(vec![a]), img(vec![b]), img(vec![a, b]));
+        for k in 0..iab.data.len() {
+            if k % 4 == 3 {
+                continue;
+            }
+            let sum = ia.data[k] as i32 + ib.data[k] as i32;
+            assert!(
+                (iab.data[k] as i32 - sum).abs() <= 1,
+                "byte {k}: {} vs {} + {}",
+                iab.data[k],
+                ia.data[k],
+                ib.data[k]
+            );
+        }
+    }
+}
