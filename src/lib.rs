@@ -11,6 +11,7 @@
 //! - [`case`]: the conformance case format (JSON);
 //! - [`io`]: the loaders that touch files.
 
+pub mod builtin;
 pub mod case;
 pub mod compare;
 pub mod generate;
