@@ -12,6 +12,7 @@
 //! - [`io`]: the loaders that touch files.
 
 pub mod autoframe;
+pub mod builtin;
 pub mod case;
 pub mod compare;
 pub mod generate;
