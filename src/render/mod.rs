@@ -129,19 +129,32 @@ pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     [q(c.x), q(c.y), q(c.z), q(c.w)]
 }
 
-/// Renders `scene` with the reference pipeline.
+/// How to render: the pixels do not depend on any of this.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Worker threads; `None` uses one per core.
+    pub threads: Option<usize>,
+}
+
+impl RenderOptions {
+    /// The number of worker threads these options give.
+    pub fn effective_threads(&self) -> usize {
+        self.threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            .max(1)
+    }
+}
+
+/// Renders `scene` with the reference pipeline on one thread per core.
 pub fn render(scene: &Scene) -> Result<Rendered, RenderError> {
+    render_with(scene, &RenderOptions::default())
+}
+
+/// Renders `scene` with the reference pipeline. The image is the same, byte for byte,
+/// for every thread count: threads split the frame into bands of rows, and each band
+/// draws the triangles that touch it in submission order.
+pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, RenderError> {
     check_size(scene.width as u64, scene.height as u64)?;
-    let mut frame = Frame::new(scene.width, scene.height, scene.clear_color);
-    let mut stats = Stats::default();
-    let view = scene.camera.view();
-    let proj = scene.projection_matrix();
-    let lighting = Lighting::new(
-        &scene.light_model,
-        &scene.lights,
-        &view.as_mat4(),
-        scene.specular,
-    );
     for (index, object) in scene.objects.iter().enumerate() {
         object
             .mesh
@@ -150,24 +163,49 @@ pub fn render(scene: &Scene) -> Result<Rendered, RenderError> {
                 object: index,
                 message,
             })?;
-        draw_object(
-            scene, object, &view, &proj, &lighting, &mut frame, &mut stats,
-        );
     }
-    Ok(Rendered {
-        image: frame.into_image(),
-        stats,
-    })
+    let threads = options.effective_threads();
+    let work = || {
+        let mut frame = Frame::new(scene.width, scene.height, scene.clear_color);
+        let mut stats = Stats::default();
+        let view = scene.camera.view();
+        let proj = scene.projection_matrix();
+        let lighting = Lighting::new(
+            &scene.light_model,
+            &scene.lights,
+            &view.as_mat4(),
+            scene.specular,
+        );
+        for object in &scene.objects {
+            let prepared = prepare_object(scene, object, &view, &proj, &lighting, &mut stats);
+            stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, &mut frame, threads);
+        }
+        Rendered {
+            image: frame.into_image(),
+            stats,
+        }
+    };
+    if threads == 1 {
+        return Ok(work());
+    }
+    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(pool) => Ok(pool.install(work)),
+        Err(_) => Ok(work()),
+    }
 }
 
 /// Renders at `factor` times the scene's size in each direction and averages each
-/// `factor x factor` block (supersampling anti-aliasing). `factor` 1 is [`render`].
-pub fn render_supersampled(scene: &Scene, factor: u32) -> Result<Rendered, RenderError> {
+/// `factor x factor` block (supersampling anti-aliasing). `factor` 1 is [`render_with`].
+pub fn render_supersampled(
+    scene: &Scene,
+    factor: u32,
+    options: &RenderOptions,
+) -> Result<Rendered, RenderError> {
     let factor = factor.max(1);
-    if factor == 1 {
-        return render(scene);
-    }
     check_size(scene.width as u64, scene.height as u64)?;
+    if factor == 1 {
+        return render_with(scene, options);
+    }
     let (w, h) = (
         scene.width as u64 * factor as u64,
         scene.height as u64 * factor as u64,
@@ -176,7 +214,7 @@ pub fn render_supersampled(scene: &Scene, factor: u32) -> Result<Rendered, Rende
     let mut big = scene.clone();
     big.width = w as u32;
     big.height = h as u32;
-    let rendered = render(&big)?;
+    let rendered = render_with(&big, options)?;
     Ok(Rendered {
         image: downsample(&rendered.image, factor),
         stats: rendered.stats,
@@ -232,53 +270,55 @@ fn get_shade(v: &[f32], at: usize) -> Shade {
     }
 }
 
-fn draw_object(
-    scene: &Scene,
-    object: &Object,
-    view: &glam::DMat4,
-    proj: &glam::DMat4,
-    lighting: &Lighting,
-    frame: &mut Frame,
-    stats: &mut Stats,
-) {
-    let mesh = &object.mesh;
-    let modelview = *view * object.model;
-    let mv = modelview.as_mat4();
-    let mvp = (*proj * modelview).as_mat4();
-    let normal_matrix: Mat3 = DMat3::from_mat4(modelview).inverse().transpose().as_mat3();
-    let two_side = scene.light_model.two_side;
-    let normals: Cow<[Vec3]> = if mesh.has_normals() {
-        Cow::Borrowed(&mesh.normals)
-    } else {
-        Cow::Owned(vertex_normals(
-            &mesh.positions,
-            &mesh.triangles,
-            NormalWeighting::Uniform,
-        ))
-    };
+/// Rows per band of the parallel raster stage.
+const BAND_ROWS: u32 = 16;
 
-    // Per-vertex stage.
-    let n_varyings = match object.shading {
-        Shading::Gouraud => {
-            if two_side {
-                14
-            } else {
-                7
-            }
-        }
-        Shading::Phong => 6,
-        Shading::Flat | Shading::FlatProvoking => 0,
-    };
-    let mut verts = Vec::with_capacity(mesh.positions.len());
-    let mut eye = Vec::with_capacity(mesh.positions.len());
-    let mut eye_normals = Vec::with_capacity(mesh.positions.len());
-    let mut finite = Vec::with_capacity(mesh.positions.len());
-    for (p, n) in mesh.positions.iter().zip(normals.iter()) {
+/// A clipped, snapped, visible triangle with what its fragments need.
+struct Prepared {
+    setup: raster::Setup,
+    /// Offset of its 3 x n_varyings attributes in [`PreparedObject::varyings`].
+    varyings_at: usize,
+    /// The polygon's color for the flat modes.
+    flat_color: Vec4,
+    /// Back-facing under two-sided lighting: back material, negated normal.
+    back_lit: bool,
+}
+
+/// An object after the vertex and primitive stages.
+struct PreparedObject {
+    triangles: Vec<Prepared>,
+    varyings: Vec<f32>,
+    n_varyings: usize,
+    /// For each band of rows, the triangles that touch it, in submission order.
+    bins: Vec<Vec<u32>>,
+}
+
+/// The per-vertex data of one object: clip position, varyings and what flat shading
+/// needs.
+struct Vertices {
+    clip: Vec<ClipVertex>,
+    eye: Vec<Vec3>,
+    normal: Vec<Vec3>,
+    finite: Vec<bool>,
+}
+
+fn vertex_stage(
+    object: &Object,
+    normals: &[Vec3],
+    mv: &glam::Mat4,
+    mvp: &glam::Mat4,
+    normal_matrix: &Mat3,
+    lighting: &Lighting,
+    two_side: bool,
+) -> Vertices {
+    use rayon::prelude::*;
+    let mesh = &object.mesh;
+    let one = |(p, n): (&Vec3, &Vec3)| {
         let p4 = p.extend(1.0);
-        let pos_clip = mvp * p4;
-        let pe = mv * p4;
+        let pos_clip = *mvp * p4;
+        let pe = *mv * p4;
         let pos_eye = pe.xyz() / pe.w;
-        let mut normal_eye = normal_matrix * *n;
+        let mut normal_eye = *normal_matrix * *n;
         if object.normalize {
             normal_eye = normal_eye.normalize_or_zero();
         }
@@ -298,55 +338,83 @@ fn draw_object(
             }
             Shading::Flat | Shading::FlatProvoking => {}
         }
-        finite.push(p.is_finite() && n.is_finite() && pos_clip.is_finite());
-        verts.push(ClipVertex { pos_clip, varyings });
-        eye.push(pos_eye);
-        eye_normals.push(normal_eye);
+        let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
+        (ClipVertex { pos_clip, varyings }, pos_eye, normal_eye, finite)
+    };
+    let all: Vec<_> = mesh
+        .positions
+        .par_iter()
+        .zip(normals.par_iter())
+        .with_min_len(4096)
+        .map(one)
+        .collect();
+    let mut v = Vertices {
+        clip: Vec::with_capacity(all.len()),
+        eye: Vec::with_capacity(all.len()),
+        normal: Vec::with_capacity(all.len()),
+        finite: Vec::with_capacity(all.len()),
+    };
+    for (c, e, n, f) in all {
+        v.clip.push(c);
+        v.eye.push(e);
+        v.normal.push(n);
+        v.finite.push(f);
     }
+    v
+}
 
-    let (w, h) = (frame.width, frame.height);
+fn prepare_object(
+    scene: &Scene,
+    object: &Object,
+    view: &glam::DMat4,
+    proj: &glam::DMat4,
+    lighting: &Lighting,
+    stats: &mut Stats,
+) -> PreparedObject {
+    let mesh = &object.mesh;
+    let modelview = *view * object.model;
+    let mv = modelview.as_mat4();
+    let mvp = (*proj * modelview).as_mat4();
+    let normal_matrix: Mat3 = DMat3::from_mat4(modelview).inverse().transpose().as_mat3();
+    let two_side = scene.light_model.two_side;
+    let normals: Cow<[Vec3]> = if mesh.has_normals() {
+        Cow::Borrowed(&mesh.normals)
+    } else {
+        Cow::Owned(vertex_normals(
+            &mesh.positions,
+            &mesh.triangles,
+            NormalWeighting::Uniform,
+        ))
+    };
+    let n_varyings = match object.shading {
+        Shading::Gouraud if two_side => 14,
+        Shading::Gouraud => 7,
+        Shading::Phong => 6,
+        Shading::Flat | Shading::FlatProvoking => 0,
+    };
+    let verts = vertex_stage(object, &normals, &mv, &mvp, &normal_matrix, lighting, two_side);
+
+    let (w, h) = (scene.width, scene.height);
     let guard = ((1u32 << 22) as f32 / w.max(h) as f32 - 1.0).max(1.0);
     let half_w = w as f32 * 0.5;
     let half_h = h as f32 * 0.5;
+    let n_bands = h.div_ceil(BAND_ROWS) as usize;
+    let mut out = PreparedObject {
+        triangles: Vec::new(),
+        varyings: Vec::new(),
+        n_varyings,
+        bins: vec![Vec::new(); n_bands],
+    };
     let mut poly = Vec::with_capacity(12);
     for tri in &mesh.triangles {
         stats.triangles += 1;
         let idx = tri.map(|i| i as usize);
-        if !idx.iter().all(|&i| finite[i]) {
+        if !idx.iter().all(|&i| verts.finite[i]) {
             stats.dropped_nonfinite += 1;
             continue;
         }
-        // One color per polygon for the flat modes: (front, back).
-        let flat: Option<(Shade, Shade)> = match object.shading {
-            Shading::FlatProvoking => {
-                let k = idx[2]; // GL's provoking vertex: the last
-                let front = shade(&object.material, lighting, eye[k], eye_normals[k]);
-                let back = if two_side {
-                    shade(&object.back_material, lighting, eye[k], -eye_normals[k])
-                } else {
-                    front
-                };
-                Some((front, back))
-            }
-            Shading::Flat => {
-                let p = idx.map(|i| mesh.positions[i]);
-                let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
-                let mut n_eye = normal_matrix * n;
-                if object.normalize {
-                    n_eye = n_eye.normalize_or_zero();
-                }
-                let centroid = (eye[idx[0]] + eye[idx[1]] + eye[idx[2]]) / 3.0;
-                let front = shade(&object.material, lighting, centroid, n_eye);
-                let back = if two_side {
-                    shade(&object.back_material, lighting, centroid, -n_eye)
-                } else {
-                    front
-                };
-                Some((front, back))
-            }
-            _ => None,
-        };
-        let input = idx.map(|i| verts[i]);
+        let flat = flat_colors(object, mesh, &idx, &verts, &normal_matrix, lighting, two_side);
+        let input = idx.map(|i| verts.clip[i]);
         clip_triangle(&input, guard, n_varyings, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [poly[0], poly[k], poly[k + 1]];
@@ -378,49 +446,148 @@ fn draw_object(
                 continue;
             }
             let Some(s) = setup(&win) else { continue };
+            let Some((y0, y1)) = raster::row_span(&s, h) else {
+                continue;
+            };
             let back_lit = two_side && !front_facing;
-            let material: &Material = if back_lit {
+            let index = out.triangles.len() as u32;
+            for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
+                out.bins[band as usize].push(index);
+            }
+            let varyings_at = out.varyings.len();
+            for v in &sub {
+                out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
+            }
+            out.triangles.push(Prepared {
+                setup: s,
+                varyings_at,
+                flat_color: flat
+                    .map(|(f, b)| if back_lit { b } else { f }.color())
+                    .unwrap_or(Vec4::ZERO),
+                back_lit,
+            });
+        }
+    }
+    out
+}
+
+/// One color per polygon for the flat modes: (front, back).
+fn flat_colors(
+    object: &Object,
+    mesh: &crate::mesh::Mesh,
+    idx: &[usize; 3],
+    verts: &Vertices,
+    normal_matrix: &Mat3,
+    lighting: &Lighting,
+    two_side: bool,
+) -> Option<(Shade, Shade)> {
+    let (pos_eye, normal_eye) = match object.shading {
+        Shading::FlatProvoking => {
+            let k = idx[2]; // GL's provoking vertex: the last
+            (verts.eye[k], verts.normal[k])
+        }
+        Shading::Flat => {
+            let p = idx.map(|i| mesh.positions[i]);
+            let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
+            let mut n_eye = *normal_matrix * n;
+            if object.normalize {
+                n_eye = n_eye.normalize_or_zero();
+            }
+            let centroid = (verts.eye[idx[0]] + verts.eye[idx[1]] + verts.eye[idx[2]]) / 3.0;
+            (centroid, n_eye)
+        }
+        Shading::Gouraud | Shading::Phong => return None,
+    };
+    let front = shade(&object.material, lighting, pos_eye, normal_eye);
+    let back = if two_side {
+        shade(&object.back_material, lighting, pos_eye, -normal_eye)
+    } else {
+        front
+    };
+    Some((front, back))
+}
+
+/// The raster and fragment stages: bands of rows in parallel, each drawing its
+/// triangles in order. Returns the number of fragments shaded.
+fn draw_prepared(
+    prepared: &PreparedObject,
+    object: &Object,
+    lighting: &Lighting,
+    frame: &mut Frame,
+    threads: usize,
+) -> u64 {
+    use rayon::prelude::*;
+    let width = frame.width;
+    let band_px = (BAND_ROWS * width) as usize;
+    let n_bands = prepared.bins.len();
+    let band = |(b, (color, depth)): (usize, (&mut [[u8; 4]], &mut [u32]))| -> u64 {
+        let y0 = b as u32 * BAND_ROWS;
+        let rows = (color.len() / width as usize) as u32;
+        let rect = [0, y0, width, y0 + rows];
+        let mut shaded = 0;
+        for &t in &prepared.bins[b] {
+            let tri = &prepared.triangles[t as usize];
+            let n = prepared.n_varyings;
+            let vary = &prepared.varyings[tri.varyings_at..tri.varyings_at + 3 * n];
+            scan(&tri.setup, rect, |f| {
+                let at = (f.y - y0) as usize * width as usize + f.x as usize;
+                if f.depth >= depth[at] {
+                    return;
+                }
+                depth[at] = f.depth;
+                let c = fragment_color(object, lighting, tri, vary, n, &f.weights);
+                color[at] = to_rgba8(c);
+                shaded += 1;
+            });
+        }
+        shaded
+    };
+    let bands = frame
+        .color
+        .chunks_mut(band_px)
+        .zip(frame.depth.chunks_mut(band_px))
+        .enumerate();
+    if threads <= 1 || n_bands <= 1 {
+        bands.map(band).sum()
+    } else {
+        bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
+    }
+}
+
+/// The fragment stage: the color of one covered pixel.
+fn fragment_color(
+    object: &Object,
+    lighting: &Lighting,
+    tri: &Prepared,
+    vary: &[f32],
+    n: usize,
+    wt: &[f32; 3],
+) -> Vec4 {
+    match object.shading {
+        Shading::Flat | Shading::FlatProvoking => tri.flat_color,
+        Shading::Gouraud => {
+            let at = if tri.back_lit { BACK } else { PRIMARY };
+            let s0 = get_shade(&vary[at..], 0);
+            let s1 = get_shade(&vary[n + at..], 0);
+            let s2 = get_shade(&vary[2 * n + at..], 0);
+            Shade::weighted(&s0, wt[0], &s1, wt[1], &s2, wt[2]).color()
+        }
+        Shading::Phong => {
+            let interp = |at: usize| {
+                let a = Vec3::from_slice(&vary[at..at + 3]);
+                let b = Vec3::from_slice(&vary[n + at..n + at + 3]);
+                let c = Vec3::from_slice(&vary[2 * n + at..2 * n + at + 3]);
+                a * wt[0] + b * wt[1] + c * wt[2]
+            };
+            let pos_eye = interp(POS_EYE);
+            let mut normal = interp(NORMAL_EYE).normalize_or_zero();
+            let material: &Material = if tri.back_lit {
+                normal = -normal;
                 &object.back_material
             } else {
                 &object.material
             };
-            let flat_color = flat.map(|(f, b)| if back_lit { b } else { f }.color());
-            let width = frame.width as usize;
-            let (color_buf, depth_buf) = (&mut frame.color, &mut frame.depth);
-            scan(&s, [0, 0, w, h], |f| {
-                let at = f.y as usize * width + f.x as usize;
-                if f.depth >= depth_buf[at] {
-                    return;
-                }
-                depth_buf[at] = f.depth;
-                let wt = f.weights;
-                let color = match object.shading {
-                    Shading::Flat | Shading::FlatProvoking => flat_color.unwrap_or(Vec4::ZERO),
-                    Shading::Gouraud => {
-                        let at_v = if back_lit { BACK } else { PRIMARY };
-                        let s0 = get_shade(&sub[0].varyings, at_v);
-                        let s1 = get_shade(&sub[1].varyings, at_v);
-                        let s2 = get_shade(&sub[2].varyings, at_v);
-                        Shade::weighted(&s0, wt[0], &s1, wt[1], &s2, wt[2]).color()
-                    }
-                    Shading::Phong => {
-                        let interp = |at: usize| {
-                            let a = Vec3::from_slice(&sub[0].varyings[at..at + 3]);
-                            let b = Vec3::from_slice(&sub[1].varyings[at..at + 3]);
-                            let c = Vec3::from_slice(&sub[2].varyings[at..at + 3]);
-                            a * wt[0] + b * wt[1] + c * wt[2]
-                        };
-                        let pos_eye = interp(POS_EYE);
-                        let mut n = interp(NORMAL_EYE).normalize_or_zero();
-                        if back_lit {
-                            n = -n;
-                        }
-                        shade(material, lighting, pos_eye, n).color()
-                    }
-                };
-                color_buf[at] = to_rgba8(color);
-                stats.pixels_shaded += 1;
-            });
+            shade(material, lighting, pos_eye, normal).color()
         }
     }
 }

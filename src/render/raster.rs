@@ -142,6 +142,26 @@ pub struct Fragment {
     pub weights: [f32; 3],
 }
 
+/// The rows `[y0, y1)` of an image `height` rows high whose pixel centers the
+/// triangle's bounding box may cover; `None` when there is none.
+pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
+    let min_y = *s.fy.iter().min()?;
+    let max_y = *s.fy.iter().max()?;
+    let y0 = first_center(min_y).max(0);
+    let y1 = (last_center(max_y) + 1).min(height as i64);
+    (y0 < y1).then_some((y0 as u32, y1 as u32))
+}
+
+/// The first pixel whose center is at or after the fixed-point coordinate `m`.
+fn first_center(m: i64) -> i64 {
+    (m - ONE / 2 + ONE - 1).div_euclid(ONE)
+}
+
+/// The last pixel whose center is at or before `m`.
+fn last_center(m: i64) -> i64 {
+    (m - ONE / 2).div_euclid(ONE)
+}
+
 /// Scans the covered pixels of `s` inside the rectangle `[x0, x1) x [y0, y1)` (GL
 /// window pixels) and calls `frag` for each, in rows bottom to top, left to right.
 /// The depth test is the caller's (it owns the buffer).
@@ -151,9 +171,8 @@ pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
     let max_x = *s.fx.iter().max().unwrap_or(&0);
     let min_y = *s.fy.iter().min().unwrap_or(&0);
     let max_y = *s.fy.iter().max().unwrap_or(&0);
-    // pixel i's center is i * ONE + ONE / 2: the first center at or after min
-    let first = |m: i64| (m - ONE / 2 + ONE - 1).div_euclid(ONE);
-    let last = |m: i64| (m - ONE / 2).div_euclid(ONE);
+    // pixel i's center is i * ONE + ONE / 2
+    let (first, last) = (first_center, last_center);
     let x_start = first(min_x).max(rx0 as i64);
     let x_end = (last(max_x) + 1).min(rx1 as i64);
     let y_start = first(min_y).max(ry0 as i64);

@@ -1,0 +1,311 @@
+//! Command-line arguments (clap derive) and the small value parsers they use.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use glam::{Vec3, Vec4};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "polyshade",
+    version,
+    about = "Render polygon meshes under the classic local illumination model, as OpenGL's fixed-function pipeline lights them, on the CPU.",
+    after_help = "Examples:\n  polyshade render -o scene.png                 the built-in scene\n  polyshade render bunny.obj -o bunny.png --shading phong\n  polyshade render case.json -o out.png         a conformance case, exactly as GL\n  polyshade bench case.json --frames 20"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a mesh, a scene file (.toml), a conformance case (.json) or, with no
+    /// input, the built-in scene, to a PNG.
+    Render(RenderArgs),
+    /// Time the rendering of a conformance case (mesh loaded once, frames rendered
+    /// into memory).
+    Bench(BenchArgs),
+    /// Compare a rendered PNG with an expected one using the conformance metrics.
+    Compare(CompareArgs),
+    /// Numerical checks of the BRDF models.
+    Brdf {
+        #[command(subcommand)]
+        command: BrdfCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum BrdfCommand {
+    /// Print reciprocity, positivity, albedo, isotropy and superposition per model.
+    Check {
+        /// Monte Carlo samples per estimate.
+        #[arg(long, default_value_t = 20000)]
+        samples: usize,
+        /// Seed of the random numbers.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ShadingArg {
+    /// One color per polygon from its face normal.
+    Flat,
+    /// GL_FLAT: the color lit at the provoking (last) vertex.
+    FlatGl,
+    /// Lighting at the vertices, colors interpolated.
+    Gouraud,
+    /// Normals interpolated, lighting per pixel.
+    Phong,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SpecularArg {
+    /// Blinn-Phong (n.h)^s, as OpenGL.
+    Blinn,
+    /// Phong (r.v)^s, the lecture's form.
+    Phong,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CullArg {
+    None,
+    Back,
+    Front,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NormalsArg {
+    /// Normalized sum of the unit face normals (the lecture's formula).
+    Uniform,
+    /// Faces weighted by area.
+    Area,
+    /// Faces weighted by the corner angle.
+    Angle,
+    /// Keep the file's normals when it has them (default), else uniform.
+    File,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A mesh (.obj, .ply, .stl, .gltf, .glb), a scene (.toml) or a case (.json);
+    /// none renders the built-in scene.
+    pub input: Option<PathBuf>,
+    /// The PNG to write; `-` writes it to standard output.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Image size, WxH.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Shading mode (meshes; in scene files it overrides every object's).
+    #[arg(long, value_enum)]
+    pub shading: Option<ShadingArg>,
+    /// Specular lobe.
+    #[arg(long, value_enum)]
+    pub specular: Option<SpecularArg>,
+    /// Camera position, x,y,z (with --center and --up).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<Vec3>,
+    /// Point the camera looks at, x,y,z.
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub center: Option<Vec3>,
+    /// Camera up direction, x,y,z.
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub up: Option<Vec3>,
+    /// Orbit camera: degrees about +y from +z (default 35).
+    #[arg(long, allow_hyphen_values = true)]
+    pub azimuth: Option<f64>,
+    /// Orbit camera: degrees above the horizon (default 25).
+    #[arg(long, allow_hyphen_values = true)]
+    pub elevation: Option<f64>,
+    /// Orbit camera: distance from the center (default: fit the bounding sphere).
+    #[arg(long)]
+    pub distance: Option<f64>,
+    /// Vertical field of view in degrees.
+    #[arg(long)]
+    pub fov: Option<f64>,
+    /// A light, repeatable: dir:X,Y,Z[:R,G,B] | point:X,Y,Z[:R,G,B] |
+    /// spot:X,Y,Z:DX,DY,DZ:CUTOFF[:R,G,B] (world space; replaces the default lights).
+    #[arg(long = "light", value_parser = parse_light, allow_hyphen_values = true)]
+    pub lights: Vec<polyshade::Light>,
+    /// A named material preset (see --list-materials).
+    #[arg(long)]
+    pub material: Option<String>,
+    /// Material ambient reflectance, R,G,B.
+    #[arg(long, value_parser = parse_color)]
+    pub ambient: Option<Vec4>,
+    /// Material diffuse reflectance, R,G,B[,A].
+    #[arg(long, value_parser = parse_color)]
+    pub diffuse: Option<Vec4>,
+    /// Material specular reflectance, R,G,B.
+    #[arg(long = "specular-color", value_parser = parse_color)]
+    pub specular_color: Option<Vec4>,
+    /// Material emission, R,G,B.
+    #[arg(long, value_parser = parse_color)]
+    pub emission: Option<Vec4>,
+    /// Material shininess, 0..128.
+    #[arg(long, value_parser = parse_shininess)]
+    pub shininess: Option<f32>,
+    /// Background color R,G,B[,A] (default transparent).
+    #[arg(long, value_parser = parse_color)]
+    pub background: Option<Vec4>,
+    /// Light back faces with the negated normal (GL_LIGHT_MODEL_TWO_SIDE).
+    #[arg(long)]
+    pub two_sided: bool,
+    /// Use the true view direction for specular (GL_LIGHT_MODEL_LOCAL_VIEWER).
+    #[arg(long)]
+    pub local_viewer: bool,
+    /// Face culling.
+    #[arg(long, value_enum)]
+    pub cull: Option<CullArg>,
+    /// How to compute vertex normals.
+    #[arg(long, value_enum, default_value_t = NormalsArg::File)]
+    pub normals: NormalsArg,
+    /// Anti-aliasing: supersampling factor per axis (default 3 for meshes and scenes,
+    /// 1 for conformance cases).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub aa: Option<u32>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
+    /// Print the material presets and exit.
+    #[arg(long)]
+    pub list_materials: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// A conformance case (.json).
+    pub case: PathBuf,
+    /// Frames to time (after 2 warm-up frames).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100000))]
+    pub frames: u32,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    pub expected: PathBuf,
+    pub rendered: PathBuf,
+    #[arg(long, default_value_t = 3)]
+    pub max_diff: u32,
+    #[arg(long, default_value_t = 0.995)]
+    pub min_within1: f64,
+    #[arg(long, default_value_t = 0.002)]
+    pub max_coverage: f64,
+    /// Write a difference image.
+    #[arg(long)]
+    pub diff: Option<PathBuf>,
+    #[arg(long, default_value_t = 32)]
+    pub amplify: u32,
+}
+
+fn numbers(s: &str, n: &[usize]) -> Result<Vec<f32>, String> {
+    let v: Result<Vec<f32>, _> = s.split(',').map(|x| x.trim().parse::<f32>()).collect();
+    let v = v.map_err(|_| format!("'{s}' is not a list of numbers"))?;
+    if !n.contains(&v.len()) {
+        return Err(format!("'{s}': expected {} comma-separated numbers", n.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" or ")));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(format!("'{s}': numbers must be finite"));
+    }
+    Ok(v)
+}
+
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let v = numbers(s, &[3])?;
+    Ok(Vec3::new(v[0], v[1], v[2]))
+}
+
+pub fn parse_color(s: &str) -> Result<Vec4, String> {
+    let v = numbers(s, &[3, 4])?;
+    if v.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
+        return Err(format!("'{s}': color components must be in [0, 1]"));
+    }
+    Ok(Vec4::new(v[0], v[1], v[2], v.get(3).copied().unwrap_or(1.0)))
+}
+
+pub fn parse_shininess(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(0.0..=128.0).contains(&v) {
+        return Err(format!("shininess must be in [0, 128], got {s}"));
+    }
+    Ok(v)
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("'{s}': expected WxH, e.g. 800x600"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("'{s}': expected WxH, e.g. 800x600"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("'{s}': expected WxH, e.g. 800x600"))?;
+    let max = polyshade::scene::MAX_IMAGE_SIDE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("'{s}': each side must be in 1..={max}"));
+    }
+    Ok((w, h))
+}
+
+pub fn parse_light(s: &str) -> Result<polyshade::Light, String> {
+    use polyshade::Light;
+    let parts: Vec<&str> = s.split(':').collect();
+    let color = |i: usize| -> Result<Vec3, String> {
+        match parts.get(i) {
+            Some(c) => Ok(parse_color(c)?.truncate()),
+            None => Ok(Vec3::ONE),
+        }
+    };
+    let bad = || format!("'{s}': expected dir:X,Y,Z[:R,G,B], point:X,Y,Z[:R,G,B] or spot:X,Y,Z:DX,DY,DZ:CUTOFF[:R,G,B]");
+    match parts.first().copied() {
+        Some("dir") | Some("directional") if (2..=3).contains(&parts.len()) => {
+            let d = parse_vec3(parts[1])?;
+            if d == Vec3::ZERO {
+                return Err(format!("'{s}': the direction must not be zero"));
+            }
+            Ok(Light::directional(d, color(2)?))
+        }
+        Some("point") if (2..=3).contains(&parts.len()) => Ok(Light::point(parse_vec3(parts[1])?, color(2)?)),
+        Some("spot") if (4..=5).contains(&parts.len()) => {
+            let p = parse_vec3(parts[1])?;
+            let d = parse_vec3(parts[2])?;
+            if d == Vec3::ZERO {
+                return Err(format!("'{s}': the spot direction must not be zero"));
+            }
+            let cutoff: f32 = parts[3].parse().map_err(|_| bad())?;
+            if !(0.0..=90.0).contains(&cutoff) {
+                return Err(format!("'{s}': the spot cutoff must be in [0, 90]"));
+            }
+            Ok(Light {
+                spot_direction: d,
+                spot_cutoff: cutoff,
+                spot_exponent: 10.0,
+                ..Light::point(p, color(4)?)
+            })
+        }
+        _ => Err(bad()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_parsers() {
+        assert_eq!(parse_size("800x600"), Ok((800, 600)));
+        assert!(parse_size("0x600").is_err());
+        assert!(parse_size("99999x2").is_err());
+        assert_eq!(parse_vec3("1,-2,3.5"), Ok(Vec3::new(1.0, -2.0, 3.5)));
+        assert!(parse_vec3("1,2").is_err());
+        assert!(parse_color("1,2,0").is_err());
+        assert_eq!(parse_color("0.5,0.5,0.5").unwrap().w, 1.0);
+        assert!(parse_shininess("129").is_err());
+        let l = parse_light("spot:0,2,0:0,-1,0:30:1,0,0").unwrap();
+        assert_eq!(l.spot_cutoff, 30.0);
+        assert_eq!(l.diffuse, Vec4::new(1.0, 0.0, 0.0, 1.0));
+        assert!(parse_light("dir:0,0,0").is_err());
+        assert!(parse_light("laser:1,2,3").is_err());
+        assert!(parse_light("spot:0,2,0:0,-1,0:120").is_err());
+    }
+}

@@ -1,0 +1,4 @@
+//! The command line's own pieces: arguments and atomic output.
+
+pub mod args;
+pub mod output;
