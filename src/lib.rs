@@ -17,6 +17,7 @@ pub mod generate;
 pub mod image;
 pub mod lighting;
 pub mod mesh;
+pub mod optics;
 pub mod render;
 pub mod scene;
 
