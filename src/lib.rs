@@ -11,6 +11,8 @@
 //! - [`case`]: the conformance case format (JSON);
 //! - [`io`]: the loaders that touch files.
 
+pub mod brdf;
+pub mod brdf_check;
 pub mod case;
 pub mod compare;
 pub mod generate;
