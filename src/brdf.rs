@@ -253,10 +253,14 @@ impl Brdf for Phong {
 /// Classic Blinn-Phong (Blinn 1977), unnormalized: `f = ks max(n.h, 0)^a` with the
 /// half vector `h = normalize(l + v)` (OpenGL's specular lobe).
 ///
-/// Symmetric in `l` and `v`, so reciprocal under [`CosineConvention::Brdf`]. No
-/// closed-form albedo bound is used: [`Brdf::energy_conserving`] is false (unless
-/// `ks = 0`) and the check measures it. Source: Blinn, "Models of Light Reflection for
-/// Computer Synthesized Pictures", SIGGRAPH 1977.
+/// Symmetric in `l` and `v`, so reciprocal under [`CosineConvention::Brdf`]. Under that
+/// convention its albedo at normal incidence is `ks / N(a)` with `N(a)` the exact
+/// factor of [`NormalizedBlinnPhong::exact_factor`], and (measured, as for
+/// [`NormalizedBlinnPhong`]) that is the largest over all angles: with `ks = 1` it
+/// exceeds 1 for `a` below about 18.7 (2.86 at `a = 1`, 0.95 at `a = 20`). Under the
+/// lecture convention no bound is used and [`Brdf::energy_conserving`] is false.
+/// Source: Blinn, "Models of Light Reflection for Computer Synthesized Pictures",
+/// SIGGRAPH 1977.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlinnPhong {
     pub ks: DVec3,
@@ -289,7 +293,13 @@ impl Brdf for BlinnPhong {
         true
     }
     fn energy_conserving(&self) -> bool {
-        self.ks.max_element() <= 0.0
+        match self.convention {
+            CosineConvention::Brdf => {
+                self.ks.max_element() / NormalizedBlinnPhong::exact_factor(self.shininess)
+                    <= 1.0 + 1e-12
+            }
+            CosineConvention::Lecture => self.ks.max_element() <= 0.0,
+        }
     }
     fn is_reciprocal(&self) -> bool {
         self.convention == CosineConvention::Brdf
@@ -633,6 +643,23 @@ mod tests {
         assert!(p(1.0, 4.3).energy_conserving());
         assert!(!p(0.5, 1.0).energy_conserving()); // 0.5 * 2pi/3 = 1.047
         assert!(p(0.4, 1.0).energy_conserving());
+    }
+
+    #[test]
+    fn classic_blinn_conserves_energy_from_an_exponent_of_about_18_7() {
+        let b = |a: f64| BlinnPhong {
+            ks: DVec3::ONE,
+            shininess: a,
+            convention: CosineConvention::Brdf,
+        };
+        assert!(!b(1.0).energy_conserving());
+        assert!(!b(18.5).energy_conserving());
+        assert!(b(19.0).energy_conserving());
+        let lecture = BlinnPhong {
+            convention: CosineConvention::Lecture,
+            ..b(100.0)
+        };
+        assert!(!lecture.energy_conserving());
     }
 
     #[test]
