@@ -639,12 +639,12 @@ pub fn reference_rows(samples: usize, seed: u64) -> Vec<CheckRow> {
         1e-12,
         format!("{samples} random rays"),
     );
-    reference(
+    let schlick_row = row(
         "optics air->glass",
         "max|schlick - exact|",
         schlick,
-        0.0,
-        0.04,
+        "< 0.04",
+        Status::of(schlick < 0.04, true),
         "Schlick's error, largest near grazing".into(),
     );
 
@@ -729,6 +729,7 @@ pub fn reference_rows(samples: usize, seed: u64) -> Vec<CheckRow> {
         4.0 * e.std_error.x + 1e-12,
         format!("se {}", num(e.std_error.x)),
     );
+    rows.insert(rows.len() - 6, schlick_row);
     rows
 }
 
