@@ -12,6 +12,8 @@
 //! - [`io`]: the loaders that touch files.
 
 pub mod autoframe;
+pub mod brdf;
+pub mod brdf_check;
 pub mod builtin;
 pub mod case;
 pub mod compare;
@@ -19,6 +21,7 @@ pub mod generate;
 pub mod image;
 pub mod lighting;
 pub mod mesh;
+pub mod optics;
 pub mod render;
 pub mod scene;
 
