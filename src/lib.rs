@@ -15,6 +15,7 @@ pub mod case;
 pub mod compare;
 pub mod generate;
 pub mod image;
+pub mod io;
 pub mod lighting;
 pub mod mesh;
 pub mod render;

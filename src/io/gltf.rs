@@ -1,0 +1,913 @@
+//! glTF 2.0 meshes, `.gltf` (JSON with external or data-URI buffers) and `.glb`.
+//!
+//! The `gltf` crate parses the JSON and the GLB container; everything else is read here
+//! from its JSON tree, because the crate's accessor reader and buffer importer trust the
+//! file: `Reader` slices buffers with unchecked view/accessor ranges (a panic on a
+//! lying file), `import_buffers` unwraps the percent-decoding of a URI, and the GLB
+//! header parser subtracts 12 from the declared length without checking it. So the
+//! GLB header is checked before the crate sees it, buffers are resolved here (base64
+//! data URIs, files relative to `base_dir`, the GLB `BIN` chunk), and every accessor,
+//! buffer view and buffer range is checked, in 64-bit arithmetic, before it is read.
+//!
+//! # What is read
+//!
+//! The nodes of the default scene (`scene`, else scene 0; with no scene at all, every
+//! mesh untransformed, with a warning), with their transforms (`matrix` or TRS)
+//! composed down the hierarchy. Every primitive of mode TRIANGLES, TRIANGLE_STRIP or
+//! TRIANGLE_FAN becomes a [`Part`](super::Part) named after its mesh: POSITION (float
+//! VEC3, required), NORMAL (float VEC3), TEXCOORD_0 (float, or normalized unsigned
+//! byte/short, VEC2), and indices of u8, u16 or u32 (or none: the vertices in order).
+//! Positions are transformed by the node's world matrix, normals by the inverse
+//! transpose of its upper 3x3 (then renormalized); a world matrix with a negative
+//! determinant flips the triangles so that front faces stay counter-clockwise, as the
+//! glTF specification says. Points and lines, sparse accessors and morph targets are
+//! skipped with a warning.
+//!
+//! # Materials: PBR metallic-roughness to Blinn-Phong
+//!
+//! glMaterial has no metallic-roughness model, so each glTF material becomes this
+//! approximation (baseColor = `baseColorFactor`, the base color texture is ignored
+//! with a warning; other textures are ignored silently):
+//!
+//! ```text
+//! diffuse   = baseColor.rgb * (1 - metallic), alpha = baseColor.a
+//! specular  = mix(0.04, baseColor.rgb, metallic)      (the F0 of the metal workflow)
+//! ambient   = diffuse
+//! emission  = emissiveFactor
+//! alpha     = roughness^2
+//! shininess = clamp(2 / alpha^2 - 2, 0, 128)           (Beckmann-Phong equivalence)
+//! ```
+//!
+//! A primitive without a material gets `None` (the renderer's default material).
+
+use std::borrow::Cow;
+use std::path::Path;
+
+use ::gltf as gltf_crate;
+use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
+use gltf_crate::json;
+use gltf_crate::json::accessor::{ComponentType, Type};
+use gltf_crate::json::mesh::{Mode, Semantic};
+use gltf_crate::json::validation::Checked;
+
+use super::{checked_part, plural, LoadError, Model, Part};
+use crate::lighting::Material;
+use crate::mesh::Mesh;
+
+/// Parses a `.gltf` or `.glb` file held in memory; `file` names it in errors, and
+/// `base_dir` is where external buffer files are looked up (none: they are errors).
+pub fn parse(bytes: &[u8], file: &str, base_dir: Option<&Path>) -> Result<Model, LoadError> {
+    let bad = |m: String| LoadError::invalid(file, m);
+    let bytes = if bytes.starts_with(b"glTF") {
+        check_glb_header(bytes).map_err(bad)?
+    } else {
+        bytes
+    };
+    let gltf = gltf_crate::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| bad(format!("not a valid glTF file: {e}")))?;
+    let root = gltf.document.as_json();
+    let mut warnings = Vec::new();
+    let buffers = load_buffers(root, gltf.blob.as_deref(), file, base_dir, &mut warnings)?;
+    let mut loader = Loader {
+        file,
+        root,
+        buffers: &buffers,
+        warnings,
+        warned_texture: false,
+        parts: Vec::new(),
+    };
+    // (node, world matrix), depth first in document order.
+    let mut stack: Vec<(usize, Mat4)> = Vec::new();
+    let scene = root
+        .scene
+        .map(|s| s.value())
+        .or((!root.scenes.is_empty()).then_some(0));
+    match scene {
+        Some(s) => {
+            let scene = root.scenes.get(s).ok_or_else(|| {
+                bad(format!(
+                    "the default scene is {s}, but there are {} scenes",
+                    root.scenes.len()
+                ))
+            })?;
+            for n in scene.nodes.iter().rev() {
+                stack.push((n.value(), Mat4::IDENTITY));
+            }
+        }
+        None => {
+            if !root.meshes.is_empty() {
+                loader.warnings.push(format!(
+                    "{file}: no scene; every mesh is loaded untransformed"
+                ));
+            }
+            for m in 0..root.meshes.len() {
+                loader.mesh(m, Mat4::IDENTITY)?;
+            }
+        }
+    }
+    let mut visited = vec![false; root.nodes.len()];
+    while let Some((n, parent)) = stack.pop() {
+        let node = root.nodes.get(n).ok_or_else(|| {
+            bad(format!(
+                "the scene refers to node {n}, but there are {} nodes",
+                root.nodes.len()
+            ))
+        })?;
+        match visited.get_mut(n) {
+            Some(v) if *v => {
+                loader.warnings.push(format!(
+                    "{file}: node {n} is reached twice (the node graph is not a tree); \
+                     the second time is skipped"
+                ));
+                continue;
+            }
+            Some(v) => *v = true,
+            None => {}
+        }
+        let world = parent * local_transform(node);
+        if let Some(m) = node.mesh {
+            loader.mesh(m.value(), world)?;
+        }
+        for c in node.children.iter().flatten().rev() {
+            stack.push((c.value(), world));
+        }
+    }
+    Ok(Model {
+        parts: loader.parts,
+        warnings: loader.warnings,
+    })
+}
+
+/// Checks the 12-byte GLB header (the crate underflows on a declared length below 12)
+/// and returns the bytes it declares.
+fn check_glb_header(bytes: &[u8]) -> Result<&[u8], String> {
+    let word = |i: usize| {
+        bytes
+            .get(i..i + 4)
+            .and_then(|b| <[u8; 4]>::try_from(b).ok())
+            .map(u32::from_le_bytes)
+    };
+    let (Some(version), Some(length)) = (word(4), word(8)) else {
+        return Err(format!(
+            "GLB header needs 12 bytes, the file has {}",
+            bytes.len()
+        ));
+    };
+    if version != 2 {
+        return Err(format!("GLB version {version}, only 2 is supported"));
+    }
+    let length = length as usize;
+    if length < 20 || length > bytes.len() {
+        return Err(format!(
+            "GLB header declares {length} bytes, but the file has {} (and a GLB needs at least 20)",
+            bytes.len()
+        ));
+    }
+    bytes
+        .get(..length)
+        .ok_or_else(|| "GLB length out of range".to_owned())
+}
+
+/// The data of every buffer: the GLB blob, a base64 data URI or a file next to the
+/// glTF file.
+fn load_buffers<'a>(
+    root: &json::Root,
+    blob: Option<&'a [u8]>,
+    file: &str,
+    base_dir: Option<&Path>,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Cow<'a, [u8]>>, LoadError> {
+    let mut out = Vec::with_capacity(root.buffers.len());
+    for (i, b) in root.buffers.iter().enumerate() {
+        let data: Cow<'a, [u8]> = match b.uri.as_deref() {
+            None => match blob {
+                Some(blob) if i == 0 => Cow::Borrowed(blob),
+                _ => {
+                    return Err(LoadError::invalid(
+                        file,
+                        format!("buffer {i} has no URI and there is no GLB binary chunk for it"),
+                    ))
+                }
+            },
+            Some(uri) if uri.starts_with("data:") => {
+                let Some((_, b64)) = uri.split_once("base64,") else {
+                    return Err(LoadError::invalid(
+                        file,
+                        format!("buffer {i} has a data URI that is not base64"),
+                    ));
+                };
+                Cow::Owned(base64::decode(b64).map_err(|e| {
+                    LoadError::invalid(file, format!("buffer {i} has bad base64 data: {e}"))
+                })?)
+            }
+            Some(uri) => {
+                if uri.contains(':') {
+                    return Err(LoadError::invalid(
+                        file,
+                        format!("buffer {i} has URI '{uri}' with an unsupported scheme"),
+                    ));
+                }
+                let Some(dir) = base_dir else {
+                    return Err(LoadError::invalid(
+                        file,
+                        format!("buffer {i} is the external file '{uri}', but no directory was given to find it in"),
+                    ));
+                };
+                let decoded = urlencoding::decode_binary(uri.as_bytes());
+                let name = String::from_utf8_lossy(&decoded).into_owned();
+                let path = dir.join(name);
+                Cow::Owned(
+                    std::fs::read(&path)
+                        .map_err(|e| LoadError::io(path.display().to_string(), e))?,
+                )
+            }
+        };
+        if (data.len() as u64) < b.byte_length.0 {
+            warnings.push(format!(
+                "{file}: buffer {i} declares {} bytes but has {}",
+                b.byte_length.0,
+                data.len()
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+fn local_transform(node: &json::Node) -> Mat4 {
+    if let Some(m) = node.matrix {
+        return Mat4::from_cols_array(&m);
+    }
+    let t = node.translation.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+    let r = node
+        .rotation
+        .map(|q| Quat::from_array(q.0))
+        .unwrap_or(Quat::IDENTITY);
+    let s = node.scale.map(Vec3::from_array).unwrap_or(Vec3::ONE);
+    Mat4::from_scale_rotation_translation(s, r, t)
+}
+
+struct Loader<'a> {
+    file: &'a str,
+    root: &'a json::Root,
+    buffers: &'a [Cow<'a, [u8]>],
+    warnings: Vec<String>,
+    warned_texture: bool,
+    parts: Vec<Part>,
+}
+
+/// A checked accessor: where its elements are.
+struct View<'a> {
+    data: &'a [u8],
+    /// Byte offset of element 0 in `data`.
+    start: usize,
+    stride: usize,
+    count: usize,
+    component: ComponentType,
+    normalized: bool,
+}
+
+impl View<'_> {
+    fn bytes<const N: usize>(&self, at: usize) -> Option<[u8; N]> {
+        self.data
+            .get(at..at.checked_add(N)?)
+            .and_then(|b| <[u8; N]>::try_from(b).ok())
+    }
+
+    /// Component `c` of element `i`, as f32 (normalized integers scaled to [0, 1]).
+    fn float(&self, i: usize, c: usize) -> f32 {
+        let size = component_size(self.component);
+        let at = self.start + i * self.stride + c * size;
+        let v = match self.component {
+            ComponentType::F32 => self.bytes::<4>(at).map(f32::from_le_bytes),
+            ComponentType::U8 => self.bytes::<1>(at).map(|b| f32::from(b[0])),
+            ComponentType::U16 => self
+                .bytes::<2>(at)
+                .map(|b| f32::from(u16::from_le_bytes(b))),
+            ComponentType::I8 => self.bytes::<1>(at).map(|b| f32::from(b[0] as i8)),
+            ComponentType::I16 => self
+                .bytes::<2>(at)
+                .map(|b| f32::from(i16::from_le_bytes(b))),
+            ComponentType::U32 => self.bytes::<4>(at).map(|b| u32::from_le_bytes(b) as f32),
+        }
+        .unwrap_or(f32::NAN);
+        if !self.normalized {
+            return v;
+        }
+        match self.component {
+            ComponentType::U8 => v / 255.0,
+            ComponentType::U16 => v / 65535.0,
+            ComponentType::I8 => (v / 127.0).max(-1.0),
+            ComponentType::I16 => (v / 32767.0).max(-1.0),
+            _ => v,
+        }
+    }
+
+    fn index(&self, i: usize) -> Option<u32> {
+        let at = self.start + i * self.stride;
+        match self.component {
+            ComponentType::U8 => self.bytes::<1>(at).map(|b| u32::from(b[0])),
+            ComponentType::U16 => self
+                .bytes::<2>(at)
+                .map(|b| u32::from(u16::from_le_bytes(b))),
+            ComponentType::U32 => self.bytes::<4>(at).map(u32::from_le_bytes),
+            _ => None,
+        }
+    }
+}
+
+fn component_size(c: ComponentType) -> usize {
+    match c {
+        ComponentType::I8 | ComponentType::U8 => 1,
+        ComponentType::I16 | ComponentType::U16 => 2,
+        ComponentType::U32 | ComponentType::F32 => 4,
+    }
+}
+
+fn components(t: Type) -> usize {
+    match t {
+        Type::Scalar => 1,
+        Type::Vec2 => 2,
+        Type::Vec3 => 3,
+        Type::Vec4 | Type::Mat2 => 4,
+        Type::Mat3 => 9,
+        Type::Mat4 => 16,
+    }
+}
+
+impl<'a> Loader<'a> {
+    fn bad(&self, m: String) -> LoadError {
+        LoadError::invalid(self.file, m)
+    }
+
+    /// Checks accessor `index` (used as `what`) and returns where its data is.
+    fn accessor(
+        &self,
+        index: usize,
+        what: &str,
+        types: &[Type],
+        comps: &[ComponentType],
+    ) -> Result<View<'a>, LoadError> {
+        let root = self.root;
+        let a = root.accessors.get(index).ok_or_else(|| {
+            self.bad(format!(
+                "{what} refers to accessor {index}, but there are {} accessors",
+                root.accessors.len()
+            ))
+        })?;
+        let name = format!("accessor {index} ({what})");
+        let (Checked::Valid(ty), Checked::Valid(json::accessor::GenericComponentType(comp))) =
+            (a.type_, a.component_type)
+        else {
+            return Err(self.bad(format!("{name} has an invalid type or component type")));
+        };
+        if !types.contains(&ty) || !comps.contains(&comp) {
+            return Err(self.bad(format!(
+                "{name} is {ty:?} of {comp:?}, expected {types:?} of one of {comps:?}"
+            )));
+        }
+        if a.sparse.is_some() {
+            return Err(self.bad(format!("{name} is sparse, which is not supported")));
+        }
+        let view_index = a
+            .buffer_view
+            .ok_or_else(|| self.bad(format!("{name} has no buffer view")))?
+            .value();
+        let view = root.buffer_views.get(view_index).ok_or_else(|| {
+            self.bad(format!(
+                "{name} refers to buffer view {view_index}, but there are {} buffer views",
+                root.buffer_views.len()
+            ))
+        })?;
+        let buffer_index = view.buffer.value();
+        let data: &'a [u8] = self.buffers.get(buffer_index).map(|b| b.as_ref()).ok_or_else(|| {
+            self.bad(format!(
+                "buffer view {view_index} refers to buffer {buffer_index}, but there are {} buffers",
+                self.buffers.len()
+            ))
+        })?;
+        let elem = (components(ty) * component_size(comp)) as u64;
+        let stride = view.byte_stride.map(|s| s.0 as u64).unwrap_or(elem);
+        if stride < elem {
+            return Err(self.bad(format!(
+                "buffer view {view_index} has stride {stride}, less than the {elem}-byte elements of {name}"
+            )));
+        }
+        let count = a.count.0;
+        let view_offset = view.byte_offset.map(|o| o.0).unwrap_or(0);
+        let acc_offset = a.byte_offset.map(|o| o.0).unwrap_or(0);
+        let span = if count == 0 {
+            0
+        } else {
+            (count - 1)
+                .checked_mul(stride)
+                .and_then(|s| s.checked_add(elem))
+                .unwrap_or(u64::MAX)
+        };
+        let in_view = acc_offset.saturating_add(span);
+        let start = view_offset.saturating_add(acc_offset);
+        let end = start.saturating_add(span);
+        let have = data.len() as u64;
+        if end > have {
+            return Err(self.bad(format!(
+                "{name} reaches byte {end} of buffer {buffer_index}, which has {have} bytes"
+            )));
+        }
+        let view_end = view_offset.saturating_add(view.byte_length.0);
+        if view_end > have {
+            return Err(self.bad(format!(
+                "buffer view {view_index} reaches byte {view_end} of buffer {buffer_index}, which has {have} bytes"
+            )));
+        }
+        if in_view > view.byte_length.0 {
+            return Err(self.bad(format!(
+                "{name} reaches byte {in_view} of buffer view {view_index}, which has {} bytes",
+                view.byte_length.0
+            )));
+        }
+        // All of these are bounded by data.len() now.
+        let to_usize =
+            |v: u64| usize::try_from(v).map_err(|_| self.bad(format!("{name} is too large")));
+        Ok(View {
+            data,
+            start: to_usize(start)?,
+            stride: to_usize(stride)?,
+            count: to_usize(count)?,
+            component: comp,
+            normalized: a.normalized,
+        })
+    }
+
+    fn mesh(&mut self, mesh_index: usize, world: Mat4) -> Result<(), LoadError> {
+        let root = self.root;
+        let file = self.file;
+        let mesh = root.meshes.get(mesh_index).ok_or_else(|| {
+            self.bad(format!(
+                "a node refers to mesh {mesh_index}, but there are {} meshes",
+                root.meshes.len()
+            ))
+        })?;
+        let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+        let flip = world.determinant() < 0.0;
+        for (pi, prim) in mesh.primitives.iter().enumerate() {
+            let place = format!("mesh {mesh_index} primitive {pi}");
+            let mode = match prim.mode {
+                Checked::Valid(m) => m,
+                Checked::Invalid => {
+                    return Err(self.bad(format!("{place} has an invalid mode")));
+                }
+            };
+            if !matches!(
+                mode,
+                Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+            ) {
+                self.warnings.push(format!(
+                    "{file}: {place} draws {mode:?}, not triangles; skipped"
+                ));
+                continue;
+            }
+            if prim.targets.as_ref().is_some_and(|t| !t.is_empty()) {
+                self.warnings.push(format!(
+                    "{file}: {place} has morph targets; they are ignored"
+                ));
+            }
+            let attr = |s: Semantic| prim.attributes.get(&Checked::Valid(s)).map(|a| a.value());
+            let Some(pos_index) = attr(Semantic::Positions) else {
+                return Err(self.bad(format!("{place} has no POSITION attribute")));
+            };
+            let f32_only = [ComponentType::F32];
+            let pos = self.accessor(
+                pos_index,
+                &format!("POSITION of {place}"),
+                &[Type::Vec3],
+                &f32_only,
+            )?;
+            let n = pos.count;
+            let mut out = Mesh {
+                positions: (0..n)
+                    .map(|i| {
+                        let p = Vec3::new(pos.float(i, 0), pos.float(i, 1), pos.float(i, 2));
+                        world.transform_point3(p)
+                    })
+                    .collect(),
+                ..Mesh::default()
+            };
+            if let Some(ni) = attr(Semantic::Normals) {
+                let nv =
+                    self.accessor(ni, &format!("NORMAL of {place}"), &[Type::Vec3], &f32_only)?;
+                if nv.count != n {
+                    return Err(self.bad(format!(
+                        "accessor {ni} (NORMAL of {place}) has {} elements, POSITION has {n}",
+                        nv.count
+                    )));
+                }
+                out.normals = (0..n)
+                    .map(|i| {
+                        let v = Vec3::new(nv.float(i, 0), nv.float(i, 1), nv.float(i, 2));
+                        (normal_matrix * v).normalize_or_zero()
+                    })
+                    .collect();
+            }
+            if let Some(ti) = attr(Semantic::TexCoords(0)) {
+                let what = format!("TEXCOORD_0 of {place}");
+                let tv = self.accessor(
+                    ti,
+                    &what,
+                    &[Type::Vec2],
+                    &[ComponentType::F32, ComponentType::U8, ComponentType::U16],
+                )?;
+                if tv.count != n {
+                    return Err(self.bad(format!(
+                        "accessor {ti} ({what}) has {} elements, POSITION has {n}",
+                        tv.count
+                    )));
+                }
+                if tv.component != ComponentType::F32 && !tv.normalized {
+                    return Err(self.bad(format!(
+                        "accessor {ti} ({what}) has integer components that are not normalized"
+                    )));
+                }
+                out.texcoords = (0..n)
+                    .map(|i| Vec2::new(tv.float(i, 0), tv.float(i, 1)))
+                    .collect();
+            }
+            let order: Vec<u32> = match prim.indices {
+                Some(ii) => {
+                    let ii = ii.value();
+                    let what = format!("indices of {place}");
+                    let iv = self.accessor(
+                        ii,
+                        &what,
+                        &[Type::Scalar],
+                        &[ComponentType::U8, ComponentType::U16, ComponentType::U32],
+                    )?;
+                    let mut order = Vec::with_capacity(iv.count);
+                    for k in 0..iv.count {
+                        let v = iv.index(k).unwrap_or(u32::MAX);
+                        if v as usize >= n {
+                            return Err(self.bad(format!(
+                                "accessor {ii} ({what}) element {k} is {v}, but POSITION has {n} {}",
+                                plural(n as u64, "vertex", "vertices")
+                            )));
+                        }
+                        order.push(v);
+                    }
+                    order
+                }
+                None => (0..n as u32).collect(),
+            };
+            out.triangles = triangles(mode, &order);
+            if mode == Mode::Triangles && order.len() % 3 != 0 {
+                self.warnings.push(format!(
+                    "{file}: {place} has {} indices, not a multiple of 3; the last {} ignored",
+                    order.len(),
+                    order.len() % 3
+                ));
+            }
+            if flip {
+                for t in &mut out.triangles {
+                    t.swap(1, 2);
+                }
+            }
+            let material = match prim.material {
+                None => None,
+                Some(m) => Some(self.material(m.value())?),
+            };
+            let name = mesh
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("mesh {mesh_index}"));
+            let name = if mesh.primitives.len() > 1 {
+                format!("{name} primitive {pi}")
+            } else {
+                name
+            };
+            self.parts.push(checked_part(file, name, out, material)?);
+        }
+        Ok(())
+    }
+
+    fn material(&mut self, index: usize) -> Result<Material, LoadError> {
+        let m = self.root.materials.get(index).ok_or_else(|| {
+            self.bad(format!(
+                "a primitive refers to material {index}, but there are {} materials",
+                self.root.materials.len()
+            ))
+        })?;
+        let pbr = &m.pbr_metallic_roughness;
+        if pbr.base_color_texture.is_some() && !self.warned_texture {
+            self.warned_texture = true;
+            self.warnings.push(format!(
+                "{}: base color textures are ignored; materials use baseColorFactor",
+                self.file
+            ));
+        }
+        Ok(pbr_to_material(
+            Vec4::from_array(pbr.base_color_factor.0),
+            pbr.metallic_factor.0,
+            pbr.roughness_factor.0,
+            Vec3::from_array(m.emissive_factor.0),
+        ))
+    }
+}
+
+/// The Blinn-Phong approximation of a metallic-roughness material (see the module doc).
+pub fn pbr_to_material(base: Vec4, metallic: f32, roughness: f32, emissive: Vec3) -> Material {
+    let metallic = if metallic.is_nan() {
+        1.0
+    } else {
+        metallic.clamp(0.0, 1.0)
+    };
+    let roughness = if roughness.is_nan() {
+        1.0
+    } else {
+        roughness.clamp(0.0, 1.0)
+    };
+    let rgb = base.truncate();
+    let diffuse = (rgb * (1.0 - metallic)).extend(base.w);
+    let specular = Vec3::splat(0.04).lerp(rgb, metallic).extend(1.0);
+    let alpha = roughness * roughness;
+    let shininess = 2.0 / (alpha * alpha) - 2.0;
+    let shininess = if shininess.is_nan() {
+        128.0
+    } else {
+        shininess.clamp(0.0, 128.0)
+    };
+    Material {
+        ambient: diffuse.truncate().extend(1.0),
+        diffuse,
+        specular,
+        emission: emissive.extend(1.0),
+        shininess,
+    }
+}
+
+/// Triangles of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN vertex sequence.
+fn triangles(mode: Mode, order: &[u32]) -> Vec<[u32; 3]> {
+    match mode {
+        Mode::TriangleStrip => order
+            .windows(3)
+            .enumerate()
+            .filter_map(|(k, w)| match *w {
+                [a, b, c] if k % 2 == 0 => Some([a, b, c]),
+                [a, b, c] => Some([b, a, c]),
+                _ => None,
+            })
+            .collect(),
+        Mode::TriangleFan => match order.split_first() {
+            Some((&first, rest)) => rest
+                .windows(2)
+                .filter_map(|w| match *w {
+                    [b, c] => Some([first, b, c]),
+                    _ => None,
+                })
+                .collect(),
+            None => Vec::new(),
+        },
+        _ => order
+            .chunks_exact(3)
+            .filter_map(|c| match *c {
+                [a, b, c] => Some([a, b, c]),
+                _ => None,
+            })
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A GLB with one triangle (u16 indices) under a node that scales by 2 and
+    /// translates by (10, 0, 0), inside a parent node that translates by (0, 5, 0).
+    /// `position_count` is what the POSITION accessor declares (3 is honest).
+    fn glb(position_count: u32, edit: &dyn Fn(String) -> String) -> Vec<u8> {
+        let mut bin = Vec::new();
+        for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+            for c in p {
+                bin.extend(c.to_le_bytes());
+            }
+        }
+        for n in [[0.0f32, 0.0, 1.0]; 3] {
+            for c in n {
+                bin.extend(c.to_le_bytes());
+            }
+        }
+        for i in [0u16, 1, 2] {
+            bin.extend(i.to_le_bytes());
+        }
+        bin.extend([0, 0]); // pad to 4
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+            "nodes":[{{"children":[1],"translation":[0,5,0]}},{{"mesh":0,"scale":[2,2,2],"translation":[10,0,0]}}],
+            "meshes":[{{"name":"tri","primitives":[{{"attributes":{{"POSITION":0,"NORMAL":1}},"indices":2,"material":0}}]}}],
+            "materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[1,0.5,0,1],"metallicFactor":0,"roughnessFactor":0.5}},"emissiveFactor":[0.1,0,0]}}],
+            "buffers":[{{"byteLength":{len}}}],
+            "bufferViews":[{{"buffer":0,"byteLength":72}},{{"buffer":0,"byteOffset":72,"byteLength":6}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":{position_count},"type":"VEC3"}},
+                {{"bufferView":0,"byteOffset":36,"componentType":5126,"count":3,"type":"VEC3"}},
+                {{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}}]}}"#,
+            len = bin.len()
+        );
+        let mut json = edit(json).into_bytes();
+        while json.len() % 4 != 0 {
+            json.push(b' ');
+        }
+        let total = 12 + 8 + json.len() + 8 + bin.len();
+        let mut out = Vec::new();
+        out.extend(b"glTF");
+        out.extend(2u32.to_le_bytes());
+        out.extend((total as u32).to_le_bytes());
+        out.extend((json.len() as u32).to_le_bytes());
+        out.extend(b"JSON");
+        out.extend(json);
+        out.extend((bin.len() as u32).to_le_bytes());
+        out.extend(b"BIN\0");
+        out.extend(bin);
+        out
+    }
+
+    fn same(j: String) -> String {
+        j
+    }
+
+    #[test]
+    fn glb_with_u16_indices_and_node_transforms() {
+        let m = parse(&glb(3, &same), "t.glb", None).unwrap();
+        assert_eq!(m.parts.len(), 1);
+        let p = &m.parts[0];
+        assert_eq!(p.name, "tri");
+        assert_eq!(
+            p.mesh.positions,
+            vec![
+                Vec3::new(10.0, 5.0, 0.0),
+                Vec3::new(12.0, 5.0, 0.0),
+                Vec3::new(10.0, 7.0, 0.0)
+            ]
+        );
+        assert_eq!(p.mesh.normals, vec![Vec3::Z; 3]);
+        assert!(p.mesh.texcoords.is_empty());
+        assert_eq!(p.mesh.triangles, vec![[0, 1, 2]]);
+        let mat = p.material.unwrap();
+        assert_eq!(mat.diffuse, Vec4::new(1.0, 0.5, 0.0, 1.0));
+        assert_eq!(mat.ambient, Vec4::new(1.0, 0.5, 0.0, 1.0));
+        assert!((mat.specular.truncate() - Vec3::splat(0.04)).length() < 1e-6);
+        assert_eq!(mat.emission, Vec4::new(0.1, 0.0, 0.0, 1.0));
+        // roughness 0.5: alpha 0.25, 2 / 0.0625 - 2 = 30
+        assert!((mat.shininess - 30.0).abs() < 1e-4, "{}", mat.shininess);
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    }
+
+    #[test]
+    fn accessor_beyond_its_buffer_is_an_error_naming_it() {
+        let e = parse(&glb(1000, &same), "x.glb", None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "x.glb: accessor 0 (POSITION of mesh 0 primitive 0) reaches byte 12000 of buffer 0, \
+             which has 80 bytes"
+        );
+        // inside the buffer but beyond its view
+        let short_view = |j: String| j.replacen(r#""byteLength":72"#, r#""byteLength":30"#, 1);
+        let e = parse(&glb(3, &short_view), "x.glb", None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "x.glb: accessor 0 (POSITION of mesh 0 primitive 0) reaches byte 36 of buffer view 0, \
+             which has 30 bytes"
+        );
+        // an index out of range
+        let bad_index = |j: String| {
+            j.replacen(
+                r#""count":3,"type":"SCALAR""#,
+                r#""count":2,"type":"SCALAR""#,
+                1,
+            )
+            .replacen(
+                r#""count":3,"type":"VEC3"},"#,
+                r#""count":1,"type":"VEC3"},"#,
+                1,
+            )
+        };
+        let e = parse(&glb(1, &|j| bad_index(j)), "x.glb", None).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("element 1 is 1, but POSITION has 1 vertex"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn mirroring_transform_flips_winding_and_normals_use_inverse_transpose() {
+        let mirror = |j: String| j.replace(r#""scale":[2,2,2]"#, r#""scale":[-1,4,1]"#);
+        let b = glb(3, &mirror);
+        let m = parse(&b, "m.glb", None).unwrap();
+        let mesh = &m.parts[0].mesh;
+        assert_eq!(mesh.triangles, vec![[0, 2, 1]]);
+        assert!((mesh.normals[0] - Vec3::Z).length() < 1e-6);
+        assert_eq!(mesh.positions[1], Vec3::new(9.0, 5.0, 0.0));
+    }
+
+    #[test]
+    fn gltf_json_with_data_uri_and_external_buffer() {
+        // a fan of 4 vertices, not indexed, positions in an external file and
+        // texcoords in a data URI
+        let positions: Vec<u8> = [
+            [0.0f32, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ]
+        .iter()
+        .flatten()
+        .flat_map(|c| c.to_le_bytes())
+        .collect();
+        let uv: Vec<u8> = [0u16, 0, 65535, 0, 65535, 65535, 0, 65535]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let path = super::super::temp_path("fan.gltf");
+        let dir = path.parent().unwrap();
+        std::fs::write(dir.join("fan data.bin"), &positions).unwrap();
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"TEXCOORD_0":1}},"mode":6}}]}}],
+            "buffers":[{{"byteLength":48,"uri":"fan%20data.bin"}},{{"byteLength":16,"uri":"data:application/octet-stream;base64,{}"}}],
+            "bufferViews":[{{"buffer":0,"byteLength":48}},{{"buffer":1,"byteLength":16}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"}},
+                {{"bufferView":1,"componentType":5123,"normalized":true,"count":4,"type":"VEC2"}}]}}"#,
+            base64::encode(&uv)
+        );
+        std::fs::write(&path, &json).unwrap();
+        let m = super::super::load_model(&path).unwrap();
+        let mesh = &m.parts[0].mesh;
+        assert_eq!(m.parts[0].name, "mesh 0");
+        assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+        assert_eq!(mesh.texcoords[2], Vec2::ONE);
+        assert!(mesh.normals.is_empty());
+        // without a directory the external buffer is an error
+        let e = parse(json.as_bytes(), "fan.gltf", None).unwrap_err();
+        assert!(
+            e.to_string().contains("external file 'fan%20data.bin'"),
+            "{e}"
+        );
+        // a missing external file is an I/O error naming it
+        let e = parse(
+            json.replace("fan%20data", "nothing").as_bytes(),
+            "fan.gltf",
+            Some(dir),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, LoadError::Io { .. }) && e.to_string().contains("nothing.bin"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn strips_and_fans() {
+        assert_eq!(
+            triangles(Mode::TriangleStrip, &[0, 1, 2, 3, 4]),
+            vec![[0, 1, 2], [2, 1, 3], [2, 3, 4]]
+        );
+        assert_eq!(
+            triangles(Mode::TriangleFan, &[0, 1, 2, 3]),
+            vec![[0, 1, 2], [0, 2, 3]]
+        );
+        assert_eq!(triangles(Mode::Triangles, &[0, 1, 2, 3]), vec![[0, 1, 2]]);
+    }
+
+    #[test]
+    fn pbr_mapping() {
+        let m = pbr_to_material(Vec4::new(0.5, 0.5, 0.5, 0.8), 1.0, 0.0, Vec3::ZERO);
+        assert_eq!(m.diffuse, Vec4::new(0.0, 0.0, 0.0, 0.8));
+        assert_eq!(m.specular, Vec4::new(0.5, 0.5, 0.5, 1.0));
+        assert_eq!(m.shininess, 128.0);
+        let m = pbr_to_material(Vec4::ONE, 0.0, 1.0, Vec3::ZERO);
+        assert_eq!(m.shininess, 0.0);
+    }
+
+    #[test]
+    fn bad_references_and_garbage_are_errors_not_panics() {
+        let e = parse(&glb(3, &same), "x.glb", None).map(|_| ());
+        assert!(e.is_ok());
+        let b = glb(3, &same);
+        for len in 0..b.len() {
+            let _ = parse(b.get(..len).unwrap(), "g.glb", None);
+        }
+        let mut flipped = b.clone();
+        for i in 0..flipped.len() {
+            flipped[i] ^= 0x5A;
+            let _ = parse(&flipped, "g.glb", None);
+            flipped[i] ^= 0x5A;
+        }
+        let mut b = glb(3, &same);
+        b[8..12].copy_from_slice(&4u32.to_le_bytes());
+        assert!(parse(&b, "g.glb", None).is_err());
+        let e = parse(br#"{"asset":{"version":"2.0"},"scene":3}"#, "s.gltf", None).unwrap_err();
+        assert!(e.to_string().contains("default scene is 3"), "{e}");
+        let e = parse(b"{", "s.gltf", None).unwrap_err();
+        assert!(
+            e.to_string().starts_with("s.gltf: not a valid glTF file"),
+            "{e}"
+        );
+    }
+}
