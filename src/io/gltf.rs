@@ -14,7 +14,7 @@
 //! The nodes of the default scene (`scene`, else scene 0; with no scene at all, every
 //! mesh untransformed, with a warning), with their transforms (`matrix` or TRS)
 //! composed down the hierarchy. Every primitive of mode TRIANGLES, TRIANGLE_STRIP or
-//! TRIANGLE_FAN becomes a [`Part`](super::Part) named after its mesh: POSITION (float
+//! TRIANGLE_FAN becomes a [`Part`] named after its mesh: POSITION (float
 //! VEC3, required), NORMAL (float VEC3), TEXCOORD_0 (float, or normalized unsigned
 //! byte/short, VEC2), and indices of u8, u16 or u32 (or none: the vertices in order).
 //! Positions are transformed by the node's world matrix, normals by the inverse

@@ -320,6 +320,25 @@ mod shared_meshes {
             for w in &m.warnings {
                 println!("    warning: {w}");
             }
+            // Winding consistency: a directed edge used twice means two neighbours
+            // disagree about which side is the front.
+            for p in &m.parts {
+                let mut seen = std::collections::HashSet::new();
+                let (mut edges, mut clashes) = (0usize, 0usize);
+                for t in &p.mesh.triangles {
+                    for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                        edges += 1;
+                        if !seen.insert((a, b)) {
+                            clashes += 1;
+                        }
+                    }
+                }
+                let b = p.mesh.bounds();
+                println!(
+                    "    part '{}': {clashes} of {edges} directed edges repeated; bounds {b:?}",
+                    p.name
+                );
+            }
         }
     }
 }

@@ -19,7 +19,7 @@
 //!   negative (relative) indices referring to elements defined earlier in the file;
 //!   polygons are triangulated as fans;
 //! - `g` and `o` name the part the following faces belong to, `usemtl` its material;
-//!   faces with the same name and material form one [`Part`] wherever they are;
+//!   faces with the same name and material form one [`Part`](super::Part) wherever they are;
 //! - `mtllib` names MTL files (whitespace-separated; names with spaces are not
 //!   supported), read through the caller's loader; one that cannot be read is a warning;
 //! - `s`, `l`, `p` and the free-form geometry statements are ignored (points and lines
