@@ -863,6 +863,25 @@ mod tests {
     }
 
     #[test]
+    fn base_color_texture_is_ignored_with_a_warning() {
+        let textured = |j: String| {
+            j.replace(
+                r#""metallicFactor":0"#,
+                r#""metallicFactor":0,"baseColorTexture":{"index":0}"#,
+            )
+        };
+        let m = parse(&glb(3, &textured), "t.glb", None).unwrap();
+        assert!(m.parts[0].material.is_some());
+        assert!(
+            m.warnings
+                .iter()
+                .any(|w| w.contains("base color textures are ignored")),
+            "{:?}",
+            m.warnings
+        );
+    }
+
+    #[test]
     fn strips_and_fans() {
         assert_eq!(
             triangles(Mode::TriangleStrip, &[0, 1, 2, 3, 4]),

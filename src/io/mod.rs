@@ -338,6 +338,9 @@ mod shared_meshes {
                     "    part '{}': {clashes} of {edges} directed edges repeated; bounds {b:?}",
                     p.name
                 );
+                if let Some(mat) = &p.material {
+                    println!("    material {mat:?}");
+                }
             }
         }
     }

@@ -21,7 +21,8 @@
 //! - `g` and `o` name the part the following faces belong to, `usemtl` its material;
 //!   faces with the same name and material form one [`Part`](super::Part) wherever they are;
 //! - `mtllib` names MTL files (whitespace-separated; names with spaces are not
-//!   supported), read through the caller's loader; one that cannot be read is a warning;
+//!   supported), read through the caller's loader; one that cannot be read is a warning,
+//!   one that cannot be parsed an error naming the MTL (as `mtllib` spells it) and line;
 //! - `s`, `l`, `p` and the free-form geometry statements are ignored (points and lines
 //!   with a warning); a trailing `\` continues a statement on the next line.
 //!
