@@ -413,8 +413,9 @@ pub fn shade(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Ve
     }
 }
 
+// max/min rather than clamp: NaN from a degenerate input becomes 0, not NaN.
+#[allow(clippy::manual_clamp)]
 fn clamp01(v: Vec3) -> Vec3 {
-    // max/min rather than clamp: NaN from a degenerate input becomes 0, not NaN.
     Vec3::new(
         v.x.max(0.0).min(1.0),
         v.y.max(0.0).min(1.0),
