@@ -16,6 +16,7 @@ pub mod compare;
 pub mod generate;
 pub mod image;
 pub mod lighting;
+pub mod materials;
 pub mod mesh;
 pub mod render;
 pub mod scene;
