@@ -20,6 +20,7 @@ pub mod materials;
 pub mod mesh;
 pub mod render;
 pub mod scene;
+pub mod scene_file;
 
 pub use image::Image;
 pub use lighting::{Light, LightModel, Material, Specular};
