@@ -21,10 +21,12 @@ pub mod generate;
 pub mod image;
 pub mod io;
 pub mod lighting;
+pub mod materials;
 pub mod mesh;
 pub mod optics;
 pub mod render;
 pub mod scene;
+pub mod scene_file;
 
 pub use image::Image;
 pub use lighting::{Light, LightModel, Material, Specular};
