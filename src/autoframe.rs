@@ -72,14 +72,27 @@ pub fn bounding_sphere(objects: &[Object]) -> Option<(DVec3, f64)> {
             }
         }
     }
-    let radius = if radius > 0.0 && radius.is_finite() { radius } else { 1.0 };
+    let radius = if radius > 0.0 && radius.is_finite() {
+        radius
+    } else {
+        1.0
+    };
     Some((center, radius))
 }
 
 /// A camera that sees the sphere (center, radius) whole from `orbit`, with a vertical
 /// field of view `fovy_deg`, for an image of the given aspect (width / height).
-pub fn orbit_camera(center: DVec3, radius: f64, orbit: &Orbit, fovy_deg: f64, aspect: f64) -> Camera {
-    let (az, el) = (orbit.azimuth_deg.to_radians(), orbit.elevation_deg.to_radians());
+pub fn orbit_camera(
+    center: DVec3,
+    radius: f64,
+    orbit: &Orbit,
+    fovy_deg: f64,
+    aspect: f64,
+) -> Camera {
+    let (az, el) = (
+        orbit.azimuth_deg.to_radians(),
+        orbit.elevation_deg.to_radians(),
+    );
     let dir = DVec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
     // the half-angle that limits: vertical, or horizontal for a tall image
     let half_v = (fovy_deg.to_radians() / 2.0).clamp(1e-3, 1.55);
@@ -88,7 +101,11 @@ pub fn orbit_camera(center: DVec3, radius: f64, orbit: &Orbit, fovy_deg: f64, as
     let distance = orbit.distance.unwrap_or(fit).max(1e-9);
     let eye = center + dir * distance;
     // keep up = +y unless looking straight down or up
-    let up = if dir.cross(DVec3::Y).length() < 1e-6 { DVec3::Z } else { DVec3::Y };
+    let up = if dir.cross(DVec3::Y).length() < 1e-6 {
+        DVec3::Z
+    } else {
+        DVec3::Y
+    };
     let near = (distance - radius * 1.5).max(distance * 1e-3);
     let far = distance + radius * 1.5;
     Camera {
@@ -144,7 +161,13 @@ pub fn framed_scene(
         })
         .collect();
     let (center, radius) = bounding_sphere(&objects).unwrap_or((DVec3::ZERO, 1.0));
-    let camera = orbit_camera(center, radius, orbit, fovy_deg, width as f64 / height.max(1) as f64);
+    let camera = orbit_camera(
+        center,
+        radius,
+        orbit,
+        fovy_deg,
+        width as f64 / height.max(1) as f64,
+    );
     let lights = default_lights(&camera);
     Scene {
         width,
@@ -168,18 +191,31 @@ mod tests {
     #[test]
     fn the_framed_sphere_projects_inside_the_view() {
         let mesh = Mesh {
-            positions: vec![Vec3::new(10.0, 0.0, 0.0), Vec3::new(12.0, 0.0, 0.0), Vec3::new(10.0, 2.0, 0.0)],
+            positions: vec![
+                Vec3::new(10.0, 0.0, 0.0),
+                Vec3::new(12.0, 0.0, 0.0),
+                Vec3::new(10.0, 2.0, 0.0),
+            ],
             triangles: vec![[0, 1, 2]],
             ..Default::default()
         };
-        let s = framed_scene(vec![(Arc::new(mesh), None)], 200, 100, Shading::Phong, &Orbit::default(), 40.0);
+        let s = framed_scene(
+            vec![(Arc::new(mesh), None)],
+            200,
+            100,
+            Shading::Phong,
+            &Orbit::default(),
+            40.0,
+        );
         let (c, r) = bounding_sphere(&s.objects).unwrap();
         assert!((c - DVec3::new(11.0, 1.0, 0.0)).length() < 1e-9);
         assert!((r - 2f64.sqrt()).abs() < 1e-6);
         let vp = s.projection_matrix() * s.camera.view();
         for p in [c + DVec3::X * r, c - DVec3::Y * r, c + DVec3::Z * r] {
             let q = vp * p.extend(1.0);
-            assert!((q.x / q.w).abs() <= 1.0 && (q.y / q.w).abs() <= 1.0 && (q.z / q.w).abs() <= 1.0);
+            assert!(
+                (q.x / q.w).abs() <= 1.0 && (q.y / q.w).abs() <= 1.0 && (q.z / q.w).abs() <= 1.0
+            );
         }
         assert_eq!(s.lights.len(), 2);
         assert!(default_material().energy_excess().is_empty());

@@ -649,6 +649,29 @@ pub fn case_size(case: &Case) -> (u32, u32) {
     (case.scene.width, case.scene.height)
 }
 
+/// Reads a case file and its mesh from disk. A mesh path is relative to the suite
+/// root, the parent of the directory that holds the case file.
+pub fn load_case_file(path: &std::path::Path) -> Result<(Case, Mesh), CaseError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| CaseError {
+        file: file.clone(),
+        message: format!("cannot read: {e}"),
+    })?;
+    let case = parse_case(&text, &file)?;
+    let root = std::fs::canonicalize(path)
+        .ok()
+        .and_then(|p| p.parent()?.parent().map(|p| p.to_path_buf()))
+        .unwrap_or_else(|| std::path::PathBuf::from(".."));
+    let mesh = load_case_mesh(&case, |rel| {
+        let p = root.join(rel);
+        std::fs::read_to_string(&p).map_err(|e| CaseError {
+            file: p.display().to_string(),
+            message: format!("cannot read mesh: {e}"),
+        })
+    })?;
+    Ok((case, mesh))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -735,27 +758,4 @@ mod tests {
         let e = parse_case_obj("vt 0 0\n", "m.obj").unwrap_err();
         assert!(e.to_string().contains("unsupported statement 'vt'"));
     }
-}
-
-/// Reads a case file and its mesh from disk. A mesh path is relative to the suite
-/// root, the parent of the directory that holds the case file.
-pub fn load_case_file(path: &std::path::Path) -> Result<(Case, Mesh), CaseError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| CaseError {
-        file: file.clone(),
-        message: format!("cannot read: {e}"),
-    })?;
-    let case = parse_case(&text, &file)?;
-    let root = std::fs::canonicalize(path)
-        .ok()
-        .and_then(|p| p.parent()?.parent().map(|p| p.to_path_buf()))
-        .unwrap_or_else(|| std::path::PathBuf::from(".."));
-    let mesh = load_case_mesh(&case, |rel| {
-        let p = root.join(rel);
-        std::fs::read_to_string(&p).map_err(|e| CaseError {
-            file: p.display().to_string(),
-            message: format!("cannot read mesh: {e}"),
-        })
-    })?;
-    Ok((case, mesh))
 }

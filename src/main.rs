@@ -7,7 +7,10 @@ mod cli;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Parser;
-use cli::args::{BenchArgs, BrdfCommand, Cli, Command, CompareArgs, CullArg, NormalsArg, RenderArgs, ShadingArg, SpecularArg};
+use cli::args::{
+    BenchArgs, BrdfCommand, Cli, Command, CompareArgs, CullArg, NormalsArg, RenderArgs, ShadingArg,
+    SpecularArg,
+};
 use glam::DVec3;
 use polyshade::autoframe::{self, Orbit};
 use polyshade::case::{load_case_file, Case};
@@ -42,7 +45,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Command::Render(args) => render_command(args).map(|()| ExitCode::SUCCESS),
+        Command::Render(args) => render_command(*args).map(|()| ExitCode::SUCCESS),
         Command::Bench(args) => bench_command(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => compare_command(args),
         Command::Brdf {
@@ -76,7 +79,12 @@ enum Input {
 fn input_kind(path: Option<&Path>) -> Input {
     match path {
         None => Input::Builtin,
-        Some(p) => match p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some(p) => match p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
             Some("json") => Input::Case,
             Some("toml") => Input::SceneFile,
             _ => Input::Mesh,
@@ -168,14 +176,16 @@ fn case_scene(case: &Case, mesh: Mesh, args: &RenderArgs) -> Result<Scene> {
         || args.shading.is_some()
         || args.specular.is_some()
         || args.eye.is_some()
-        || args.lights.len() > 0
+        || !args.lights.is_empty()
         || args.material.is_some()
         || args.two_sided
         || args.local_viewer
         || args.cull.is_some()
         || args.background.is_some();
     if changes_state {
-        bail!("a conformance case fixes the whole GL state: only -o, --aa and --threads apply to it");
+        bail!(
+            "a conformance case fixes the whole GL state: only -o, --aa and --threads apply to it"
+        );
     }
     Ok(case.scene(Arc::new(mesh)))
 }
@@ -201,10 +211,13 @@ fn prepare_mesh(mut mesh: Mesh, normals: NormalsArg) -> Mesh {
 fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
     let model = polyshade::io::load_model(path).map_err(|e| anyhow!("{e}"))?;
     for w in &model.warnings {
-        warn(&format!("{}: {w}", path.display()));
+        warn(w);
     }
     if model.triangle_count() == 0 {
-        warn(&format!("{}: the mesh has no faces; the image shows only the background", path.display()));
+        warn(&format!(
+            "{}: the mesh has no faces; the image shows only the background",
+            path.display()
+        ));
     }
     Ok(model
         .parts
@@ -228,7 +241,8 @@ fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
 }
 
 fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let file = path.display().to_string();
     let mut desc = polyshade::scene_file::parse(&text, &file).map_err(|e| anyhow!("{e}"))?;
     if let Some((w, h)) = args.size {
@@ -272,14 +286,21 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Result<(
         };
     }
     if !bare && (args.azimuth.is_some() || args.elevation.is_some() || args.distance.is_some()) {
-        let (center, radius) = autoframe::bounding_sphere(&scene.objects).unwrap_or((DVec3::ZERO, 1.0));
+        let (center, radius) =
+            autoframe::bounding_sphere(&scene.objects).unwrap_or((DVec3::ZERO, 1.0));
         let fov = args.fov.unwrap_or(35.0);
         let orbit = Orbit {
             azimuth_deg: args.azimuth.unwrap_or(35.0),
             elevation_deg: args.elevation.unwrap_or(25.0),
             distance: args.distance,
         };
-        scene.camera = autoframe::orbit_camera(center, radius, &orbit, fov, scene.width as f64 / scene.height as f64);
+        scene.camera = autoframe::orbit_camera(
+            center,
+            radius,
+            &orbit,
+            fov,
+            scene.width as f64 / scene.height as f64,
+        );
     }
     if args.eye.is_some() || args.center.is_some() || args.up.is_some() {
         if let Some(e) = args.eye {
@@ -295,13 +316,18 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Result<(
         if f.length() == 0.0 {
             bail!("--eye and --center must differ");
         }
-        if f.normalize().cross(scene.camera.up.normalize_or_zero()).length() < 1e-9 {
+        if f.normalize()
+            .cross(scene.camera.up.normalize_or_zero())
+            .length()
+            < 1e-9
+        {
             bail!("--up must not be parallel to the view direction");
         }
         // keep the whole scene between near and far
-        if let (Some((c, r)), Projection::Perspective { fovy_deg, .. }) =
-            (autoframe::bounding_sphere(&scene.objects), scene.camera.projection)
-        {
+        if let (Some((c, r)), Projection::Perspective { fovy_deg, .. }) = (
+            autoframe::bounding_sphere(&scene.objects),
+            scene.camera.projection,
+        ) {
             let d = (c - scene.camera.eye).length();
             scene.camera.projection = Projection::Perspective {
                 fovy_deg,
@@ -315,7 +341,11 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Result<(
             bail!("--fov must be in (0, 180), got {fov}");
         }
         if let Projection::Perspective { near, far, .. } = scene.camera.projection {
-            scene.camera.projection = Projection::Perspective { fovy_deg: fov, near, far };
+            scene.camera.projection = Projection::Perspective {
+                fovy_deg: fov,
+                near,
+                far,
+            };
         }
     }
     if !args.lights.is_empty() {
@@ -396,7 +426,11 @@ fn bench_command(args: BenchArgs) -> Result<()> {
     }
     times.sort_by(|a, b| a.total_cmp(b));
     let n = times.len();
-    let median = if n % 2 == 1 { times[n / 2] } else { (times[n / 2 - 1] + times[n / 2]) / 2.0 };
+    let median = if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        (times[n / 2 - 1] + times[n / 2]) / 2.0
+    };
     println!("case: {}", case.name);
     println!("frames: {}", n);
     println!("median_ms: {median:.2}");
@@ -428,7 +462,10 @@ fn compare_command(args: CompareArgs) -> Result<ExitCode> {
         }
     };
     let m = cmp.metrics;
-    println!("coverage_mismatch: {} ({:.6})", m.coverage_mismatch, m.coverage_mismatch_fraction);
+    println!(
+        "coverage_mismatch: {} ({:.6})",
+        m.coverage_mismatch, m.coverage_mismatch_fraction
+    );
     println!("interior: {}", m.interior);
     println!("max_diff: {}", m.max_diff);
     println!("p999_diff: {}", m.p999_diff);
@@ -436,7 +473,8 @@ fn compare_command(args: CompareArgs) -> Result<ExitCode> {
     println!("within1: {:.6}", m.within1);
     if let Some(d) = &args.diff {
         let png = cmp.diff_image(&expected, args.amplify).to_png()?;
-        cli::output::write_atomic(d, &png).with_context(|| format!("cannot write {}", d.display()))?;
+        cli::output::write_atomic(d, &png)
+            .with_context(|| format!("cannot write {}", d.display()))?;
     }
     let bars = Bars {
         max_diff: args.max_diff,

@@ -20,7 +20,7 @@ pub struct Cli {
 pub enum Command {
     /// Render a mesh, a scene file (.toml), a conformance case (.json) or, with no
     /// input, the built-in scene, to a PNG.
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Time the rendering of a conformance case (mesh loaded once, frames rendered
     /// into memory).
     Bench(BenchArgs),
@@ -205,7 +205,13 @@ fn numbers(s: &str, n: &[usize]) -> Result<Vec<f32>, String> {
     let v: Result<Vec<f32>, _> = s.split(',').map(|x| x.trim().parse::<f32>()).collect();
     let v = v.map_err(|_| format!("'{s}' is not a list of numbers"))?;
     if !n.contains(&v.len()) {
-        return Err(format!("'{s}': expected {} comma-separated numbers", n.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" or ")));
+        return Err(format!(
+            "'{s}': expected {} comma-separated numbers",
+            n.iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(" or ")
+        ));
     }
     if v.iter().any(|x| !x.is_finite()) {
         return Err(format!("'{s}': numbers must be finite"));
@@ -223,7 +229,12 @@ pub fn parse_color(s: &str) -> Result<Vec4, String> {
     if v.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
         return Err(format!("'{s}': color components must be in [0, 1]"));
     }
-    Ok(Vec4::new(v[0], v[1], v[2], v.get(3).copied().unwrap_or(1.0)))
+    Ok(Vec4::new(
+        v[0],
+        v[1],
+        v[2],
+        v.get(3).copied().unwrap_or(1.0),
+    ))
 }
 
 pub fn parse_shininess(s: &str) -> Result<f32, String> {
@@ -238,8 +249,14 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("'{s}': expected WxH, e.g. 800x600"))?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("'{s}': expected WxH, e.g. 800x600"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("'{s}': expected WxH, e.g. 800x600"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}': expected WxH, e.g. 800x600"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}': expected WxH, e.g. 800x600"))?;
     let max = polyshade::scene::MAX_IMAGE_SIDE;
     if w == 0 || h == 0 || w > max || h > max {
         return Err(format!("'{s}': each side must be in 1..={max}"));
@@ -256,7 +273,9 @@ pub fn parse_light(s: &str) -> Result<polyshade::Light, String> {
             None => Ok(Vec3::ONE),
         }
     };
-    let bad = || format!("'{s}': expected dir:X,Y,Z[:R,G,B], point:X,Y,Z[:R,G,B] or spot:X,Y,Z:DX,DY,DZ:CUTOFF[:R,G,B]");
+    let bad = || {
+        format!("'{s}': expected dir:X,Y,Z[:R,G,B], point:X,Y,Z[:R,G,B] or spot:X,Y,Z:DX,DY,DZ:CUTOFF[:R,G,B]")
+    };
     match parts.first().copied() {
         Some("dir") | Some("directional") if (2..=3).contains(&parts.len()) => {
             let d = parse_vec3(parts[1])?;
@@ -265,7 +284,9 @@ pub fn parse_light(s: &str) -> Result<polyshade::Light, String> {
             }
             Ok(Light::directional(d, color(2)?))
         }
-        Some("point") if (2..=3).contains(&parts.len()) => Ok(Light::point(parse_vec3(parts[1])?, color(2)?)),
+        Some("point") if (2..=3).contains(&parts.len()) => {
+            Ok(Light::point(parse_vec3(parts[1])?, color(2)?))
+        }
         Some("spot") if (4..=5).contains(&parts.len()) => {
             let p = parse_vec3(parts[1])?;
             let d = parse_vec3(parts[2])?;

@@ -17,11 +17,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the output path names no file"))?;
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(io::ErrorKind::InvalidInput, "the output path names no file")
+    })?;
     if path.is_dir() {
-        return Err(io::Error::new(io::ErrorKind::InvalidInput, "the output path is a directory"));
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "the output path is a directory",
+        ));
     }
     let tmp = dir.join(format!(
         ".{}.tmp{}",

@@ -52,7 +52,8 @@ pub fn clip_triangle(
         if d.iter().all(|&d| d < 0.0) {
             return; // entirely outside one plane
         }
-        if d.iter().any(|&d| !(d >= 0.0)) {
+        // NaN counts as outside
+        if d.iter().any(|&d| d.is_nan() || d < 0.0) {
             outside_any = true;
         }
     }

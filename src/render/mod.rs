@@ -125,6 +125,7 @@ impl Frame {
 /// A color in [0, 1] to 8-bit unorm, rounding to nearest (as llvmpipe stores it).
 /// NaN becomes 0.
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
+    #[allow(clippy::manual_clamp)] // max/min: NaN becomes 0 rather than NaN
     let q = |v: f32| (v.max(0.0).min(1.0) * 255.0).round() as u8;
     [q(c.x), q(c.y), q(c.z), q(c.w)]
 }
@@ -235,8 +236,8 @@ pub fn downsample(img: &Image, factor: u32) -> Image {
                 let row = (y * f + dy) * img.width as usize;
                 for dx in 0..f {
                     let p = (row + x * f + dx) * 4;
-                    for c in 0..4 {
-                        sum[c] += img.data[p + c] as u32;
+                    for (c, s) in sum.iter_mut().enumerate() {
+                        *s += img.data[p + c] as u32;
                     }
                 }
             }
@@ -339,7 +340,12 @@ fn vertex_stage(
             Shading::Flat | Shading::FlatProvoking => {}
         }
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
-        (ClipVertex { pos_clip, varyings }, pos_eye, normal_eye, finite)
+        (
+            ClipVertex { pos_clip, varyings },
+            pos_eye,
+            normal_eye,
+            finite,
+        )
     };
     let all: Vec<_> = mesh
         .positions
@@ -392,7 +398,15 @@ fn prepare_object(
         Shading::Phong => 6,
         Shading::Flat | Shading::FlatProvoking => 0,
     };
-    let verts = vertex_stage(object, &normals, &mv, &mvp, &normal_matrix, lighting, two_side);
+    let verts = vertex_stage(
+        object,
+        &normals,
+        &mv,
+        &mvp,
+        &normal_matrix,
+        lighting,
+        two_side,
+    );
 
     let (w, h) = (scene.width, scene.height);
     let guard = ((1u32 << 22) as f32 / w.max(h) as f32 - 1.0).max(1.0);
@@ -413,7 +427,15 @@ fn prepare_object(
             stats.dropped_nonfinite += 1;
             continue;
         }
-        let flat = flat_colors(object, mesh, &idx, &verts, &normal_matrix, lighting, two_side);
+        let flat = flat_colors(
+            object,
+            mesh,
+            &idx,
+            &verts,
+            &normal_matrix,
+            lighting,
+            two_side,
+        );
         let input = idx.map(|i| verts.clip[i]);
         clip_triangle(&input, guard, n_varyings, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
