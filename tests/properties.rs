@@ -180,12 +180,7 @@ fn pixels_inside_a_triangle_fan_are_covered_exactly_once() {
         for i in 0..n {
             let a = ring[i];
             let b = ring[(i + 1) % n];
-            let tri = [center, a, b].map(|(x, y)| WindowVertex {
-                x,
-                y,
-                z: 0.5,
-                inv_w: 1.0,
-            });
+            let tri = [center, a, b].map(|(x, y)| WindowVertex::new(x, y, 0.5, 1.0));
             if let Some(s) = setup(&tri) {
                 scan(&s, [0, 0, w, h], |f| count[(f.y * w + f.x) as usize] += 1);
             }

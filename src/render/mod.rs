@@ -440,19 +440,8 @@ fn prepare_object(
         clip_triangle(&input, guard, n_varyings, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [poly[0], poly[k], poly[k + 1]];
-            let win = sub.map(|v| {
-                let inv_w = 1.0 / v.pos_clip.w;
-                WindowVertex {
-                    x: v.pos_clip.x * inv_w * half_w + half_w,
-                    y: v.pos_clip.y * inv_w * half_h + half_h,
-                    z: v.pos_clip.z * inv_w * 0.5 + 0.5,
-                    inv_w,
-                }
-            });
-            if !win
-                .iter()
-                .all(|v| v.inv_w > 0.0 && v.x.is_finite() && v.y.is_finite())
-            {
+            let win = sub.map(|v| window_vertex(v.pos_clip, half_w, half_h, h));
+            if !win.iter().all(|v| v.inv_w > 0.0) {
                 continue;
             }
             let Some(front_facing) = facing(&win) else {
@@ -491,6 +480,35 @@ fn prepare_object(
         }
     }
     out
+}
+
+/// The viewport transform and snapping, in the arithmetic llvmpipe uses: x and y are
+/// multiplied by 1/w, then scaled and translated with a fused multiply-add. Its
+/// framebuffer has y down, so y is mapped as `-y_ndc * h/2 + h/2` and snapped there;
+/// the snapped value is then turned into GL's y-up fixed point exactly.
+/// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
+fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
+    let inv_w = 1.0 / pos_clip.w;
+    let map = |c: f32, scale: f32, translate: f32| (c * inv_w).mul_add(scale, translate);
+    let x = map(pos_clip.x, half_w, half_w);
+    let y_down = map(-pos_clip.y, half_h, half_h);
+    let z = map(pos_clip.z, 0.5, 0.5);
+    // the guard band keeps |x|, |y| far below 2^31 / 256; anything else is garbage
+    let limit = (1u64 << 30) as f32;
+    if !(x.abs() < limit && y_down.abs() < limit && inv_w.is_finite()) {
+        return WindowVertex {
+            fx: 0,
+            fy: 0,
+            z,
+            inv_w: 0.0,
+        };
+    }
+    WindowVertex {
+        fx: raster::snap(x),
+        fy: ((height as i64) << raster::SUBPIXEL_BITS) - raster::snap(y_down),
+        z,
+        inv_w,
+    }
 }
 
 /// One color per polygon for the flat modes: (front, back).

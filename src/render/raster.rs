@@ -20,21 +20,35 @@ pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// The largest representable depth value (24-bit buffer).
 pub const DEPTH_MAX: u32 = (1 << 24) - 1;
 
-/// A vertex after the viewport transform.
+/// A vertex after the viewport transform and snapping.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindowVertex {
-    /// Window x and y (y up) in pixels.
-    pub x: f32,
-    pub y: f32,
+    /// Window x and y (y up, GL window coordinates) in 1/256 pixel.
+    pub fx: i64,
+    pub fy: i64,
     /// Window depth in [0, 1].
     pub z: f32,
     /// 1 / w_clip, for perspective-correct interpolation.
     pub inv_w: f32,
 }
 
-/// Snaps a window coordinate to the 1/256 pixel grid.
+impl WindowVertex {
+    /// A vertex at window position (x, y), y up, in pixels, snapped.
+    pub fn new(x: f32, y: f32, z: f32, inv_w: f32) -> WindowVertex {
+        WindowVertex {
+            fx: snap(x),
+            fy: snap(y),
+            z,
+            inv_w,
+        }
+    }
+}
+
+/// Snaps a window coordinate to the 1/256 pixel grid, rounding halves to even as
+/// llvmpipe's `lrintf` does (a vertex exactly half-way between two grid points goes
+/// to the even one: rounding it away from zero moved edges across pixel centers).
 pub fn snap(c: f32) -> i64 {
-    (c * ONE as f32).round() as i64
+    (c * ONE as f32).round_ties_even() as i64
 }
 
 /// Converts a window depth in [0, 1] to the 24-bit depth buffer's value.
@@ -60,7 +74,7 @@ pub struct Setup {
 /// facing with GL's default glFrontFace), `Some(false)` clockwise, `None` zero area
 /// after snapping.
 pub fn facing(v: &[WindowVertex; 3]) -> Option<bool> {
-    let area = signed_area2(&v.map(|v| snap(v.x)), &v.map(|v| snap(v.y)));
+    let area = signed_area2(&v.map(|v| v.fx), &v.map(|v| v.fy));
     match area.cmp(&0) {
         std::cmp::Ordering::Greater => Some(true),
         std::cmp::Ordering::Less => Some(false),
@@ -74,8 +88,8 @@ fn signed_area2(x: &[i64; 3], y: &[i64; 3]) -> i64 {
 
 /// Snaps and orients a triangle; `None` when its snapped area is zero.
 pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
-    let mut fx = v.map(|v| snap(v.x));
-    let mut fy = v.map(|v| snap(v.y));
+    let mut fx = v.map(|v| v.fx);
+    let mut fy = v.map(|v| v.fy);
     let mut z = v.map(|v| v.z);
     let mut inv_w = v.map(|v| v.inv_w);
     let mut order = [0, 1, 2];
@@ -228,12 +242,7 @@ mod tests {
     use super::*;
 
     fn wv(x: f32, y: f32) -> WindowVertex {
-        WindowVertex {
-            x,
-            y,
-            z: 0.5,
-            inv_w: 1.0,
-        }
+        WindowVertex::new(x, y, 0.5, 1.0)
     }
 
     fn covered(tri: [WindowVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
@@ -287,6 +296,16 @@ mod tests {
                 assert!((f.weights[0] - 1.0).abs() < 1e-6);
             }
         });
+    }
+
+    #[test]
+    fn snapping_rounds_halves_to_even() {
+        // regression: 936.5 / 256 px rounded away from zero moved a shared edge of the
+        // faceted bench sphere across a pixel center
+        assert_eq!(snap(239736.5 / 256.0), 239736);
+        assert_eq!(snap(239737.5 / 256.0), 239738);
+        assert_eq!(snap(-0.5 / 256.0), 0);
+        assert_eq!(snap(1.25), 320);
     }
 
     #[test]
