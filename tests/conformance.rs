@@ -57,8 +57,26 @@ fn case_files(suite: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn every_case_matches_mesa() {
-    let suite = suite_dir();
-    let files = case_files(&suite);
+    run_suite(
+        &suite_dir(),
+        std::env::var_os("POLYSHADE_CONFORMANCE_DIR").is_none(),
+    );
+}
+
+/// The benchmark scenes whose meshes are generated (1080p, up to a million
+/// triangles), copied from the shared bench suite with Mesa's images.
+#[test]
+fn generated_bench_cases_match_mesa() {
+    run_suite(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bench"),
+        true,
+    );
+}
+
+/// Renders every case of `suite`; `strict` also requires zero coverage mismatch and
+/// a max diff of at most 1 (what the bundled suites reach).
+fn run_suite(suite: &Path, strict: bool) {
+    let files = case_files(suite);
     assert!(!files.is_empty(), "no cases in {}", suite.display());
     let bars = Bars::default();
     let mut failures = Vec::new();
@@ -85,9 +103,9 @@ fn every_case_matches_mesa() {
         }
     }
     println!("{} cases, worst max_diff {worst}", files.len());
-    if std::env::var_os("POLYSHADE_CONFORMANCE_DIR").is_none() {
-        // The bundled suite is held to what a literal implementation of its README
-        // reaches: every case within one level.
+    if strict {
+        // The bundled suites are held to what a literal implementation of the case
+        // format reaches: every case within one level.
         assert!(
             worst <= 1,
             "worst max_diff {worst} > 1 on the bundled suite"
