@@ -20,6 +20,7 @@ pub mod compare;
 pub mod generate;
 pub mod image;
 pub mod io;
+pub mod lanes;
 pub mod lighting;
 pub mod materials;
 pub mod mesh;

@@ -23,6 +23,7 @@
 //!
 //! with `f_i = 1` where `n.L_i > 0`, else 0, and `x^0 = 1`.
 
+use crate::lanes::{Real, V3};
 use glam::{Vec3, Vec4, Vec4Swizzles};
 
 /// An RGBA color, linear, each channel nominally in [0, 1].
@@ -331,13 +332,11 @@ pub fn spot_factor(to_light: Vec3, axis: Vec3, cos_cutoff: Option<f32>, exponent
     }
 }
 
-/// `x^e` with OpenGL's convention `0^0 = 1` (which `powf` already follows).
+/// `x^e` for `x >= 0`, with OpenGL's convention `0^0 = 1`. It is [`Real::pow`]
+/// (`exp2(e log2 x)` with polynomial log2 and exp2, about 1e-6 relative), not
+/// `powf`, so that the SIMD paths give the same bits.
 pub fn power(x: f32, e: f32) -> f32 {
-    if e == 0.0 {
-        1.0
-    } else {
-        x.powf(e)
-    }
+    Real::pow(x.max(0.0), e)
 }
 
 /// Lambert's cosine factor `max(n.L, 0)`.
@@ -369,58 +368,107 @@ pub fn specular_factor(
 ///
 /// A zero normal (a degenerate input) leaves only emission and ambient terms.
 pub fn shade(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Vec3) -> Shade {
-    let ambient_m = material.ambient.xyz();
-    let diffuse_m = material.diffuse.xyz();
-    let specular_m = material.specular.xyz();
-    let v = to_eye(pos_eye, lighting.local_viewer);
-
-    let mut primary = material.emission.xyz() + ambient_m * lighting.scene_ambient;
-    let mut secondary = Vec3::ZERO;
-    for light in &lighting.lights {
-        let (to_light, att) = if light.is_positional() {
-            let d = light.position.xyz() - pos_eye;
-            let dist = d.length();
-            let to_light = if dist > 0.0 { d / dist } else { Vec3::ZERO };
-            (to_light, attenuation(light.attenuation, dist))
-        } else {
-            (light.direction, 1.0)
-        };
-        let spot = spot_factor(
-            to_light,
-            light.spot_direction,
-            light.spot_cos_cutoff,
-            light.spot_exponent,
-        );
-        let k = att * spot;
-        if k == 0.0 {
-            continue;
-        }
-        let ambient = ambient_m * light.ambient;
-        let diffuse = lambert(normal, to_light) * diffuse_m * light.diffuse;
-        let specular = specular_factor(lighting.specular, normal, to_light, v, material.shininess)
-            * specular_m
-            * light.specular;
-        primary += k * (ambient + diffuse);
-        if lighting.separate_specular {
-            secondary += k * specular;
-        } else {
-            primary += k * specular;
-        }
-    }
+    let s = shade_lanes::<f32>(material, lighting, V3::splat(pos_eye), V3::splat(normal));
     Shade {
-        primary: clamp01(primary).extend(material.diffuse.w.clamp(0.0, 1.0)),
-        secondary: clamp01(secondary),
+        primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
+        secondary: Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
     }
 }
 
-// max/min rather than clamp: NaN from a degenerate input becomes 0, not NaN.
-#[allow(clippy::manual_clamp)]
-fn clamp01(v: Vec3) -> Vec3 {
-    Vec3::new(
-        v.x.max(0.0).min(1.0),
-        v.y.max(0.0).min(1.0),
-        v.z.max(0.0).min(1.0),
-    )
+/// [`shade`]'s result for a group of lanes: clamped primary and secondary colors.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadeLanes<R> {
+    pub primary: V3<R>,
+    pub secondary: V3<R>,
+    pub alpha: f32,
+}
+
+/// The lighting equation for several points at once (one per lane of `R`); with
+/// `R = f32` it is [`shade`]. Every lane follows the same operations as the scalar
+/// code, so the SIMD instantiations give the same bits.
+#[inline(always)]
+pub fn shade_lanes<R: Real>(
+    material: &Material,
+    lighting: &Lighting,
+    pos_eye: V3<R>,
+    normal: V3<R>,
+) -> ShadeLanes<R> {
+    let zero = R::splat(0.0);
+    let ambient_m = V3::<R>::splat(material.ambient.xyz());
+    let diffuse_m = material.diffuse.xyz();
+    let specular_m = material.specular.xyz();
+    let shininess = R::splat(material.shininess);
+    let v = if lighting.local_viewer {
+        pos_eye.neg().normalize_or_zero()
+    } else {
+        V3::splat(Vec3::Z)
+    };
+
+    let mut primary = V3::<R>::splat(material.emission.xyz())
+        .add(ambient_m.mul(V3::splat(lighting.scene_ambient)));
+    let mut secondary = V3::splat(Vec3::ZERO);
+    for light in &lighting.lights {
+        let (to_light, att) = if light.is_positional() {
+            let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
+            let dist = d.length();
+            let far = dist.gt(zero);
+            // one reciprocal, three products (as GL implementations normalize)
+            let to_light = V3::select(far, d.scale(R::splat(1.0) / dist), V3::splat(Vec3::ZERO));
+            let k = light.attenuation;
+            let att = R::splat(1.0)
+                / (R::splat(k[0]) + R::splat(k[1]) * dist + R::splat(k[2]) * dist * dist);
+            (to_light, att)
+        } else {
+            (V3::splat(light.direction), R::splat(1.0))
+        };
+        let spot = match light.spot_cos_cutoff {
+            None => R::splat(1.0),
+            Some(cos_cutoff) => {
+                let c = to_light.neg().dot(V3::splat(light.spot_direction));
+                let inside = c.gt(R::splat(cos_cutoff));
+                let f = c.max(zero).pow(R::splat(light.spot_exponent));
+                R::select(inside, f, zero)
+            }
+        };
+        let k = att * spot;
+        let lit = R::not(k.eq(zero));
+        if !R::any(lit) {
+            continue;
+        }
+        let n_dot_l = normal.dot(to_light);
+        let ambient = ambient_m.mul(V3::splat(light.ambient));
+        let diffuse = V3::<R>::splat(diffuse_m)
+            .scale(n_dot_l.max(zero))
+            .mul(V3::splat(light.diffuse));
+        let cosine = match lighting.specular {
+            Specular::BlinnPhong => normal.dot(to_light.add(v).normalize_or_zero()),
+            Specular::Phong => {
+                // r = 2(L.n)n - L
+                let r = normal
+                    .scale(R::splat(2.0) * to_light.dot(normal))
+                    .sub(to_light);
+                r.dot(v)
+            }
+        };
+        let f = cosine.max(zero).pow(shininess);
+        let f = R::select(n_dot_l.gt(zero), f, zero);
+        let specular = V3::<R>::splat(specular_m)
+            .scale(f)
+            .mul(V3::splat(light.specular));
+        let ad = primary.add(ambient.add(diffuse).scale(k));
+        primary = V3::select(lit, ad, primary);
+        let sp = specular.scale(k);
+        if lighting.separate_specular {
+            secondary = V3::select(lit, secondary.add(sp), secondary);
+        } else {
+            primary = V3::select(lit, primary.add(sp), primary);
+        }
+    }
+    ShadeLanes {
+        primary: primary.clamp01(),
+        secondary: secondary.clamp01(),
+        alpha: material.diffuse.w.clamp(0.0, 1.0),
+    }
 }
 
 #[cfg(test)]

@@ -65,6 +65,7 @@ fn warn(message: &str) {
 fn options(threads: Option<u32>) -> RenderOptions {
     RenderOptions {
         threads: threads.map(|t| t as usize),
+        scalar_only: false,
     }
 }
 
@@ -412,7 +413,10 @@ fn bench_command(args: BenchArgs) -> Result<()> {
     let (case, mesh) = load_case_file(&args.case).map_err(|e| anyhow!("{e}"))?;
     let triangles = mesh.triangle_count();
     let scene = case.scene(Arc::new(mesh));
-    let opts = options(args.threads);
+    let opts = RenderOptions {
+        scalar_only: args.scalar,
+        ..options(args.threads)
+    };
     let mut times = Vec::with_capacity(args.frames as usize);
     let mut pixels = 0;
     for i in 0..args.frames + 2 {

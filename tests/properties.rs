@@ -8,6 +8,7 @@ use polyshade::scene::{Camera, Object, Projection, Scene, Shading};
 use polyshade::Mesh;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
+use std::path::Path;
 use std::sync::Arc;
 
 fn rng(seed: u64) -> Pcg64 {
@@ -313,6 +314,67 @@ fn two_lights_light_as_the_sum_of_each() {
                 iab.data[k],
                 ia.data[k],
                 ib.data[k]
+            );
+        }
+    }
+}
+
+/// The SIMD fragment path and the scalar reference give the same bytes, at every
+/// thread count, on scenes that use every lighting feature.
+#[test]
+fn simd_and_threads_give_the_scalar_bytes() {
+    use polyshade::render::{render_with, RenderOptions};
+    let mut r = rng(23);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/conformance/cases");
+    let mut scenes = Vec::new();
+    for name in [
+        "eight_lights_mixed",
+        "spot_phong",
+        "twoside_box_phong",
+        "grid_shiny_local_phong",
+        "three_lights_separate_specular",
+        "torus_point_atten_local",
+    ] {
+        let (case, mesh) =
+            polyshade::case::load_case_file(&dir.join(format!("{name}.json"))).unwrap();
+        scenes.push(case.scene(Arc::new(mesh)));
+    }
+    scenes.push(polyshade::builtin::builtin_scene(320, 200));
+    // and random shading modes and specular models on one case
+    for _ in 0..4 {
+        let mut s = scenes[0].clone();
+        s.specular = if r.gen_bool(0.5) {
+            Specular::Phong
+        } else {
+            Specular::BlinnPhong
+        };
+        s.light_model.local_viewer = r.gen_bool(0.5);
+        s.objects[0].material.shininess = r.gen_range(0.0..128.0);
+        scenes.push(s);
+    }
+    for (i, scene) in scenes.iter().enumerate() {
+        let reference = render_with(
+            scene,
+            &RenderOptions {
+                threads: Some(1),
+                scalar_only: true,
+            },
+        )
+        .unwrap()
+        .image;
+        for threads in [1, 2, 3] {
+            let fast = render_with(
+                scene,
+                &RenderOptions {
+                    threads: Some(threads),
+                    scalar_only: false,
+                },
+            )
+            .unwrap()
+            .image;
+            assert!(
+                fast.data == reference.data,
+                "scene {i}: {threads} threads differ from the scalar reference"
             );
         }
     }

@@ -182,6 +182,9 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
+    /// Time the scalar reference code instead of the SIMD paths.
+    #[arg(long)]
+    pub scalar: bool,
 }
 
 #[derive(Args, Debug)]

@@ -13,6 +13,7 @@
 //! a SIMD path can reproduce exactly.
 
 pub mod clip;
+pub mod fast;
 pub mod raster;
 
 use crate::image::Image;
@@ -122,11 +123,12 @@ impl Frame {
     }
 }
 
-/// A color in [0, 1] to 8-bit unorm, rounding to nearest (as llvmpipe stores it).
+/// A color in [0, 1] to 8-bit unorm, rounding to nearest, halves to even (as
+/// llvmpipe stores it, and as the SIMD paths round).
 /// NaN becomes 0.
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     #[allow(clippy::manual_clamp)] // max/min: NaN becomes 0 rather than NaN
-    let q = |v: f32| (v.max(0.0).min(1.0) * 255.0).round() as u8;
+    let q = |v: f32| (v.max(0.0).min(1.0) * 255.0).round_ties_even() as u8;
     [q(c.x), q(c.y), q(c.z), q(c.w)]
 }
 
@@ -135,6 +137,9 @@ pub fn to_rgba8(c: Vec4) -> [u8; 4] {
 pub struct RenderOptions {
     /// Worker threads; `None` uses one per core.
     pub threads: Option<usize>,
+    /// Use the scalar reference code everywhere, even where a SIMD path exists
+    /// (the bytes are the same either way; this is the oracle for tests).
+    pub scalar_only: bool,
 }
 
 impl RenderOptions {
@@ -179,7 +184,9 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
         );
         for object in &scene.objects {
             let prepared = prepare_object(scene, object, &view, &proj, &lighting, &mut stats);
-            stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, &mut frame, threads);
+            let simd = !options.scalar_only && fast::available();
+            stats.pixels_shaded +=
+                draw_prepared(&prepared, object, &lighting, &mut frame, threads, simd);
         }
         Rendered {
             image: frame.into_image(),
@@ -256,8 +263,8 @@ pub fn downsample(img: &Image, factor: u32) -> Image {
 /// How the varyings of a clip vertex are laid out for each shading mode.
 const PRIMARY: usize = 0; // primary rgba, then secondary rgb
 const BACK: usize = 7; // back primary rgba + back secondary rgb
-const POS_EYE: usize = 0; // xyz
-const NORMAL_EYE: usize = 3; // xyz
+pub(crate) const POS_EYE: usize = 0; // xyz
+pub(crate) const NORMAL_EYE: usize = 3; // xyz
 
 fn put_shade(v: &mut [f32; MAX_VARYINGS], at: usize, s: &Shade) {
     v[at..at + 4].copy_from_slice(&s.primary.to_array());
@@ -555,8 +562,10 @@ fn draw_prepared(
     lighting: &Lighting,
     frame: &mut Frame,
     threads: usize,
+    simd: bool,
 ) -> u64 {
     use rayon::prelude::*;
+    let batched = simd && object.shading == Shading::Phong;
     let width = frame.width;
     let band_px = (BAND_ROWS * width) as usize;
     let n_bands = prepared.bins.len();
@@ -569,6 +578,38 @@ fn draw_prepared(
             let tri = &prepared.triangles[t as usize];
             let n = prepared.n_varyings;
             let vary = &prepared.varyings[tri.varyings_at..tri.varyings_at + 3 * n];
+            #[cfg(target_arch = "x86_64")]
+            if batched {
+                let mut batch = fast::Batch::new();
+                scan(&tri.setup, rect, |f| {
+                    let at = (f.y - y0) as usize * width as usize + f.x as usize;
+                    if f.depth >= depth[at] {
+                        return;
+                    }
+                    depth[at] = f.depth;
+                    batch.push(at, &f.weights);
+                    shaded += 1;
+                    if batch.is_full() {
+                        // SAFETY: `batched` implies fast::available() (AVX2).
+                        unsafe {
+                            fast::flush_phong(
+                                &mut batch,
+                                object,
+                                lighting,
+                                vary,
+                                n,
+                                tri.back_lit,
+                                color,
+                            )
+                        };
+                    }
+                });
+                // SAFETY: as above.
+                unsafe {
+                    fast::flush_phong(&mut batch, object, lighting, vary, n, tri.back_lit, color)
+                };
+                continue;
+            }
             scan(&tri.setup, rect, |f| {
                 let at = (f.y - y0) as usize * width as usize + f.x as usize;
                 if f.depth >= depth[at] {

@@ -1,0 +1,486 @@
+//! Lanes of f32: the one numeric vocabulary the lighting equation is written in, so
+//! that the scalar reference and the SIMD paths run the *same* sequence of IEEE
+//! operations and give the same bits.
+//!
+//! [`Real`] is implemented for `f32` (the scalar reference, one lane) and, on x86-64,
+//! for [`avx2::F32x8`] (eight lanes). Every operation is an exactly rounded IEEE
+//! operation (add, sub, mul, div, sqrt) or a comparison and select with the same NaN
+//! rule in both, and nothing is fused. `pow` is not the C library's: it is built from
+//! [`Real::log2`] and [`Real::exp2`], defined here once for both lane types, because a
+//! SIMD path cannot call `powf` and still match it bit for bit.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A lane-wise f32 number type.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// A per-lane boolean.
+    type Mask: Copy;
+    fn splat(v: f32) -> Self;
+    fn sqrt(self) -> Self;
+    /// `if self > other { self } else { other }` per lane (so NaN gives `other`).
+    fn max(self, other: Self) -> Self;
+    /// `if self < other { self } else { other }` per lane (so NaN gives `other`).
+    fn min(self, other: Self) -> Self;
+    fn gt(self, other: Self) -> Self::Mask;
+    fn le(self, other: Self) -> Self::Mask;
+    fn eq(self, other: Self) -> Self::Mask;
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn not(a: Self::Mask) -> Self::Mask;
+    /// `if mask { a } else { b }` per lane.
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// True when every lane is true (lets a path skip work none of its lanes needs).
+    fn all(mask: Self::Mask) -> bool;
+    /// True when some lane is true.
+    fn any(mask: Self::Mask) -> bool;
+    /// Round to the nearest integer, halves to even.
+    fn round(self) -> Self;
+    /// `2^n` for integral `n` in [-126, 127], built from the exponent bits.
+    fn exp2_int(n: Self) -> Self;
+    /// Splits a positive normal number into `(exponent, mantissa)` with the
+    /// mantissa in [1, 2): `x = mantissa * 2^exponent`.
+    fn frexp(self) -> (Self, Self);
+    fn is_finite(self) -> Self::Mask;
+
+    /// log2(x) for x > 0 (about 2e-7 relative); `-inf` for zero, negative and
+    /// subnormal inputs.
+    #[inline(always)]
+    fn log2(self) -> Self {
+        let (e, m) = self.frexp();
+        // bring the mantissa to [sqrt(1/2), sqrt(2)) so that ln(m) is small
+        let big = m.gt(Self::splat(std::f32::consts::SQRT_2));
+        let m = Self::select(big, m * Self::splat(0.5), m);
+        let e = Self::select(big, e + Self::splat(1.0), e);
+        // ln(m) = 2 atanh(s) with s = (m - 1) / (m + 1), |s| <= 0.1716
+        let s = (m - Self::splat(1.0)) / (m + Self::splat(1.0));
+        let s2 = s * s;
+        let series = Self::splat(1.0)
+            + s2 * (Self::splat(1.0 / 3.0)
+                + s2 * (Self::splat(1.0 / 5.0)
+                    + s2 * (Self::splat(1.0 / 7.0) + s2 * Self::splat(1.0 / 9.0))));
+        let log2_m = s * series * Self::splat(2.0 * std::f32::consts::LOG2_E);
+        let ok = self.gt(Self::splat(f32::MIN_POSITIVE * 0.999_999));
+        Self::select(ok, e + log2_m, Self::splat(f32::NEG_INFINITY))
+    }
+
+    /// 2^y (about 2e-7 relative); 0 below 2^-126 (no subnormals), `2^128` clamps to
+    /// the largest power.
+    #[inline(always)]
+    fn exp2(self) -> Self {
+        let y = self.min(Self::splat(127.0));
+        let tiny = y.gt(Self::splat(-126.0));
+        let y = y.max(Self::splat(-126.0));
+        let n = y.round();
+        let f = y - n; // [-0.5, 0.5]
+                       // 2^f = e^(f ln 2): Taylor to degree 7, error below 5e-9
+        let c = |k: f64| {
+            let mut v = 1.0f64;
+            for i in 1..=k as u32 {
+                v *= std::f64::consts::LN_2 / i as f64;
+            }
+            Self::splat(v as f32)
+        };
+        let p = c(7.0) * f + c(6.0);
+        let p = p * f + c(5.0);
+        let p = p * f + c(4.0);
+        let p = p * f + c(3.0);
+        let p = p * f + c(2.0);
+        let p = p * f + c(1.0);
+        let p = p * f + Self::splat(1.0);
+        Self::select(tiny, p * Self::exp2_int(n), Self::splat(0.0))
+    }
+
+    /// `x^e` for `x >= 0` with OpenGL's `x^0 = 1` and `0^e = 0` for `e > 0`.
+    #[inline(always)]
+    fn pow(self, e: Self) -> Self {
+        let r = (e * self.log2()).exp2();
+        let r = Self::select(self.gt(Self::splat(0.0)), r, Self::splat(0.0));
+        Self::select(e.eq(Self::splat(0.0)), Self::splat(1.0), r)
+    }
+}
+
+impl Real for f32 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        if self > other {
+            self
+        } else {
+            other
+        }
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        if self < other {
+            self
+        } else {
+            other
+        }
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn and(a: bool, b: bool) -> bool {
+        a & b
+    }
+    #[inline(always)]
+    fn or(a: bool, b: bool) -> bool {
+        a | b
+    }
+    #[inline(always)]
+    fn not(a: bool) -> bool {
+        !a
+    }
+    #[inline(always)]
+    fn select(mask: bool, a: Self, b: Self) -> Self {
+        if mask {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn all(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        self.round_ties_even()
+    }
+    #[inline(always)]
+    fn exp2_int(n: Self) -> Self {
+        f32::from_bits((((n as i32) + 127) as u32) << 23)
+    }
+    #[inline(always)]
+    fn frexp(self) -> (Self, Self) {
+        let bits = self.to_bits();
+        let e = ((bits >> 23) & 0xff) as i32 - 127;
+        let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+        (e as f32, m)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
+/// Three lanes-of-f32 vectors: the lighting equation's points and directions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V3<R> {
+    pub x: R,
+    pub y: R,
+    pub z: R,
+}
+
+impl<R: Real> V3<R> {
+    #[inline(always)]
+    pub fn new(x: R, y: R, z: R) -> Self {
+        V3 { x, y, z }
+    }
+    #[inline(always)]
+    pub fn splat(v: glam::Vec3) -> Self {
+        V3::new(R::splat(v.x), R::splat(v.y), R::splat(v.z))
+    }
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> R {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    pub fn add(self, o: Self) -> Self {
+        V3::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+    #[inline(always)]
+    pub fn sub(self, o: Self) -> Self {
+        V3::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+    /// Component-wise product.
+    #[inline(always)]
+    pub fn mul(self, o: Self) -> Self {
+        V3::new(self.x * o.x, self.y * o.y, self.z * o.z)
+    }
+    #[inline(always)]
+    pub fn scale(self, s: R) -> Self {
+        V3::new(self.x * s, self.y * s, self.z * s)
+    }
+    /// Scaled from the left, `s * v`, as glam's `f32 * Vec3` (the same products).
+    #[inline(always)]
+    pub fn neg(self) -> Self {
+        V3::new(-self.x, -self.y, -self.z)
+    }
+    #[inline(always)]
+    pub fn div(self, s: R) -> Self {
+        V3::new(self.x / s, self.y / s, self.z / s)
+    }
+    /// `sqrt(v.v)`.
+    #[inline(always)]
+    pub fn length(self) -> R {
+        self.dot(self).sqrt()
+    }
+    /// `v * (1 / |v|)`, or zero where that is not finite and positive (glam's
+    /// `normalize_or_zero`).
+    #[inline(always)]
+    pub fn normalize_or_zero(self) -> Self {
+        let rcp = R::splat(1.0) / self.length();
+        let ok = R::and(rcp.is_finite(), rcp.gt(R::splat(0.0)));
+        let n = self.scale(rcp);
+        V3::new(
+            R::select(ok, n.x, R::splat(0.0)),
+            R::select(ok, n.y, R::splat(0.0)),
+            R::select(ok, n.z, R::splat(0.0)),
+        )
+    }
+    #[inline(always)]
+    pub fn select(mask: R::Mask, a: Self, b: Self) -> Self {
+        V3::new(
+            R::select(mask, a.x, b.x),
+            R::select(mask, a.y, b.y),
+            R::select(mask, a.z, b.z),
+        )
+    }
+    /// Each component through `max(0)` then `min(1)`: NaN becomes 0.
+    #[inline(always)]
+    pub fn clamp01(self) -> Self {
+        let c = |v: R| v.max(R::splat(0.0)).min(R::splat(1.0));
+        V3::new(c(self.x), c(self.y), c(self.z))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub mod avx2 {
+    //! Eight f32 lanes in an AVX2 register. Only reach these through functions
+    //! compiled with `#[target_feature(enable = "avx2")]` after checking the CPU.
+    use super::Real;
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub struct F32x8(pub __m256);
+
+    impl F32x8 {
+        #[inline(always)]
+        pub fn load(a: &[f32; 8]) -> Self {
+            unsafe { F32x8(_mm256_loadu_ps(a.as_ptr())) }
+        }
+        #[inline(always)]
+        pub fn store(self, a: &mut [f32; 8]) {
+            unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) }
+        }
+    }
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for F32x8 {
+                type Output = F32x8;
+                #[inline(always)]
+                fn $f(self, o: F32x8) -> F32x8 {
+                    unsafe { F32x8($intr(self.0, o.0)) }
+                }
+            }
+        };
+    }
+    binop!(Add, add, _mm256_add_ps);
+    binop!(Sub, sub, _mm256_sub_ps);
+    binop!(Mul, mul, _mm256_mul_ps);
+    binop!(Div, div, _mm256_div_ps);
+
+    impl Neg for F32x8 {
+        type Output = F32x8;
+        #[inline(always)]
+        fn neg(self) -> F32x8 {
+            unsafe { F32x8(_mm256_xor_ps(self.0, _mm256_set1_ps(-0.0))) }
+        }
+    }
+
+    impl Real for F32x8 {
+        type Mask = __m256;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            unsafe { F32x8(_mm256_set1_ps(v)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { F32x8(_mm256_sqrt_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            // _mm256_max_ps(a, b) is `a > b ? a : b`
+            unsafe { F32x8(_mm256_max_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { F32x8(_mm256_min_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> __m256 {
+            unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> __m256 {
+            unsafe { _mm256_cmp_ps::<_CMP_LE_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> __m256 {
+            unsafe { _mm256_cmp_ps::<_CMP_EQ_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn and(a: __m256, b: __m256) -> __m256 {
+            unsafe { _mm256_and_ps(a, b) }
+        }
+        #[inline(always)]
+        fn or(a: __m256, b: __m256) -> __m256 {
+            unsafe { _mm256_or_ps(a, b) }
+        }
+        #[inline(always)]
+        fn not(a: __m256) -> __m256 {
+            unsafe { _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1))) }
+        }
+        #[inline(always)]
+        fn select(mask: __m256, a: Self, b: Self) -> Self {
+            unsafe { F32x8(_mm256_blendv_ps(b.0, a.0, mask)) }
+        }
+        #[inline(always)]
+        fn all(mask: __m256) -> bool {
+            unsafe { _mm256_movemask_ps(mask) == 0xff }
+        }
+        #[inline(always)]
+        fn any(mask: __m256) -> bool {
+            unsafe { _mm256_movemask_ps(mask) != 0 }
+        }
+        #[inline(always)]
+        fn round(self) -> Self {
+            unsafe {
+                F32x8(_mm256_round_ps::<
+                    { _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC },
+                >(self.0))
+            }
+        }
+        #[inline(always)]
+        fn exp2_int(n: Self) -> Self {
+            unsafe {
+                let i = _mm256_cvttps_epi32(n.0);
+                let bits = _mm256_slli_epi32::<23>(_mm256_add_epi32(i, _mm256_set1_epi32(127)));
+                F32x8(_mm256_castsi256_ps(bits))
+            }
+        }
+        #[inline(always)]
+        fn frexp(self) -> (Self, Self) {
+            unsafe {
+                let bits = _mm256_castps_si256(self.0);
+                let e = _mm256_sub_epi32(
+                    _mm256_and_si256(_mm256_srli_epi32::<23>(bits), _mm256_set1_epi32(0xff)),
+                    _mm256_set1_epi32(127),
+                );
+                let m = _mm256_or_si256(
+                    _mm256_and_si256(bits, _mm256_set1_epi32(0x007f_ffff)),
+                    _mm256_set1_epi32(0x3f80_0000),
+                );
+                (F32x8(_mm256_cvtepi32_ps(e)), F32x8(_mm256_castsi256_ps(m)))
+            }
+        }
+        #[inline(always)]
+        fn is_finite(self) -> __m256 {
+            unsafe {
+                let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0);
+                _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY))
+            }
+        }
+    }
+
+    /// True when this CPU can run the AVX2 paths.
+    pub fn available() -> bool {
+        is_x86_feature_detected!("avx2")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pow_log2_exp2_are_accurate() {
+        let mut worst: f64 = 0.0;
+        for i in 1..2000 {
+            let x = i as f32 / 2000.0;
+            for e in [0.5f32, 1.0, 2.0, 8.0, 24.0, 32.0, 64.0, 100.0, 128.0] {
+                let got = Real::pow(x, e) as f64;
+                let want = (x as f64).powf(e as f64);
+                if want > 1e-30 {
+                    worst = worst.max(((got - want) / want).abs());
+                }
+            }
+        }
+        assert!(worst < 2e-5, "worst relative error {worst}");
+        assert_eq!(Real::pow(0.0f32, 0.0), 1.0);
+        assert_eq!(Real::pow(0.0f32, 3.0), 0.0);
+        assert_eq!(Real::pow(0.3f32, 0.0), 1.0);
+        assert_eq!(Real::pow(1.0f32, 77.0), 1.0);
+        assert_eq!(Real::log2(8.0f32), 3.0);
+        assert_eq!(Real::log2(0.0f32), f32::NEG_INFINITY);
+        assert_eq!(Real::exp2(-200.0f32), 0.0);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_give_the_scalar_bits() {
+        use avx2::F32x8;
+        if !avx2::available() {
+            return;
+        }
+        #[target_feature(enable = "avx2")]
+        unsafe fn check(xs: &[f32; 8], es: &[f32; 8]) -> [f32; 8] {
+            let x = F32x8::load(xs);
+            let e = F32x8::load(es);
+            let r = x.pow(e) + (x / e).sqrt().max(x) - x.round() * F32x8::splat(0.5);
+            let mut out = [0.0; 8];
+            r.store(&mut out);
+            out
+        }
+        let mut seed = 12345u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        for _ in 0..20000 {
+            let xs: [f32; 8] = std::array::from_fn(|_| next() * 1.5);
+            let es: [f32; 8] = std::array::from_fn(|_| (next() * 128.0).round());
+            let simd = unsafe { check(&xs, &es) };
+            for k in 0..8 {
+                let (x, e) = (xs[k], es[k]);
+                let scalar = x.pow(e) + Real::max(Real::sqrt(x / e), x) - Real::round(x) * 0.5;
+                assert_eq!(simd[k].to_bits(), scalar.to_bits(), "x {x} e {e}");
+            }
+        }
+    }
+}

@@ -1,0 +1,126 @@
+//! The SIMD fragment stage: per-pixel Phong shading eight fragments at a time with
+//! AVX2, through the same [`crate::lighting::shade_lanes`] code as the scalar
+//! reference, so the bytes are the same (a test says so).
+//!
+//! Measured on the 1080p grid with four point lights (`polyshade bench
+//! grid_phong_4point_1080p.json --threads 1`): the scalar fragment stage is
+//! dominated by the lighting; eight lanes divide that part by about six.
+
+use super::{NORMAL_EYE, POS_EYE};
+use crate::lighting::{shade_lanes, Lighting, Material};
+use crate::scene::Object;
+
+/// Fragments waiting to be shaded together: where they go and their weights.
+pub struct Batch {
+    pub len: usize,
+    pub at: [usize; 8],
+    pub weights: [[f32; 8]; 3],
+}
+
+impl Batch {
+    pub fn new() -> Batch {
+        Batch {
+            len: 0,
+            at: [0; 8],
+            weights: [[0.0; 8]; 3],
+        }
+    }
+
+    #[inline]
+    pub fn push(&mut self, at: usize, w: &[f32; 3]) {
+        let k = self.len;
+        self.at[k] = at;
+        for (v, wv) in w.iter().enumerate() {
+            self.weights[v][k] = *wv;
+        }
+        self.len += 1;
+    }
+
+    #[inline]
+    pub fn is_full(&self) -> bool {
+        self.len == 8
+    }
+}
+
+impl Default for Batch {
+    fn default() -> Self {
+        Batch::new()
+    }
+}
+
+/// True when the AVX2 fragment path can run here.
+pub fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        crate::lanes::avx2::available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Shades the batch's fragments of one Phong triangle and writes their colors.
+/// `vary` holds the triangle's three vertices' varyings, `n` floats each.
+/// Unused lanes repeat the last fragment and are not written.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn flush_phong(
+    batch: &mut Batch,
+    object: &Object,
+    lighting: &Lighting,
+    vary: &[f32],
+    n: usize,
+    back_lit: bool,
+    color: &mut [[u8; 4]],
+) {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::{Real, V3};
+    let len = batch.len;
+    if len == 0 {
+        return;
+    }
+    for v in 0..3 {
+        for k in len..8 {
+            batch.weights[v][k] = batch.weights[v][len - 1];
+        }
+    }
+    let w: [F32x8; 3] = std::array::from_fn(|v| F32x8::load(&batch.weights[v]));
+    let corner = |v: usize, at: usize| {
+        V3::<F32x8>::new(
+            F32x8::splat(vary[v * n + at]),
+            F32x8::splat(vary[v * n + at + 1]),
+            F32x8::splat(vary[v * n + at + 2]),
+        )
+    };
+    let interp = |at: usize| {
+        corner(0, at)
+            .scale(w[0])
+            .add(corner(1, at).scale(w[1]))
+            .add(corner(2, at).scale(w[2]))
+    };
+    let pos_eye = interp(POS_EYE);
+    let mut normal = interp(NORMAL_EYE).normalize_or_zero();
+    let material: &Material = if back_lit {
+        normal = normal.neg();
+        &object.back_material
+    } else {
+        &object.material
+    };
+    let s = shade_lanes::<F32x8>(material, lighting, pos_eye, normal);
+    let c = s.primary.add(s.secondary).clamp01();
+    let q = |x: F32x8| {
+        let mut out = [0.0f32; 8];
+        (x * F32x8::splat(255.0)).round().store(&mut out);
+        out
+    };
+    let (r, g, b) = (q(c.x), q(c.y), q(c.z));
+    let a = (s.alpha.max(0.0).min(1.0) * 255.0).round_ties_even() as u8;
+    for k in 0..len {
+        color[batch.at[k]] = [r[k] as u8, g[k] as u8, b[k] as u8, a];
+    }
+    batch.len = 0;
+}
