@@ -201,6 +201,9 @@ pub struct V3<R> {
     pub z: R,
 }
 
+// Named methods rather than operator traits: the order of every operation stays
+// visible where the lighting equation is written.
+#[allow(clippy::should_implement_trait)]
 impl<R: Real> V3<R> {
     #[inline(always)]
     pub fn new(x: R, y: R, z: R) -> Self {
@@ -231,7 +234,6 @@ impl<R: Real> V3<R> {
     pub fn scale(self, s: R) -> Self {
         V3::new(self.x * s, self.y * s, self.z * s)
     }
-    /// Scaled from the left, `s * v`, as glam's `f32 * Vec3` (the same products).
     #[inline(always)]
     pub fn neg(self) -> Self {
         V3::new(-self.x, -self.y, -self.z)
