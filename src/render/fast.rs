@@ -118,7 +118,7 @@ pub unsafe fn flush_phong(
         out
     };
     let (r, g, b) = (q(c.x), q(c.y), q(c.z));
-    let a = (s.alpha.max(0.0).min(1.0) * 255.0).round_ties_even() as u8;
+    let a = (s.alpha * 255.0).round_ties_even() as u8; // alpha is already in [0, 1]
     for k in 0..len {
         color[batch.at[k]] = [r[k] as u8, g[k] as u8, b[k] as u8, a];
     }
