@@ -124,3 +124,57 @@ pub unsafe fn flush_phong(
     }
     batch.len = 0;
 }
+
+/// Gouraud's vertex lighting for eight vertices: front (and back under two-sided
+/// lighting) colors into the varyings, as `render::light_vertices` does one at a time.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn light_8_vertices(
+    object: &Object,
+    lighting: &Lighting,
+    two_side: bool,
+    eye: &[glam::Vec3],
+    normal: &[glam::Vec3],
+    clip: &mut [super::clip::ClipVertex],
+) {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::V3;
+    let lanes = |f: &dyn Fn(usize) -> f32| F32x8::load(&std::array::from_fn(f));
+    let p = V3::new(
+        lanes(&|k| eye[k].x),
+        lanes(&|k| eye[k].y),
+        lanes(&|k| eye[k].z),
+    );
+    let n = V3::new(
+        lanes(&|k| normal[k].x),
+        lanes(&|k| normal[k].y),
+        lanes(&|k| normal[k].z),
+    );
+    let mut put = |material: &Material, n: V3<F32x8>, at: usize| {
+        let s = shade_lanes::<F32x8>(material, lighting, p, n);
+        let mut c = [[0.0f32; 8]; 6];
+        s.primary.x.store(&mut c[0]);
+        s.primary.y.store(&mut c[1]);
+        s.primary.z.store(&mut c[2]);
+        s.secondary.x.store(&mut c[3]);
+        s.secondary.y.store(&mut c[4]);
+        s.secondary.z.store(&mut c[5]);
+        for (k, v) in clip.iter_mut().enumerate() {
+            let out = &mut v.varyings[at..at + 7];
+            out[0] = c[0][k];
+            out[1] = c[1][k];
+            out[2] = c[2][k];
+            out[3] = s.alpha;
+            out[4] = c[3][k];
+            out[5] = c[4][k];
+            out[6] = c[5][k];
+        }
+    };
+    put(&object.material, n, super::PRIMARY);
+    if two_side {
+        put(&object.back_material, n.neg(), super::BACK);
+    }
+}

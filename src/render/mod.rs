@@ -182,9 +182,14 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
             &view.as_mat4(),
             scene.specular,
         );
+        let simd = !options.scalar_only && fast::available();
         for object in &scene.objects {
-            let prepared = prepare_object(scene, object, &view, &proj, &lighting, &mut stats);
-            let simd = !options.scalar_only && fast::available();
+            let prepared = prepare_object(scene, object, &view, &proj, &lighting, simd);
+            for c in &prepared.chunks {
+                stats.triangles += c.stats.triangles;
+                stats.dropped_nonfinite += c.stats.dropped_nonfinite;
+                stats.culled += c.stats.culled;
+            }
             stats.pixels_shaded +=
                 draw_prepared(&prepared, object, &lighting, &mut frame, threads, simd);
         }
@@ -261,8 +266,8 @@ pub fn downsample(img: &Image, factor: u32) -> Image {
 }
 
 /// How the varyings of a clip vertex are laid out for each shading mode.
-const PRIMARY: usize = 0; // primary rgba, then secondary rgb
-const BACK: usize = 7; // back primary rgba + back secondary rgb
+pub(crate) const PRIMARY: usize = 0; // primary rgba, then secondary rgb
+pub(crate) const BACK: usize = 7; // back primary rgba + back secondary rgb
 pub(crate) const POS_EYE: usize = 0; // xyz
 pub(crate) const NORMAL_EYE: usize = 3; // xyz
 
@@ -281,10 +286,13 @@ fn get_shade(v: &[f32], at: usize) -> Shade {
 /// Rows per band of the parallel raster stage.
 const BAND_ROWS: u32 = 16;
 
+/// Triangles per chunk of the parallel primitive stage.
+const CHUNK_TRIANGLES: usize = 16384;
+
 /// A clipped, snapped, visible triangle with what its fragments need.
 struct Prepared {
     setup: raster::Setup,
-    /// Offset of its 3 x n_varyings attributes in [`PreparedObject::varyings`].
+    /// Offset of its 3 x n_varyings attributes in [`Chunk::varyings`].
     varyings_at: usize,
     /// The polygon's color for the flat modes.
     flat_color: Vec4,
@@ -292,66 +300,97 @@ struct Prepared {
     back_lit: bool,
 }
 
-/// An object after the vertex and primitive stages.
-struct PreparedObject {
+/// The visible triangles of a run of consecutive input triangles.
+#[derive(Default)]
+struct Chunk {
     triangles: Vec<Prepared>,
     varyings: Vec<f32>,
-    n_varyings: usize,
-    /// For each band of rows, the triangles that touch it, in submission order.
+    /// For each band of rows, the chunk's triangles that touch it, in order.
     bins: Vec<Vec<u32>>,
+    stats: Stats,
 }
 
-/// The per-vertex data of one object: clip position, varyings and what flat shading
-/// needs.
+/// An object after the vertex and primitive stages: chunks in submission order.
+struct PreparedObject {
+    chunks: Vec<Chunk>,
+    n_varyings: usize,
+}
+
+/// The per-vertex data of one object.
 struct Vertices {
     clip: Vec<ClipVertex>,
     eye: Vec<Vec3>,
     normal: Vec<Vec3>,
+    /// Position and normal finite.
     finite: Vec<bool>,
+    /// Inside every clip plane: a triangle of three such vertices is not clipped.
+    inside: Vec<bool>,
+    /// The viewport-mapped, snapped position (meaningful where `inside`).
+    window: Vec<WindowVertex>,
+}
+
+/// The clip planes of [`clip::clip_triangle`] for a vertex: true when it is inside
+/// all of them (NaN is outside).
+fn inside_clip_volume(p: Vec4, guard: f32) -> bool {
+    let d = [
+        p.z + p.w,
+        -p.z + p.w,
+        -p.x + guard * p.w,
+        p.x + guard * p.w,
+        -p.y + guard * p.w,
+        p.y + guard * p.w,
+    ];
+    d.iter().all(|&d| d >= 0.0)
+}
+
+struct Transforms {
+    mv: glam::Mat4,
+    mvp: glam::Mat4,
+    normal_matrix: Mat3,
+    guard: f32,
+    half_w: f32,
+    half_h: f32,
+    height: u32,
 }
 
 fn vertex_stage(
     object: &Object,
     normals: &[Vec3],
-    mv: &glam::Mat4,
-    mvp: &glam::Mat4,
-    normal_matrix: &Mat3,
+    t: &Transforms,
     lighting: &Lighting,
     two_side: bool,
+    simd: bool,
 ) -> Vertices {
     use rayon::prelude::*;
     let mesh = &object.mesh;
     let one = |(p, n): (&Vec3, &Vec3)| {
         let p4 = p.extend(1.0);
-        let pos_clip = *mvp * p4;
-        let pe = *mv * p4;
+        let pos_clip = t.mvp * p4;
+        let pe = t.mv * p4;
         let pos_eye = pe.xyz() / pe.w;
-        let mut normal_eye = *normal_matrix * *n;
+        let mut normal_eye = t.normal_matrix * *n;
         if object.normalize {
             normal_eye = normal_eye.normalize_or_zero();
         }
         let mut varyings = [0.0; MAX_VARYINGS];
-        match object.shading {
-            Shading::Gouraud => {
-                let front = shade(&object.material, lighting, pos_eye, normal_eye);
-                put_shade(&mut varyings, PRIMARY, &front);
-                if two_side {
-                    let back = shade(&object.back_material, lighting, pos_eye, -normal_eye);
-                    put_shade(&mut varyings, BACK, &back);
-                }
-            }
-            Shading::Phong => {
-                varyings[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
-                varyings[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
-            }
-            Shading::Flat | Shading::FlatProvoking => {}
+        if object.shading == Shading::Phong {
+            varyings[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
+            varyings[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
         }
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
+        let inside = finite && inside_clip_volume(pos_clip, t.guard);
+        let window = if inside {
+            window_vertex(pos_clip, t.half_w, t.half_h, t.height)
+        } else {
+            WindowVertex::new(0.0, 0.0, 0.0, 0.0)
+        };
         (
             ClipVertex { pos_clip, varyings },
             pos_eye,
             normal_eye,
             finite,
+            inside,
+            window,
         )
     };
     let all: Vec<_> = mesh
@@ -361,34 +400,99 @@ fn vertex_stage(
         .with_min_len(4096)
         .map(one)
         .collect();
+    let n = all.len();
     let mut v = Vertices {
-        clip: Vec::with_capacity(all.len()),
-        eye: Vec::with_capacity(all.len()),
-        normal: Vec::with_capacity(all.len()),
-        finite: Vec::with_capacity(all.len()),
+        clip: Vec::with_capacity(n),
+        eye: Vec::with_capacity(n),
+        normal: Vec::with_capacity(n),
+        finite: Vec::with_capacity(n),
+        inside: Vec::with_capacity(n),
+        window: Vec::with_capacity(n),
     };
-    for (c, e, n, f) in all {
+    for (c, e, nn, f, i, w) in all {
         v.clip.push(c);
         v.eye.push(e);
-        v.normal.push(n);
+        v.normal.push(nn);
         v.finite.push(f);
+        v.inside.push(i);
+        v.window.push(w);
+    }
+    if object.shading == Shading::Gouraud {
+        light_vertices(object, lighting, two_side, simd, &mut v);
     }
     v
 }
 
+/// Gouraud's per-vertex lighting, into the clip vertices' varyings; eight vertices at
+/// a time with AVX2 where available (the same bits as one at a time).
+fn light_vertices(
+    object: &Object,
+    lighting: &Lighting,
+    two_side: bool,
+    simd: bool,
+    v: &mut Vertices,
+) {
+    use rayon::prelude::*;
+    const GROUP: usize = 8 * 256;
+    let (eye, normal) = (&v.eye, &v.normal);
+    v.clip
+        .par_chunks_mut(GROUP)
+        .enumerate()
+        .for_each(|(g, clip)| {
+            let base = g * GROUP;
+            let mut start = 0;
+            #[cfg(target_arch = "x86_64")]
+            if simd {
+                while start + 8 <= clip.len() {
+                    // SAFETY: `simd` is only set when fast::available() (AVX2).
+                    unsafe {
+                        fast::light_8_vertices(
+                            object,
+                            lighting,
+                            two_side,
+                            &eye[base + start..base + start + 8],
+                            &normal[base + start..base + start + 8],
+                            &mut clip[start..start + 8],
+                        )
+                    };
+                    start += 8;
+                }
+            }
+            let _ = simd;
+            for (k, c) in clip.iter_mut().enumerate().skip(start) {
+                let (p, n) = (eye[base + k], normal[base + k]);
+                let front = shade(&object.material, lighting, p, n);
+                put_shade(&mut c.varyings, PRIMARY, &front);
+                if two_side {
+                    let back = shade(&object.back_material, lighting, p, -n);
+                    put_shade(&mut c.varyings, BACK, &back);
+                }
+            }
+        });
+}
+
+#[allow(clippy::too_many_arguments)]
 fn prepare_object(
     scene: &Scene,
     object: &Object,
     view: &glam::DMat4,
     proj: &glam::DMat4,
     lighting: &Lighting,
-    stats: &mut Stats,
+    simd: bool,
 ) -> PreparedObject {
+    use rayon::prelude::*;
     let mesh = &object.mesh;
     let modelview = *view * object.model;
-    let mv = modelview.as_mat4();
-    let mvp = (*proj * modelview).as_mat4();
-    let normal_matrix: Mat3 = DMat3::from_mat4(modelview).inverse().transpose().as_mat3();
+    let (w, h) = (scene.width, scene.height);
+    let t = Transforms {
+        mv: modelview.as_mat4(),
+        mvp: (*proj * modelview).as_mat4(),
+        normal_matrix: DMat3::from_mat4(modelview).inverse().transpose().as_mat3(),
+        guard: ((1u32 << 22) as f32 / w.max(h) as f32 - 1.0).max(1.0),
+        half_w: w as f32 * 0.5,
+        half_h: h as f32 * 0.5,
+        height: h,
+    };
     let two_side = scene.light_model.two_side;
     let normals: Cow<[Vec3]> = if mesh.has_normals() {
         Cow::Borrowed(&mesh.normals)
@@ -405,54 +509,62 @@ fn prepare_object(
         Shading::Phong => 6,
         Shading::Flat | Shading::FlatProvoking => 0,
     };
-    let verts = vertex_stage(
-        object,
-        &normals,
-        &mv,
-        &mvp,
-        &normal_matrix,
-        lighting,
-        two_side,
-    );
+    let verts = vertex_stage(object, &normals, &t, lighting, two_side, simd);
+    let chunks = mesh
+        .triangles
+        .par_chunks(CHUNK_TRIANGLES)
+        .map(|tris| prepare_chunk(tris, object, &verts, &t, lighting, two_side, n_varyings))
+        .collect();
+    PreparedObject { chunks, n_varyings }
+}
 
-    let (w, h) = (scene.width, scene.height);
-    let guard = ((1u32 << 22) as f32 / w.max(h) as f32 - 1.0).max(1.0);
-    let half_w = w as f32 * 0.5;
-    let half_h = h as f32 * 0.5;
-    let n_bands = h.div_ceil(BAND_ROWS) as usize;
-    let mut out = PreparedObject {
-        triangles: Vec::new(),
-        varyings: Vec::new(),
-        n_varyings,
-        bins: vec![Vec::new(); n_bands],
+/// The primitive stage for a run of triangles: flat colors, clipping, viewport,
+/// facing, culling, setup and binning.
+#[allow(clippy::too_many_arguments)]
+fn prepare_chunk(
+    tris: &[[u32; 3]],
+    object: &Object,
+    verts: &Vertices,
+    t: &Transforms,
+    lighting: &Lighting,
+    two_side: bool,
+    n_varyings: usize,
+) -> Chunk {
+    let h = t.height;
+    let mut out = Chunk {
+        triangles: Vec::with_capacity(tris.len()),
+        varyings: Vec::with_capacity(if n_varyings > 0 {
+            tris.len() * 3 * n_varyings
+        } else {
+            0
+        }),
+        bins: vec![Vec::new(); h.div_ceil(BAND_ROWS) as usize],
+        stats: Stats::default(),
     };
     let mut poly = Vec::with_capacity(12);
-    for tri in &mesh.triangles {
-        stats.triangles += 1;
+    for tri in tris {
+        out.stats.triangles += 1;
         let idx = tri.map(|i| i as usize);
         if !idx.iter().all(|&i| verts.finite[i]) {
-            stats.dropped_nonfinite += 1;
+            out.stats.dropped_nonfinite += 1;
             continue;
         }
         let flat = flat_colors(
             object,
-            mesh,
+            &object.mesh,
             &idx,
-            &verts,
-            &normal_matrix,
+            verts,
+            &t.normal_matrix,
             lighting,
             two_side,
         );
-        let input = idx.map(|i| verts.clip[i]);
-        clip_triangle(&input, guard, n_varyings, &mut poly);
-        for k in 1..poly.len().saturating_sub(1) {
-            let sub = [poly[0], poly[k], poly[k + 1]];
-            let win = sub.map(|v| window_vertex(v.pos_clip, half_w, half_h, h));
+        let unclipped = idx.iter().all(|&i| verts.inside[i]);
+        let emit = |sub: [&ClipVertex; 3], win: [WindowVertex; 3], out: &mut Chunk| {
             if !win.iter().all(|v| v.inv_w > 0.0) {
-                continue;
+                return;
             }
             let Some(front_facing) = facing(&win) else {
-                continue;
+                return;
             };
             let culled = match object.cull {
                 Cull::None => false,
@@ -460,12 +572,12 @@ fn prepare_object(
                 Cull::Front => front_facing,
             };
             if culled {
-                stats.culled += 1;
-                continue;
+                out.stats.culled += 1;
+                return;
             }
-            let Some(s) = setup(&win) else { continue };
+            let Some(s) = setup(&win) else { return };
             let Some((y0, y1)) = raster::row_span(&s, h) else {
-                continue;
+                return;
             };
             let back_lit = two_side && !front_facing;
             let index = out.triangles.len() as u32;
@@ -473,7 +585,7 @@ fn prepare_object(
                 out.bins[band as usize].push(index);
             }
             let varyings_at = out.varyings.len();
-            for v in &sub {
+            for v in sub {
                 out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
             }
             out.triangles.push(Prepared {
@@ -484,6 +596,18 @@ fn prepare_object(
                     .unwrap_or(Vec4::ZERO),
                 back_lit,
             });
+        };
+        if unclipped {
+            let sub = idx.map(|i| &verts.clip[i]);
+            emit(sub, idx.map(|i| verts.window[i]), &mut out);
+            continue;
+        }
+        let input = idx.map(|i| verts.clip[i]);
+        clip_triangle(&input, t.guard, n_varyings, &mut poly);
+        for k in 1..poly.len().saturating_sub(1) {
+            let sub = [&poly[0], &poly[k], &poly[k + 1]];
+            let win = sub.map(|v| window_vertex(v.pos_clip, t.half_w, t.half_h, h));
+            emit(sub, win, &mut out);
         }
     }
     out
@@ -568,16 +692,20 @@ fn draw_prepared(
     let batched = simd && object.shading == Shading::Phong;
     let width = frame.width;
     let band_px = (BAND_ROWS * width) as usize;
-    let n_bands = prepared.bins.len();
+    let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
     let band = |(b, (color, depth)): (usize, (&mut [[u8; 4]], &mut [u32]))| -> u64 {
         let y0 = b as u32 * BAND_ROWS;
         let rows = (color.len() / width as usize) as u32;
         let rect = [0, y0, width, y0 + rows];
         let mut shaded = 0;
-        for &t in &prepared.bins[b] {
-            let tri = &prepared.triangles[t as usize];
+        for (chunk, &t) in prepared
+            .chunks
+            .iter()
+            .flat_map(|c| c.bins[b].iter().map(move |t| (c, t)))
+        {
+            let tri = &chunk.triangles[t as usize];
             let n = prepared.n_varyings;
-            let vary = &prepared.varyings[tri.varyings_at..tri.varyings_at + 3 * n];
+            let vary = &chunk.varyings[tri.varyings_at..tri.varyings_at + 3 * n];
             #[cfg(target_arch = "x86_64")]
             if batched {
                 let mut batch = fast::Batch::new();
