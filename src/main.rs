@@ -109,6 +109,11 @@ fn render_command(args: RenderArgs) -> Result<()> {
         return Ok(());
     }
     let started = Instant::now();
+    if let Some(path) = args.input.as_deref() {
+        if path.is_dir() {
+            bail!("{}: is a directory, not an input file", path.display());
+        }
+    }
     let (scene, default_aa) = match input_kind(args.input.as_deref()) {
         Input::Builtin => {
             let (w, h) = args.size.unwrap_or((1280, 720));
@@ -146,7 +151,15 @@ fn render_command(args: RenderArgs) -> Result<()> {
             ));
         }
     }
-    let rendered = render_supersampled(&scene, aa, &options(args.threads))?;
+    let rendered = render_supersampled(&scene, aa, &options(args.threads)).with_context(|| {
+        format!(
+            "cannot render {}x{} at --aa {aa} ({}x{} samples)",
+            scene.width,
+            scene.height,
+            scene.width as u64 * aa as u64,
+            scene.height as u64 * aa as u64
+        )
+    })?;
     if rendered.stats.dropped_nonfinite > 0 {
         warn(&format!(
             "{} triangles with NaN or infinite coordinates or normals were dropped",

@@ -163,6 +163,26 @@ fn check_glb_header(bytes: &[u8]) -> Result<&[u8], String> {
             bytes.len()
         ));
     }
+    // The chunks must lie inside the declared length: the JSON chunk at byte 12, then
+    // an optional BIN chunk (the glTF crate reports these without the offsets).
+    let mut at = 12u64;
+    for (index, kind) in ["JSON", "BIN"].iter().enumerate() {
+        if at + 8 > length as u64 {
+            if index == 0 {
+                return Err("GLB has no JSON chunk at byte 12".to_owned());
+            }
+            break;
+        }
+        let chunk_len = word(at as usize).unwrap_or(0) as u64;
+        let end = at + 8 + chunk_len;
+        if end > length as u64 {
+            return Err(format!(
+                "GLB {kind} chunk at byte {at} declares {chunk_len} bytes, but only {} follow it in the {length} bytes of the file",
+                length as u64 - at - 8
+            ));
+        }
+        at = end;
+    }
     bytes
         .get(..length)
         .ok_or_else(|| "GLB length out of range".to_owned())
@@ -216,10 +236,12 @@ fn load_buffers<'a>(
                 let decoded = urlencoding::decode_binary(uri.as_bytes());
                 let name = String::from_utf8_lossy(&decoded).into_owned();
                 let path = dir.join(name);
-                Cow::Owned(
-                    std::fs::read(&path)
-                        .map_err(|e| LoadError::io(path.display().to_string(), e))?,
-                )
+                Cow::Owned(std::fs::read(&path).map_err(|e| {
+                    LoadError::invalid(
+                        file,
+                        format!("buffer {i}: cannot read {}: {e}", path.display()),
+                    )
+                })?)
             }
         };
         if (data.len() as u64) < b.byte_length.0 {
@@ -675,6 +697,36 @@ fn triangles(mode: Mode, order: &[u32]) -> Vec<[u32; 3]> {
 }
 
 #[cfg(test)]
+mod glb_header_tests {
+    use super::*;
+
+    fn glb(json_len: u32, total: usize) -> Vec<u8> {
+        let mut b = Vec::new();
+        b.extend(b"glTF");
+        b.extend(2u32.to_le_bytes());
+        b.extend((total as u32).to_le_bytes());
+        b.extend(json_len.to_le_bytes());
+        b.extend(b"JSON");
+        b.resize(total, b' ');
+        b
+    }
+
+    #[test]
+    fn a_json_chunk_longer_than_the_file_is_named_with_its_offset() {
+        let e = parse(&glb(0x7fff_fff0, 64), "c.glb", None).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("c.glb: GLB JSON chunk at byte 12 declares 2147483632 bytes"),
+            "{e}"
+        );
+        let mut two = glb(4, 40);
+        two[24..28].copy_from_slice(&1000u32.to_le_bytes());
+        let e = parse(&two, "c.glb", None).unwrap_err();
+        assert!(e.to_string().contains("BIN chunk at byte 24"), "{e}");
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -849,7 +901,7 @@ mod tests {
             e.to_string().contains("external file 'fan%20data.bin'"),
             "{e}"
         );
-        // a missing external file is an I/O error naming it
+        // a missing external file is an error naming the glTF file, the buffer and the file
         let e = parse(
             json.replace("fan%20data", "nothing").as_bytes(),
             "fan.gltf",
@@ -857,7 +909,7 @@ mod tests {
         )
         .unwrap_err();
         assert!(
-            matches!(e, LoadError::Io { .. }) && e.to_string().contains("nothing.bin"),
+            matches!(e, LoadError::Invalid { .. }) && e.to_string().contains("nothing.bin"),
             "{e}"
         );
     }

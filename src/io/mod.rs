@@ -156,14 +156,38 @@ pub fn load_model(path: &Path) -> Result<Model, LoadError> {
         .unwrap_or_default();
     match extension.as_str() {
         "obj" => obj::load(path),
-        "ply" => ply::parse(&read_file(path)?, &file),
-        "stl" => stl::parse(&read_file(path)?, &file),
-        "gltf" | "glb" => {
+        "ply" => ply::parse(&read_mesh_file(path)?, &file),
+        "stl" => stl::parse(&read_mesh_file(path)?, &file),
+        "gltf" => {
             let dir = path.parent().unwrap_or(Path::new(""));
-            gltf::parse(&read_file(path)?, &file, Some(dir))
+            gltf::parse(&read_mesh_file(path)?, &file, Some(dir))
+        }
+        "glb" => {
+            let bytes = read_mesh_file(path)?;
+            if !bytes.starts_with(b"glTF") {
+                return Err(LoadError::invalid(
+                    &file,
+                    "not a GLB file (it does not start with the magic 'glTF')",
+                ));
+            }
+            let dir = path.parent().unwrap_or(Path::new(""));
+            gltf::parse(&bytes, &file, Some(dir))
         }
         _ => Err(LoadError::UnknownFormat { file, extension }),
     }
+}
+
+/// Reads a mesh file named on the command line or in a scene: an empty file is an
+/// error (a zero-byte download or a failed export), not a mesh with no faces.
+pub(crate) fn read_mesh_file(path: &Path) -> Result<Vec<u8>, LoadError> {
+    let bytes = read_file(path)?;
+    if bytes.is_empty() {
+        return Err(LoadError::invalid(
+            &path.display().to_string(),
+            "the file is empty (0 bytes)",
+        ));
+    }
+    Ok(bytes)
 }
 
 /// Reads a whole file, with the file name in the error.
@@ -269,6 +293,27 @@ mod tests {
         .unwrap();
         let m = load_model(&path).unwrap();
         assert_eq!(m.triangle_count(), 1);
+    }
+
+    #[test]
+    fn an_empty_mesh_file_is_an_error_in_every_format() {
+        for name in ["e.obj", "e.ply", "e.stl", "e.gltf", "e.glb"] {
+            let path = temp_path(name);
+            std::fs::write(&path, b"").unwrap();
+            let msg = load_model(&path).unwrap_err().to_string();
+            assert!(
+                msg.contains(name) && msg.contains("the file is empty"),
+                "{msg}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_glb_without_the_magic_is_named_as_such() {
+        let path = temp_path("m.glb");
+        std::fs::write(&path, b"{\"asset\": {\"version\": \"2.0\"}}").unwrap();
+        let msg = load_model(&path).unwrap_err().to_string();
+        assert!(msg.contains("not a GLB file"), "{msg}");
     }
 
     #[test]

@@ -47,7 +47,7 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::{checked_part, default_part_name, push_fan, read_file, LoadError, Model};
+use super::{checked_part, default_part_name, push_fan, read_mesh_file, LoadError, Model};
 use crate::lighting::Material;
 use crate::mesh::Mesh;
 
@@ -60,7 +60,7 @@ pub type MtlLoader<'a> = dyn FnMut(&str) -> std::io::Result<Vec<u8>> + 'a;
 /// Loads an OBJ file and the MTL files it names (relative to the OBJ's directory).
 pub fn load(path: &Path) -> Result<Model, LoadError> {
     let file = path.display().to_string();
-    let bytes = read_file(path)?;
+    let bytes = read_mesh_file(path)?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let mut loader = |name: &str| std::fs::read(dir.join(name));
     parse(&bytes, &file, &mut loader)
