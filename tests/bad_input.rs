@@ -77,7 +77,10 @@ fn check_failure(
     let err = stderr_of(&o);
     let mut problems = Vec::new();
     if o.status.code() != Some(code) {
-        problems.push(format!("exit status {:?}, expected {code}", o.status.code()));
+        problems.push(format!(
+            "exit status {:?}, expected {code}",
+            o.status.code()
+        ));
     }
     if !err.contains(needle) {
         problems.push(format!("stderr lacks {needle:?}"));
@@ -113,7 +116,10 @@ fn check_failure(
     if problems.is_empty() {
         Ok(())
     } else {
-        Err(format!("{label}: {}\n    stderr: {err}", problems.join("; ")))
+        Err(format!(
+            "{label}: {}\n    stderr: {err}",
+            problems.join("; ")
+        ))
     }
 }
 
@@ -134,7 +140,10 @@ fn every_bad_input_is_a_clear_error_and_writes_nothing() {
         .filter(|n| n != "expected.toml" && !files.contains_key(n) && !helpers.contains(n))
         .collect();
     unlisted.sort();
-    assert!(unlisted.is_empty(), "files without an expectation: {unlisted:?}");
+    assert!(
+        unlisted.is_empty(),
+        "files without an expectation: {unlisted:?}"
+    );
     assert!(files.len() >= 40, "only {} bad files", files.len());
 
     let mut failures = Vec::new();
@@ -165,7 +174,10 @@ fn odd_but_legal_input_renders_with_its_warnings() {
         .filter(|n| n != "expected.toml" && !files.contains_key(n))
         .collect();
     unlisted.sort();
-    assert!(unlisted.is_empty(), "files without an expectation: {unlisted:?}");
+    assert!(
+        unlisted.is_empty(),
+        "files without an expectation: {unlisted:?}"
+    );
     let mut failures = Vec::new();
     for (name, want) in files {
         let out_dir = temp_dir("odd");
@@ -209,7 +221,10 @@ fn odd_but_legal_input_renders_with_its_warnings() {
         }
         let _ = std::fs::remove_dir_all(&out_dir);
         if !problems.is_empty() {
-            failures.push(format!("{name}: {}\n    stderr: {err}", problems.join("; ")));
+            failures.push(format!(
+                "{name}: {}\n    stderr: {err}",
+                problems.join("; ")
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
