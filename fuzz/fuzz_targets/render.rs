@@ -27,7 +27,7 @@ impl Bytes<'_> {
     }
     /// A coordinate: usually small, sometimes any f32 bit pattern.
     fn coord(&mut self) -> f32 {
-        if self.u8() % 8 == 0 {
+        if self.u8().is_multiple_of(8) {
             f32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
         } else {
             (self.u8() as i8) as f32 / 16.0
@@ -101,7 +101,7 @@ fn camera(b: &mut Bytes) -> Camera {
     }
     let near = 0.01 + b.u8() as f64 / 32.0;
     let far = near + 0.01 + b.u8() as f64 / 4.0;
-    let projection = if b.u8() % 4 == 0 {
+    let projection = if b.u8().is_multiple_of(4) {
         let (l, r) = (-1.0 - b.unit() as f64 * 4.0, 1.0 + b.unit() as f64 * 4.0);
         let (bo, t) = (-1.0 - b.unit() as f64 * 4.0, 1.0 + b.unit() as f64 * 4.0);
         Projection::Ortho {
@@ -130,7 +130,7 @@ fn camera(b: &mut Bytes) -> Camera {
 fn mesh(b: &mut Bytes) -> Mesh {
     let n = 3 + (b.u8() % 10) as usize;
     let positions: Vec<Vec3> = (0..n).map(|_| b.vec3()).collect();
-    let normals = if b.u8() % 2 == 0 {
+    let normals = if b.u8().is_multiple_of(2) {
         (0..n).map(|_| b.vec3()).collect()
     } else {
         Vec::new()
@@ -172,7 +172,7 @@ fuzz_target!(|data: &[u8]| {
             let mut o = Object::new(Arc::new(mesh(&mut b)), material(&mut b), shading);
             o.back_material = material(&mut b);
             o.cull = [Cull::None, Cull::Back, Cull::Front][(b.u8() % 3) as usize];
-            o.normalize = b.u8() % 2 == 0;
+            o.normalize = b.u8().is_multiple_of(2);
             let s = b.dvec3();
             let s = DVec3::new(
                 if s.x == 0.0 { 1.0 } else { s.x },
