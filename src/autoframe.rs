@@ -181,6 +181,7 @@ pub fn framed_scene(
         lights,
         specular: Specular::BlinnPhong,
         objects,
+        environment: None,
     }
 }
 

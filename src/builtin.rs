@@ -91,6 +91,7 @@ pub fn builtin_scene(width: u32, height: u32) -> Scene {
         lights: lights(),
         specular: Specular::BlinnPhong,
         objects: objects(),
+        environment: None,
     }
 }
 

@@ -63,6 +63,7 @@ impl Case {
             shading: self.shading,
             normalize: self.normalize,
             cull: self.cull,
+            optics: None,
         }];
         scene
     }
@@ -514,6 +515,7 @@ fn validate(c: &Value) -> R<Case> {
             lights,
             specular: Specular::BlinnPhong,
             objects: Vec::new(),
+            environment: None,
         },
         shading,
         normalize,

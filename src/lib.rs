@@ -6,6 +6,7 @@
 //! - [`lighting`]: the illumination model as pure functions (no pixels);
 //! - [`mesh`], [`generate`]: triangle meshes, vertex normals, procedural shapes;
 //! - [`scene`]: what is drawn (camera, lights, objects);
+//! - [`environment`]: what reflected and refracted rays see (beyond OpenGL);
 //! - [`render`]: the GL-exact reference pipeline (transform, clip, rasterize, shade);
 //! - [`image`], [`compare`]: RGBA8 images, PNG encoding, image metrics;
 //! - [`case`]: the conformance case format (JSON);
@@ -17,6 +18,7 @@ pub mod brdf_check;
 pub mod builtin;
 pub mod case;
 pub mod compare;
+pub mod environment;
 pub mod generate;
 pub mod image;
 pub mod io;

@@ -136,6 +136,51 @@ pub fn face_normal(p0: Vec3, p1: Vec3, p2: Vec3) -> Option<Vec3> {
     (len > 0.0 && len.is_finite()).then(|| n / len)
 }
 
+/// Per-vertex tangents `dP/du` from the texture coordinates, for anisotropic
+/// shading: for each triangle with edges `e1 = p1 - p0`, `e2 = p2 - p0` and texture
+/// coordinate differences `(du1, dv1)`, `(du2, dv2)`,
+///
+/// ```text
+/// T = (e1 dv2 - e2 dv1) / (du1 dv2 - du2 dv1)
+/// ```
+///
+/// (Lengyel, "Computing Tangent Space Basis Vectors for an Arbitrary Mesh", 2001),
+/// weighted by the triangle's area in position space and summed at its corners, then
+/// normalized. Triangles whose texture coordinates are degenerate contribute nothing;
+/// a vertex without any gets the zero vector (the shading then picks an arbitrary
+/// tangent). `None` when the mesh has no texture coordinates.
+pub fn texcoord_tangents(mesh: &Mesh) -> Option<Vec<Vec3>> {
+    if mesh.positions.is_empty() || mesh.texcoords.len() != mesh.positions.len() {
+        return None;
+    }
+    let mut sum = vec![glam::DVec3::ZERO; mesh.positions.len()];
+    for t in &mesh.triangles {
+        let i = t.map(|i| i as usize);
+        let p = i.map(|i| mesh.positions[i].as_dvec3());
+        let uv = i.map(|i| mesh.texcoords[i].as_dvec2());
+        let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+        let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
+        let det = d1.x * d2.y - d2.x * d1.y;
+        if det == 0.0 || !det.is_finite() {
+            continue;
+        }
+        let tangent = (e1 * d2.y - e2 * d1.y) / det;
+        let area = e1.cross(e2).length();
+        let contribution = tangent.normalize_or_zero() * area;
+        if !contribution.is_finite() {
+            continue;
+        }
+        for k in i {
+            sum[k] += contribution;
+        }
+    }
+    Some(
+        sum.iter()
+            .map(|s| s.normalize_or_zero().as_vec3())
+            .collect(),
+    )
+}
+
 /// Per-vertex normals from the faces (see [`Mesh::compute_normals`]).
 ///
 /// The sums are accumulated in f64 so that the result does not depend on the order of

@@ -7,9 +7,10 @@
 //! space looking down -z. They are built in f64 (as GLU's double entry points take
 //! them) and rounded to f32 once, when the renderer uses them.
 
+pub use crate::environment::{EnvMap, Environment};
 use crate::lighting::{Light, LightModel, Material, Rgba, Specular};
 use crate::mesh::Mesh;
-use glam::{DMat4, DVec3, DVec4};
+use glam::{DMat4, DVec3, DVec4, Vec3};
 use std::sync::Arc;
 
 /// The largest image side the library accepts (and the case format allows).
@@ -189,6 +190,9 @@ pub struct Object {
     /// GL_NORMALIZE: renormalize transformed normals (per vertex).
     pub normalize: bool,
     pub cull: Cull,
+    /// Environment reflection, refraction and anisotropic highlights (beyond
+    /// OpenGL); `None` renders exactly as OpenGL's fixed-function pipeline.
+    pub optics: Option<SurfaceOptics>,
 }
 
 impl Object {
@@ -203,6 +207,77 @@ impl Object {
             shading,
             normalize: true,
             cull: Cull::None,
+            optics: None,
+        }
+    }
+}
+
+/// How the Fresnel reflectance of a dielectric is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FresnelMode {
+    /// The full Fresnel equations for unpolarized light
+    /// ([`crate::optics::fresnel_dielectric`]).
+    #[default]
+    Exact,
+    /// Schlick's approximation ([`crate::optics::fresnel_schlick`]).
+    Schlick,
+}
+
+/// Where the tangent of an anisotropic surface comes from. The tangent `t` is the
+/// direction of the "brushing" (the grooves run along `t`); `alpha_t` is the
+/// roughness along it and `alpha_b` across it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TangentSource {
+    /// `dP/du` of the mesh's texture coordinates (per vertex, averaged over the
+    /// faces around it, interpolated across triangles); the mesh must have them.
+    FromTexcoords,
+    /// An object-space direction, projected into the tangent plane per pixel:
+    /// `t = normalize(d - (d.n) n)` (a cylinder brushed along its axis, say).
+    Direction(DVec3),
+    /// Grooves in circles about the object's y axis, as on a spun (lathe-brushed)
+    /// disc: `t = normalize(y x (p - o))`, the circumferential direction at the point
+    /// `p`, `o` the object's origin. The highlight stretches radially.
+    Radial,
+}
+
+/// Ward's anisotropic specular lobe in place of Blinn-Phong (see
+/// [`crate::render::surface`] for the scaling).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Anisotropy {
+    /// Roughness (RMS slope) along the tangent, in (0, 1].
+    pub alpha_t: f32,
+    /// Roughness across the tangent (along the bitangent), in (0, 1].
+    pub alpha_b: f32,
+    pub tangent: TangentSource,
+}
+
+/// Optical extras of a surface, beyond glMaterial: a mirror-reflection weight, a
+/// refractive index (Fresnel-weighted reflection and refraction of the environment)
+/// and anisotropic highlights. The model and its formulas are documented in
+/// [`crate::render::surface`] and `docs/optics.md`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceOptics {
+    /// `w` in [0, 1]: the final color is `(1 - w) * local + w * E`, with `local` the
+    /// OpenGL lighting and `E` what the environment contributes.
+    pub reflectivity: f32,
+    /// The refractive index of the object's inside (the outside is air, 1). `None`: a
+    /// plain mirror, `E` is the environment in the mirror direction.
+    pub ior: Option<f32>,
+    pub fresnel: FresnelMode,
+    /// The color of light refracted through the object (1 = clear glass).
+    pub tint: Vec3,
+    pub anisotropy: Option<Anisotropy>,
+}
+
+impl Default for SurfaceOptics {
+    /// No effect: reflectivity 0, no ior, clear tint, no anisotropy.
+    fn default() -> Self {
+        SurfaceOptics {
+            reflectivity: 0.0,
+            ior: None,
+            fresnel: FresnelMode::Exact,
+            tint: Vec3::ONE,
+            anisotropy: None,
         }
     }
 }
@@ -221,6 +296,10 @@ pub struct Scene {
     pub specular: Specular,
     /// Drawn in order into one depth buffer.
     pub objects: Vec<Object>,
+    /// What reflected and refracted rays see (and, optionally, the background);
+    /// `None`: nothing beyond OpenGL (objects with optics then reflect the clear
+    /// color).
+    pub environment: Option<Environment>,
 }
 
 impl Scene {

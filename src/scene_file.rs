@@ -32,11 +32,14 @@
 //! with its own framing checks [`SceneDesc::camera_given`] and replaces
 //! `Scene::camera`.
 
+use crate::environment::{EnvMap, Environment};
+use crate::image::Image;
 use crate::lighting::{Light, LightModel, Material, Rgba, Specular};
 use crate::materials;
 use crate::mesh::Mesh;
 use crate::scene::{
-    model_matrix, Camera, Cull, Object, Projection, Scene, Shading, Transform, MAX_IMAGE_SIDE,
+    model_matrix, Anisotropy, Camera, Cull, FresnelMode, Object, Projection, Scene, Shading,
+    SurfaceOptics, TangentSource, Transform, MAX_IMAGE_SIDE,
 };
 use glam::{DVec3, Vec4};
 use std::collections::BTreeMap;
@@ -161,6 +164,58 @@ pub struct ObjectDesc {
     /// In GL call order: the model matrix is `T0 * T1 * ...`, so the last one acts on
     /// the vertices first.
     pub transforms: Vec<Transform>,
+    /// `reflectivity`, `ior`, `fresnel`, `tint`, `anisotropy` (beyond OpenGL); `None`
+    /// when the object gives none of them.
+    pub optics: Option<SurfaceOptics>,
+}
+
+/// The `[environment]` table, validated.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvironmentDesc {
+    /// A gradient or a checker: complete.
+    Procedural(Environment),
+    /// `type = "image"`: an equirectangular PNG for the caller to load
+    /// ([`EnvironmentDesc::image_path`], [`EnvironmentDesc::with_image`]).
+    Image {
+        /// As written: relative to the scene file's directory unless absolute.
+        path: PathBuf,
+        /// Where `image` is written, for the loader's error messages.
+        at: Location,
+        background: bool,
+    },
+}
+
+impl EnvironmentDesc {
+    /// The environment, unless it is an image still to be loaded.
+    pub fn procedural(&self) -> Option<Environment> {
+        match self {
+            EnvironmentDesc::Procedural(e) => Some(e.clone()),
+            EnvironmentDesc::Image { .. } => None,
+        }
+    }
+
+    /// For an image environment, its path resolved against the directory of
+    /// `scene_file` (an absolute path is kept).
+    pub fn image_path(&self, scene_file: &Path) -> Option<PathBuf> {
+        match self {
+            EnvironmentDesc::Image { path, .. } => {
+                MeshSource::File(path.clone()).path_from(scene_file)
+            }
+            EnvironmentDesc::Procedural(_) => None,
+        }
+    }
+
+    /// The environment with `image` as its map (for an image environment; a
+    /// procedural one is returned as it is).
+    pub fn with_image(&self, image: Image) -> Environment {
+        match self {
+            EnvironmentDesc::Procedural(e) => e.clone(),
+            EnvironmentDesc::Image { background, .. } => Environment {
+                map: EnvMap::Equirect(Arc::new(image)),
+                background: *background,
+            },
+        }
+    }
 }
 
 /// A parsed and validated scene file; [`SceneDesc::resolve`] turns it into a [`Scene`].
@@ -180,6 +235,9 @@ pub struct SceneDesc {
     pub materials: BTreeMap<String, Material>,
     pub lights: Vec<Light>,
     pub objects: Vec<ObjectDesc>,
+    /// `[environment]` (beyond OpenGL). [`SceneDesc::resolve`] puts a procedural one
+    /// into the scene; an image one the caller loads (see [`EnvironmentDesc::Image`]).
+    pub environment: Option<EnvironmentDesc>,
 }
 
 impl SceneDesc {
@@ -223,6 +281,18 @@ impl SceneDesc {
         )
     }
 
+    /// `file:line:column: environment.image`, to prefix the image loader's errors.
+    pub fn environment_context(&self) -> String {
+        let at = match &self.environment {
+            Some(EnvironmentDesc::Image { at, .. }) => *at,
+            _ => Location::default(),
+        };
+        format!(
+            "{}:{}:{}: environment.image",
+            self.file_name, at.line, at.column
+        )
+    }
+
     /// Builds the scene. `load(source, object_index)` returns the parts of one
     /// object's mesh, each with the material its file gives it (MTL, glTF), if any.
     ///
@@ -251,6 +321,7 @@ impl SceneDesc {
                     shading: o.shading,
                     normalize: o.normalize,
                     cull: o.cull,
+                    optics: o.optics,
                 });
             }
         }
@@ -267,6 +338,7 @@ impl SceneDesc {
             lights: self.lights.clone(),
             specular: self.specular,
             objects,
+            environment: self.environment.as_ref().and_then(|e| e.procedural()),
         })
     }
 }
@@ -355,6 +427,7 @@ pub fn parse(text: &str, file_name: &str) -> Result<SceneDesc, SceneFileError> {
             "materials",
             "lights",
             "objects",
+            "environment",
         ],
     )?;
 
@@ -368,6 +441,7 @@ pub fn parse(text: &str, file_name: &str) -> Result<SceneDesc, SceneFileError> {
         materials: BTreeMap::new(),
         lights: Vec::new(),
         objects: Vec::new(),
+        environment: None,
     };
 
     if let Some(image) = top.get("image") {
@@ -447,6 +521,10 @@ pub fn parse(text: &str, file_name: &str) -> Result<SceneDesc, SceneFileError> {
             let o = cx.object(&item, &desc.materials)?;
             desc.objects.push(o);
         }
+    }
+
+    if let Some(env) = top.get("environment") {
+        desc.environment = Some(cx.environment(&env)?);
     }
     Ok(desc)
 }
@@ -1050,6 +1128,11 @@ impl Cx<'_> {
                 "cull",
                 "normalize",
                 "transform",
+                "reflectivity",
+                "ior",
+                "fresnel",
+                "tint",
+                "anisotropy",
             ],
         )?;
         let (source, at) = match (t.get("mesh"), t.get("generate")) {
@@ -1129,7 +1212,209 @@ impl Cx<'_> {
             cull,
             normalize,
             transforms,
+            optics: self.optics(&t)?,
         })
+    }
+
+    /// An object's optical fields (beyond OpenGL).
+    fn optics(&self, t: &Table) -> Result<Option<SurfaceOptics>, SceneFileError> {
+        let keys = ["reflectivity", "ior", "fresnel", "tint", "anisotropy"];
+        if keys.iter().all(|k| t.get(k).is_none()) {
+            return Ok(None);
+        }
+        let mut o = SurfaceOptics::default();
+        if let Some(f) = t.get("ior") {
+            let v = self.number(&f)?;
+            if !(v > 0.0 && v <= 10.0) {
+                return Err(self.err(&f, format!("must be in (0, 10], got {v}")));
+            }
+            o.ior = Some(v as f32);
+        }
+        for key in ["fresnel", "tint"] {
+            if let (Some(f), None) = (t.get(key), o.ior) {
+                return Err(self.err_at(
+                    self.key_pos(key, &f),
+                    &f.path,
+                    "only for a refractive object (give ior)",
+                ));
+            }
+        }
+        if let Some(f) = t.get("fresnel") {
+            o.fresnel = self.choice(
+                &f,
+                &[
+                    ("exact", FresnelMode::Exact),
+                    ("schlick", FresnelMode::Schlick),
+                ],
+            )?;
+        }
+        if let Some(f) = t.get("tint") {
+            o.tint = self.color(&f)?.truncate();
+        }
+        // a refractive object shows the environment unless told otherwise
+        o.reflectivity = match t.get("reflectivity") {
+            Some(f) => self.ranged(&f, 0.0, 1.0)? as f32,
+            None if o.ior.is_some() => 1.0,
+            None => 0.0,
+        };
+        if let Some(f) = t.get("anisotropy") {
+            let a = self.table(&f, &["alpha_t", "alpha_b", "tangent"])?;
+            let alpha = |key: &str| -> Result<f32, SceneFileError> {
+                let Some(f) = a.get(key) else {
+                    return Err(self.err_at(
+                        a.field.pos,
+                        &a.field.key_path(key),
+                        "required (the roughness, in (0, 1])",
+                    ));
+                };
+                let v = self.number(&f)?;
+                if !(v > 0.0 && v <= 1.0) {
+                    return Err(self.err(&f, format!("must be in (0, 1], got {v}")));
+                }
+                Ok(v as f32)
+            };
+            let (alpha_t, alpha_b) = (alpha("alpha_t")?, alpha("alpha_b")?);
+            let Some(tf) = a.get("tangent") else {
+                return Err(self.err_at(
+                    a.field.pos,
+                    &a.field.key_path("tangent"),
+                    "required: \"texcoords\", \"radial\" or a direction [x, y, z]",
+                ));
+            };
+            let tangent = match tf.node.kind {
+                tree::Kind::Array(_) => TangentSource::Direction(self.nonzero_vec3(&tf)?),
+                tree::Kind::Str(_) => self.choice(
+                    &tf,
+                    &[
+                        ("texcoords", TangentSource::FromTexcoords),
+                        ("radial", TangentSource::Radial),
+                    ],
+                )?,
+                _ => {
+                    return Err(
+                        self.wrong_type(&tf, "\"texcoords\", \"radial\" or a direction [x, y, z]")
+                    )
+                }
+            };
+            o.anisotropy = Some(Anisotropy {
+                alpha_t,
+                alpha_b,
+                tangent,
+            });
+        }
+        Ok(Some(o))
+    }
+
+    /// The `[environment]` table (beyond OpenGL).
+    fn environment(&self, f: &Field) -> Result<EnvironmentDesc, SceneFileError> {
+        const SKY: &[&str] = &["sky_zenith", "sky_horizon"];
+        let t = self.table(
+            f,
+            &[
+                "type",
+                "background",
+                "sky_zenith",
+                "sky_horizon",
+                "ground",
+                "ground_alt",
+                "square",
+                "image",
+            ],
+        )?;
+        #[derive(Clone, Copy, PartialEq)]
+        enum Type {
+            Gradient,
+            Checker,
+            Image,
+        }
+        let ty = match t.get("type") {
+            Some(f) => self.choice(
+                &f,
+                &[
+                    ("gradient", Type::Gradient),
+                    ("checker", Type::Checker),
+                    ("image", Type::Image),
+                ],
+            )?,
+            None => Type::Gradient,
+        };
+        let allowed: Vec<&str> = match ty {
+            Type::Gradient => [SKY, &["ground"]].concat(),
+            Type::Checker => [SKY, &["ground", "ground_alt", "square"]].concat(),
+            Type::Image => vec!["image"],
+        };
+        let name = ["gradient", "checker", "image"][ty as usize];
+        for key in t.keys() {
+            if !["type", "background"].contains(&key) && !allowed.contains(&key) {
+                let v = t.get(key).expect("the key is there");
+                return Err(self.err_at(
+                    self.key_pos(key, &v),
+                    &v.path,
+                    format!(
+                        "does not apply to type = \"{name}\" (it takes: {})",
+                        allowed.join(", ")
+                    ),
+                ));
+            }
+        }
+        let background = match t.get("background") {
+            Some(b) => self.boolean(&b)?,
+            None => true,
+        };
+        let rgb = |key: &str, default: glam::Vec3| -> Result<glam::Vec3, SceneFileError> {
+            match t.get(key) {
+                Some(c) => Ok(self.color(&c)?.truncate()),
+                None => Ok(default),
+            }
+        };
+        use crate::environment::{
+            DEFAULT_CHECKER, DEFAULT_GROUND, DEFAULT_SKY_HORIZON, DEFAULT_SKY_ZENITH,
+        };
+        let map = match ty {
+            Type::Image => {
+                let Some(img) = t.get("image") else {
+                    return Err(self.err_at(
+                        t.field.pos,
+                        &t.field.key_path("image"),
+                        "required for type = \"image\": an equirectangular PNG",
+                    ));
+                };
+                let path = self.string(&img)?;
+                if path.is_empty() {
+                    return Err(self.err(&img, "must not be empty"));
+                }
+                let (line, column) = self.line_column(self.key_pos("image", &img));
+                return Ok(EnvironmentDesc::Image {
+                    path: PathBuf::from(path),
+                    at: Location { line, column },
+                    background,
+                });
+            }
+            Type::Checker => EnvMap::Checker {
+                sky_zenith: rgb("sky_zenith", DEFAULT_SKY_ZENITH)?,
+                sky_horizon: rgb("sky_horizon", DEFAULT_SKY_HORIZON)?,
+                ground: [
+                    rgb("ground", DEFAULT_CHECKER[0])?,
+                    rgb("ground_alt", DEFAULT_CHECKER[1])?,
+                ],
+                square: match t.get("square") {
+                    Some(f) => {
+                        let v = self.number(&f)?;
+                        if v <= 0.0 {
+                            return Err(self.err(&f, format!("must be > 0, got {v}")));
+                        }
+                        v as f32
+                    }
+                    None => 1.0,
+                },
+            },
+            Type::Gradient => EnvMap::Gradient {
+                sky_zenith: rgb("sky_zenith", DEFAULT_SKY_ZENITH)?,
+                sky_horizon: rgb("sky_horizon", DEFAULT_SKY_HORIZON)?,
+                ground: rgb("ground", DEFAULT_GROUND)?,
+            },
+        };
+        Ok(EnvironmentDesc::Procedural(Environment { map, background }))
     }
 
     fn transform(&self, f: &Field) -> Result<Transform, SceneFileError> {

@@ -61,6 +61,7 @@ fn scene_with(
         lights,
         specular: Specular::BlinnPhong,
         objects: vec![Object::new(Arc::new(mesh), material, shading)],
+        environment: None,
     }
 }
 

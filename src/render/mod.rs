@@ -14,6 +14,7 @@
 
 pub mod clip;
 pub mod raster;
+pub mod surface;
 
 use crate::image::Image;
 use crate::lighting::{shade, Lighting, Material, Shade};
@@ -23,6 +24,7 @@ use clip::{clip_triangle, ClipVertex, MAX_VARYINGS};
 use glam::{DMat3, Mat3, Vec3, Vec4, Vec4Swizzles};
 use raster::{facing, scan, setup, WindowVertex};
 use std::borrow::Cow;
+use surface::SurfaceShader;
 
 /// The most pixels an image may have (at any supersampling factor): 2^28, e.g.
 /// 16384 x 16384; the frame needs 8 bytes per pixel.
@@ -164,10 +166,34 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
                 object: index,
                 message,
             })?;
+        // Optics (beyond OpenGL): texture-coordinate tangents need texture coordinates.
+        if let Some(crate::scene::SurfaceOptics {
+            anisotropy:
+                Some(crate::scene::Anisotropy {
+                    tangent: crate::scene::TangentSource::FromTexcoords,
+                    ..
+                }),
+            ..
+        }) = object.optics
+        {
+            if object.mesh.texcoords.len() != object.mesh.positions.len() {
+                return Err(RenderError::InvalidMesh {
+                    object: index,
+                    message: "anisotropy with tangents from texture coordinates, but the mesh has no texture coordinates (give a tangent direction or \"radial\")".to_string(),
+                });
+            }
+        }
     }
     let threads = options.effective_threads();
     let work = || {
         let mut frame = Frame::new(scene.width, scene.height, scene.clear_color);
+        // Optics (beyond OpenGL): the environment as the background.
+        if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
+            let bg = surface::background(scene, env, scene.width, scene.height);
+            for (px, c) in frame.color.iter_mut().zip(bg) {
+                *px = to_rgba8(c);
+            }
+        }
         let mut stats = Stats::default();
         let view = scene.camera.view();
         let proj = scene.projection_matrix();
@@ -258,6 +284,7 @@ const PRIMARY: usize = 0; // primary rgba, then secondary rgb
 const BACK: usize = 7; // back primary rgba + back secondary rgb
 const POS_EYE: usize = 0; // xyz
 const NORMAL_EYE: usize = 3; // xyz
+const TANGENT_EYE: usize = 6; // xyz, Phong with optics' texture-coordinate tangents only
 
 fn put_shade(v: &mut [f32; MAX_VARYINGS], at: usize, s: &Shade) {
     v[at..at + 4].copy_from_slice(&s.primary.to_array());
@@ -292,6 +319,8 @@ struct PreparedObject {
     n_varyings: usize,
     /// For each band of rows, the triangles that touch it, in submission order.
     bins: Vec<Vec<u32>>,
+    /// The object's optics (beyond OpenGL), `None` for plain GL lighting.
+    surface: Option<SurfaceShader>,
 }
 
 /// The per-vertex data of one object: clip position, varyings and what flat shading
@@ -301,8 +330,11 @@ struct Vertices {
     eye: Vec<Vec3>,
     normal: Vec<Vec3>,
     finite: Vec<bool>,
+    /// Eye-space texture-coordinate tangents (optics only; else empty).
+    tangent: Vec<Vec3>,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn vertex_stage(
     object: &Object,
     normals: &[Vec3],
@@ -311,10 +343,12 @@ fn vertex_stage(
     normal_matrix: &Mat3,
     lighting: &Lighting,
     two_side: bool,
+    surface: Option<(&SurfaceShader, Option<&[Vec3]>)>,
 ) -> Vertices {
     use rayon::prelude::*;
     let mesh = &object.mesh;
-    let one = |(p, n): (&Vec3, &Vec3)| {
+    let mv3 = Mat3::from_mat4(*mv);
+    let one = |(i, (p, n)): (usize, (&Vec3, &Vec3))| {
         let p4 = p.extend(1.0);
         let pos_clip = *mvp * p4;
         let pe = *mv * p4;
@@ -324,7 +358,27 @@ fn vertex_stage(
             normal_eye = normal_eye.normalize_or_zero();
         }
         let mut varyings = [0.0; MAX_VARYINGS];
+        // Optics (beyond OpenGL): the eye-space texture-coordinate tangent.
+        let tangent_eye = match surface {
+            Some((_, Some(t))) => mv3 * t[i],
+            _ => Vec3::ZERO,
+        };
         match object.shading {
+            // Optics (beyond OpenGL): lit at the vertices, environment included.
+            Shading::Gouraud if surface.is_some() => {
+                let s = surface.unwrap().0;
+                let lit = |m: &Material, n: Vec3| {
+                    s.shade(m, lighting, pos_eye, n, normal_eye, tangent_eye)
+                };
+                put_shade(&mut varyings, PRIMARY, &lit(&object.material, normal_eye));
+                if two_side {
+                    put_shade(
+                        &mut varyings,
+                        BACK,
+                        &lit(&object.back_material, -normal_eye),
+                    );
+                }
+            }
             Shading::Gouraud => {
                 let front = shade(&object.material, lighting, pos_eye, normal_eye);
                 put_shade(&mut varyings, PRIMARY, &front);
@@ -336,6 +390,9 @@ fn vertex_stage(
             Shading::Phong => {
                 varyings[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
                 varyings[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
+                if matches!(surface, Some((_, Some(_)))) {
+                    varyings[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent_eye.to_array());
+                }
             }
             Shading::Flat | Shading::FlatProvoking => {}
         }
@@ -345,12 +402,14 @@ fn vertex_stage(
             pos_eye,
             normal_eye,
             finite,
+            tangent_eye,
         )
     };
     let all: Vec<_> = mesh
         .positions
         .par_iter()
         .zip(normals.par_iter())
+        .enumerate()
         .with_min_len(4096)
         .map(one)
         .collect();
@@ -359,12 +418,17 @@ fn vertex_stage(
         eye: Vec::with_capacity(all.len()),
         normal: Vec::with_capacity(all.len()),
         finite: Vec::with_capacity(all.len()),
+        tangent: Vec::new(),
     };
-    for (c, e, n, f) in all {
+    let keep_tangents = matches!(surface, Some((_, Some(_))));
+    for (c, e, n, f, t) in all {
         v.clip.push(c);
         v.eye.push(e);
         v.normal.push(n);
         v.finite.push(f);
+        if keep_tangents {
+            v.tangent.push(t);
+        }
     }
     v
 }
@@ -392,9 +456,16 @@ fn prepare_object(
             NormalWeighting::Uniform,
         ))
     };
+    // Optics (beyond OpenGL): the object's shader and its texture-coordinate tangents.
+    let surface = SurfaceShader::new(scene, object, view);
+    let tangents = match &surface {
+        Some(s) if s.needs_texcoord_tangents() => crate::mesh::texcoord_tangents(mesh),
+        _ => None,
+    };
     let n_varyings = match object.shading {
         Shading::Gouraud if two_side => 14,
         Shading::Gouraud => 7,
+        Shading::Phong if tangents.is_some() => 9,
         Shading::Phong => 6,
         Shading::Flat | Shading::FlatProvoking => 0,
     };
@@ -406,6 +477,7 @@ fn prepare_object(
         &normal_matrix,
         lighting,
         two_side,
+        surface.as_ref().map(|s| (s, tangents.as_deref())),
     );
 
     let (w, h) = (scene.width, scene.height);
@@ -418,6 +490,7 @@ fn prepare_object(
         varyings: Vec::new(),
         n_varyings,
         bins: vec![Vec::new(); n_bands],
+        surface: None,
     };
     let mut poly = Vec::with_capacity(12);
     for tri in &mesh.triangles {
@@ -435,6 +508,7 @@ fn prepare_object(
             &normal_matrix,
             lighting,
             two_side,
+            surface.as_ref(),
         );
         let input = idx.map(|i| verts.clip[i]);
         clip_triangle(&input, guard, n_varyings, &mut poly);
@@ -490,10 +564,12 @@ fn prepare_object(
             });
         }
     }
+    out.surface = surface;
     out
 }
 
 /// One color per polygon for the flat modes: (front, back).
+#[allow(clippy::too_many_arguments)]
 fn flat_colors(
     object: &Object,
     mesh: &crate::mesh::Mesh,
@@ -502,6 +578,7 @@ fn flat_colors(
     normal_matrix: &Mat3,
     lighting: &Lighting,
     two_side: bool,
+    surface: Option<&SurfaceShader>,
 ) -> Option<(Shade, Shade)> {
     let (pos_eye, normal_eye) = match object.shading {
         Shading::FlatProvoking => {
@@ -520,6 +597,23 @@ fn flat_colors(
         }
         Shading::Gouraud | Shading::Phong => return None,
     };
+    // Optics (beyond OpenGL): lit once per polygon, environment included; the
+    // tangent is the provoking vertex's or the mean of the three.
+    if let Some(s) = surface {
+        let tangent = match (object.shading, verts.tangent.is_empty()) {
+            (_, true) => Vec3::ZERO,
+            (Shading::FlatProvoking, false) => verts.tangent[idx[2]],
+            _ => idx.iter().map(|&i| verts.tangent[i]).sum::<Vec3>(),
+        };
+        let lit = |m: &Material, n: Vec3| s.shade(m, lighting, pos_eye, n, normal_eye, tangent);
+        let front = lit(&object.material, normal_eye);
+        let back = if two_side {
+            lit(&object.back_material, -normal_eye)
+        } else {
+            front
+        };
+        return Some((front, back));
+    }
     let front = shade(&object.material, lighting, pos_eye, normal_eye);
     let back = if two_side {
         shade(&object.back_material, lighting, pos_eye, -normal_eye)
@@ -557,7 +651,15 @@ fn draw_prepared(
                     return;
                 }
                 depth[at] = f.depth;
-                let c = fragment_color(object, lighting, tri, vary, n, &f.weights);
+                let c = fragment_color(
+                    object,
+                    lighting,
+                    prepared.surface.as_ref(),
+                    tri,
+                    vary,
+                    n,
+                    &f.weights,
+                );
                 color[at] = to_rgba8(c);
                 shaded += 1;
             });
@@ -580,6 +682,7 @@ fn draw_prepared(
 fn fragment_color(
     object: &Object,
     lighting: &Lighting,
+    surface: Option<&SurfaceShader>,
     tri: &Prepared,
     vary: &[f32],
     n: usize,
@@ -603,6 +706,24 @@ fn fragment_color(
             };
             let pos_eye = interp(POS_EYE);
             let mut normal = interp(NORMAL_EYE).normalize_or_zero();
+            // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
+            // refraction, anisotropic highlights. Objects without optics skip this.
+            if let Some(s) = surface {
+                let tangent = if n > TANGENT_EYE {
+                    interp(TANGENT_EYE)
+                } else {
+                    Vec3::ZERO
+                };
+                let (material, lit) = if tri.back_lit {
+                    (&object.back_material, -normal)
+                } else {
+                    (&object.material, normal)
+                };
+                return s
+                    .shade(material, lighting, pos_eye, lit, normal, tangent)
+                    .color();
+            }
+            // ---- end of optics
             let material: &Material = if tri.back_lit {
                 normal = -normal;
                 &object.back_material
