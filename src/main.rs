@@ -9,7 +9,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Parser;
 use cli::args::{
     BenchArgs, BrdfCommand, Cli, Command, CompareArgs, CullArg, NormalsArg, RenderArgs, ShadingArg,
-    SpecularArg,
+    SpecularArg, TangentArg,
 };
 use glam::DVec3;
 use polyshade::autoframe::{self, Orbit};
@@ -181,7 +181,12 @@ fn case_scene(case: &Case, mesh: Mesh, args: &RenderArgs) -> Result<Scene> {
         || args.two_sided
         || args.local_viewer
         || args.cull.is_some()
-        || args.background.is_some();
+        || args.background.is_some()
+        || args.environment.is_some()
+        || args.reflectivity.is_some()
+        || args.ior.is_some()
+        || args.anisotropy.is_some()
+        || args.tangent.is_some();
     if changes_state {
         bail!(
             "a conformance case fixes the whole GL state: only -o, --aa and --threads apply to it"
@@ -263,7 +268,105 @@ fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
             }
         }
     })?;
+    let mut scene = scene;
+    if let Some(env) = &desc.environment {
+        if let Some(p) = env.image_path(path) {
+            let image = load_environment_png(&p).with_context(|| desc.environment_context())?;
+            scene.environment = Some(env.with_image(image));
+        }
+    }
     Ok(scene)
+}
+
+/// An environment PNG of any 8- or 16-bit color type, as RGBA8.
+fn load_environment_png(path: &Path) -> Result<polyshade::Image> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| anyhow!("{}: not a readable PNG: {e}", path.display()))?;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let frame = reader
+        .next_frame(&mut buf)
+        .map_err(|e| anyhow!("{}: not a readable PNG: {e}", path.display()))?;
+    let px = (frame.width * frame.height) as usize;
+    let rgba: Vec<u8> = match frame.color_type {
+        png::ColorType::Rgba => buf[..px * 4].to_vec(),
+        png::ColorType::Rgb => buf[..px * 3]
+            .chunks_exact(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        png::ColorType::GrayscaleAlpha => buf[..px * 2]
+            .chunks_exact(2)
+            .flat_map(|c| [c[0], c[0], c[0], c[1]])
+            .collect(),
+        png::ColorType::Grayscale => buf[..px].iter().flat_map(|&g| [g, g, g, 255]).collect(),
+        png::ColorType::Indexed => bail!("{}: unexpanded palette PNG", path.display()),
+    };
+    Ok(polyshade::Image {
+        width: frame.width,
+        height: frame.height,
+        data: rgba,
+    })
+}
+
+/// `--environment`, `--reflectivity`, `--ior`, `--anisotropy`, `--tangent`: the
+/// optics beyond OpenGL, for every object.
+fn apply_optics(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
+    use polyshade::environment::{EnvMap, Environment};
+    use polyshade::scene::{Anisotropy, TangentSource};
+    if let Some(e) = &args.environment {
+        let map = match e.as_str() {
+            "gradient" => EnvMap::default_gradient(),
+            "checker" => EnvMap::default_checker(),
+            path => EnvMap::Equirect(Arc::new(
+                load_environment_png(Path::new(path)).context("--environment")?,
+            )),
+        };
+        scene.environment = Some(Environment {
+            map,
+            background: true,
+        });
+    }
+    if args.reflectivity.is_none() && args.ior.is_none() && args.anisotropy.is_none() {
+        if args.tangent.is_some() {
+            bail!("--tangent applies to --anisotropy");
+        }
+        return Ok(());
+    }
+    for o in &mut scene.objects {
+        let mut optics = o.optics.unwrap_or_default();
+        if let Some(n) = args.ior {
+            // a refractive object shows the environment unless told otherwise
+            if args.reflectivity.is_none() && optics.ior.is_none() {
+                optics.reflectivity = 1.0;
+            }
+            optics.ior = Some(n);
+        }
+        if let Some(w) = args.reflectivity {
+            optics.reflectivity = w;
+        }
+        if let Some((alpha_t, alpha_b)) = args.anisotropy {
+            let has_uv = o.mesh.texcoords.len() == o.mesh.positions.len();
+            let tangent = match args.tangent {
+                Some(TangentArg::Texcoords) => TangentSource::FromTexcoords,
+                Some(TangentArg::Radial) => TangentSource::Radial,
+                Some(TangentArg::Direction(d)) => TangentSource::Direction(d.as_dvec3()),
+                None if has_uv => TangentSource::FromTexcoords,
+                None => TangentSource::Radial,
+            };
+            optics.anisotropy = Some(Anisotropy {
+                alpha_t,
+                alpha_b,
+                tangent,
+            });
+        } else if args.tangent.is_some() {
+            bail!("--tangent applies to --anisotropy");
+        }
+        o.optics = Some(optics);
+    }
+    Ok(())
 }
 
 /// Applies the command line's camera, light, material and state options to a scene.
@@ -405,7 +508,7 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Result<(
             };
         }
     }
-    Ok(())
+    apply_optics(scene, args)
 }
 
 fn bench_command(args: BenchArgs) -> Result<()> {

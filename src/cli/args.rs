@@ -170,6 +170,74 @@ pub struct RenderArgs {
     /// Print the material presets and exit.
     #[arg(long)]
     pub list_materials: bool,
+    /// What reflections and refractions see, also drawn as the background:
+    /// `gradient`, `checker`, or an equirectangular PNG (beyond OpenGL).
+    #[arg(long, value_name = "gradient|checker|PATH.png")]
+    pub environment: Option<String>,
+    /// Mirror-reflection weight in [0, 1] of every object: color = (1 - W) local + W
+    /// environment (beyond OpenGL; per pixel under phong).
+    #[arg(long, value_name = "W", value_parser = parse_unit)]
+    pub reflectivity: Option<f32>,
+    /// Refractive index of every object: Fresnel-weighted reflection and refraction
+    /// of the environment (reflectivity defaults to 1 with it).
+    #[arg(long, value_name = "N", value_parser = parse_ior)]
+    pub ior: Option<f32>,
+    /// Anisotropic (Ward) highlights with roughness AT along the tangent and AB
+    /// across it, each in (0, 1].
+    #[arg(long, value_name = "AT,AB", value_parser = parse_anisotropy)]
+    pub anisotropy: Option<(f32, f32)>,
+    /// The tangent of --anisotropy: `texcoords`, `radial` (circles about the object's
+    /// y axis) or a direction X,Y,Z; default texcoords when the mesh has texture
+    /// coordinates, else radial.
+    #[arg(long, value_name = "texcoords|radial|X,Y,Z", value_parser = parse_tangent, allow_hyphen_values = true)]
+    pub tangent: Option<TangentArg>,
+}
+
+/// `--tangent`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum TangentArg {
+    Texcoords,
+    Radial,
+    Direction(Vec3),
+}
+
+pub fn parse_unit(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(0.0..=1.0).contains(&v) {
+        return Err(format!("must be in [0, 1], got {s}"));
+    }
+    Ok(v)
+}
+
+pub fn parse_ior(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(v > 0.0 && v <= 10.0) {
+        return Err(format!("the refractive index must be in (0, 10], got {s}"));
+    }
+    Ok(v)
+}
+
+pub fn parse_anisotropy(s: &str) -> Result<(f32, f32), String> {
+    let v = numbers(s, &[2])?;
+    if v.iter().any(|&a| !(a > 0.0 && a <= 1.0)) {
+        return Err(format!("'{s}': each roughness must be in (0, 1]"));
+    }
+    Ok((v[0], v[1]))
+}
+
+pub fn parse_tangent(s: &str) -> Result<TangentArg, String> {
+    match s {
+        "texcoords" => Ok(TangentArg::Texcoords),
+        "radial" => Ok(TangentArg::Radial),
+        _ => {
+            let d = parse_vec3(s)
+                .map_err(|_| format!("'{s}': expected texcoords, radial or a direction X,Y,Z"))?;
+            if d == Vec3::ZERO {
+                return Err(format!("'{s}': the tangent direction must not be zero"));
+            }
+            Ok(TangentArg::Direction(d))
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -328,5 +396,17 @@ mod tests {
         assert!(parse_light("dir:0,0,0").is_err());
         assert!(parse_light("laser:1,2,3").is_err());
         assert!(parse_light("spot:0,2,0:0,-1,0:120").is_err());
+        assert_eq!(parse_unit("0.3"), Ok(0.3));
+        assert!(parse_unit("1.5").is_err());
+        assert!(parse_ior("0").is_err());
+        assert_eq!(parse_anisotropy("0.1,0.5"), Ok((0.1, 0.5)));
+        assert!(parse_anisotropy("0,0.5").is_err());
+        assert_eq!(parse_tangent("radial"), Ok(TangentArg::Radial));
+        assert_eq!(
+            parse_tangent("0,-1,0"),
+            Ok(TangentArg::Direction(Vec3::new(0.0, -1.0, 0.0)))
+        );
+        assert!(parse_tangent("0,0,0").is_err());
+        assert!(parse_tangent("sideways").is_err());
     }
 }
