@@ -2522,6 +2522,166 @@ shading = "flat"
     }
 
     #[test]
+    fn optics_fields_and_the_environment() {
+        let d = parse_ok(
+            r#"
+[environment]
+type = "checker"
+ground = [0, 0, 0]
+square = 2
+
+[[objects]]
+generate = {}
+reflectivity = 0.25
+
+[[objects]]
+generate = {}
+ior = 1.5
+fresnel = "schlick"
+tint = [1, 0.5, 0]
+
+[[objects]]
+generate = {}
+anisotropy = { alpha_t = 0.1, alpha_b = 0.5, tangent = [0, 1, 0] }
+
+[[objects]]
+generate = {}
+anisotropy = { alpha_t = 0.2, alpha_b = 0.2, tangent = "radial" }
+"#,
+        );
+        let o: Vec<_> = d.objects.iter().map(|o| o.optics.unwrap()).collect();
+        assert_eq!(o[0].reflectivity, 0.25);
+        assert_eq!(o[0].ior, None);
+        // ior alone: the environment at full weight
+        assert_eq!((o[1].reflectivity, o[1].ior), (1.0, Some(1.5)));
+        assert_eq!(o[1].fresnel, FresnelMode::Schlick);
+        assert_eq!(o[1].tint, glam::Vec3::new(1.0, 0.5, 0.0));
+        assert_eq!(o[2].reflectivity, 0.0);
+        assert_eq!(
+            o[2].anisotropy,
+            Some(Anisotropy {
+                alpha_t: 0.1,
+                alpha_b: 0.5,
+                tangent: TangentSource::Direction(DVec3::Y),
+            })
+        );
+        assert_eq!(o[3].anisotropy.unwrap().tangent, TangentSource::Radial);
+        let Some(EnvironmentDesc::Procedural(env)) = &d.environment else {
+            panic!("{:?}", d.environment);
+        };
+        assert!(env.background);
+        let EnvMap::Checker { ground, square, .. } = &env.map else {
+            panic!("{env:?}");
+        };
+        assert_eq!((ground[0], *square), (glam::Vec3::ZERO, 2.0));
+        let scene = d
+            .resolve(|_, _| Ok::<_, ()>(vec![(unit_triangle(), None)]))
+            .unwrap();
+        assert_eq!(scene.environment.as_ref(), Some(env));
+        assert_eq!(scene.objects[1].optics, Some(o[1]));
+        // no optics, no environment: None
+        let plain = parse_ok("[[objects]]\ngenerate = {}\n");
+        assert_eq!(plain.objects[0].optics, None);
+        assert_eq!(plain.environment, None);
+        // an image environment is left to the caller
+        let d =
+            parse_ok("[environment]\ntype = \"image\"\nimage = \"sky.png\"\nbackground = false\n");
+        let env = d.environment.as_ref().unwrap();
+        assert_eq!(env.procedural(), None);
+        assert_eq!(
+            env.image_path(Path::new("/scenes/a.toml")),
+            Some(PathBuf::from("/scenes/sky.png"))
+        );
+        assert!(!env.with_image(Image::filled(2, 1, [0; 4])).background);
+        assert_eq!(d.environment_context(), "scene.toml:3:1: environment.image");
+    }
+
+    #[test]
+    fn optics_errors() {
+        let obj = |fields: &str| format!("[[objects]]\ngenerate = {{}}\n{fields}\n");
+        check(
+            &obj("reflectivity = 1.5"),
+            3,
+            "objects[0].reflectivity",
+            "[0, 1]",
+        );
+        check(&obj("ior = 0"), 3, "objects[0].ior", "(0, 10]");
+        check(
+            &obj("fresnel = \"exact\""),
+            3,
+            "objects[0].fresnel",
+            "give ior",
+        );
+        check(&obj("tint = [1, 1, 1]"), 3, "objects[0].tint", "give ior");
+        check(
+            &obj("ior = 1.5\nfresnel = \"fast\""),
+            4,
+            "objects[0].fresnel",
+            "\"schlick\"",
+        );
+        check(
+            &obj("anisotropy = { alpha_t = 0.1, alpha_b = 0.5 }"),
+            3,
+            "objects[0].anisotropy.tangent",
+            "required",
+        );
+        check(
+            &obj("anisotropy = { alpha_t = 0, alpha_b = 0.5, tangent = \"radial\" }"),
+            3,
+            "objects[0].anisotropy.alpha_t",
+            "(0, 1]",
+        );
+        check(
+            &obj("anisotropy = { alpha_t = 0.1, alpha_b = 0.5, tangent = [0, 0, 0] }"),
+            3,
+            "objects[0].anisotropy.tangent",
+            "zero",
+        );
+        check(
+            &obj("anisotropy = { alpha_t = 0.1, alpha_b = 0.5, tangent = \"up\" }"),
+            3,
+            "objects[0].anisotropy.tangent",
+            "\"texcoords\"",
+        );
+        check(
+            &obj("anisotropy = { alpha_t = 0.1, alpha_b = 0.5, tangent = 1, x = 2 }"),
+            3,
+            "objects[0].anisotropy.x",
+            "unknown key",
+        );
+        check(
+            "[environment]\ntype = \"gradient\"\nsquare = 2\n",
+            3,
+            "environment.square",
+            "does not apply",
+        );
+        check(
+            "[environment]\ntype = \"image\"\n",
+            1,
+            "environment.image",
+            "required",
+        );
+        check(
+            "[environment]\ntype = \"cube\"\n",
+            2,
+            "environment.type",
+            "\"checker\"",
+        );
+        check(
+            "[environment]\ntype = \"checker\"\nsquare = -1\n",
+            3,
+            "environment.square",
+            "> 0",
+        );
+        check(
+            "[environment]\nsky_zenith = [2, 0, 0]\n",
+            2,
+            "environment.sky_zenith[0]",
+            "[0, 1]",
+        );
+    }
+
+    #[test]
     fn every_example_scene_parses() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
         let mut count = 0;
