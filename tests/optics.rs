@@ -70,7 +70,7 @@ fn covered(img: &Image) -> Vec<(u32, u32, [u8; 4])> {
 #[test]
 fn a_perfect_mirror_in_a_uniform_environment_is_that_color() {
     let c = Vec3::new(0.2, 0.6, 0.4);
-    let expect = [51, 153, 102, 255];
+    let expect: [u8; 4] = [51, 153, 102, 255];
     for shading in [
         Shading::Phong,
         Shading::Gouraud,
