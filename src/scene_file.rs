@@ -13,7 +13,9 @@
 //! [materials.NAME]                # preset, ambient, diffuse, specular, emission, shininess
 //! [[lights]]                      # type, direction | position, colors, spot_*, attenuation
 //! [[objects]]                     # mesh | generate, material, back_material, shading, cull,
-//!                                 # normalize, transform
+//!                                 # normalize, transform; beyond OpenGL: reflectivity,
+//!                                 # ior, fresnel, tint, anisotropy
+//! [environment]                   # beyond OpenGL: type, background, sky_*, ground*, square, image
 //! ```
 //!
 //! Omitted fields take OpenGL's defaults where OpenGL has one. Validation is strict:
