@@ -15,6 +15,7 @@
 pub mod clip;
 pub mod fast;
 pub mod raster;
+pub mod surface;
 
 use crate::image::Image;
 use crate::lighting::{shade, Lighting, Material, Shade};
@@ -24,6 +25,7 @@ use clip::{clip_triangle, ClipVertex, MAX_VARYINGS};
 use glam::{DMat3, Mat3, Vec3, Vec4, Vec4Swizzles};
 use raster::{facing, scan, setup, WindowVertex};
 use std::borrow::Cow;
+use surface::SurfaceShader;
 
 /// The most pixels an image may have (at any supersampling factor): 2^28, e.g.
 /// 16384 x 16384; the frame needs 8 bytes per pixel.
@@ -169,10 +171,34 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
                 object: index,
                 message,
             })?;
+        // Optics (beyond OpenGL): texture-coordinate tangents need texture coordinates.
+        if let Some(crate::scene::SurfaceOptics {
+            anisotropy:
+                Some(crate::scene::Anisotropy {
+                    tangent: crate::scene::TangentSource::FromTexcoords,
+                    ..
+                }),
+            ..
+        }) = object.optics
+        {
+            if object.mesh.texcoords.len() != object.mesh.positions.len() {
+                return Err(RenderError::InvalidMesh {
+                    object: index,
+                    message: "anisotropy with tangents from texture coordinates, but the mesh has no texture coordinates (give a tangent direction or \"radial\")".to_string(),
+                });
+            }
+        }
     }
     let threads = options.effective_threads();
     let work = || {
         let mut frame = Frame::new(scene.width, scene.height, scene.clear_color);
+        // Optics (beyond OpenGL): the environment as the background.
+        if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
+            let bg = surface::background(scene, env, scene.width, scene.height);
+            for (px, c) in frame.color.iter_mut().zip(bg) {
+                *px = to_rgba8(c);
+            }
+        }
         let mut stats = Stats::default();
         let view = scene.camera.view();
         let proj = scene.projection_matrix();
@@ -270,6 +296,7 @@ pub(crate) const PRIMARY: usize = 0; // primary rgba, then secondary rgb
 pub(crate) const BACK: usize = 7; // back primary rgba + back secondary rgb
 pub(crate) const POS_EYE: usize = 0; // xyz
 pub(crate) const NORMAL_EYE: usize = 3; // xyz
+const TANGENT_EYE: usize = 6; // xyz, Phong with optics' texture-coordinate tangents only
 
 fn put_shade(v: &mut [f32; MAX_VARYINGS], at: usize, s: &Shade) {
     v[at..at + 4].copy_from_slice(&s.primary.to_array());
@@ -314,6 +341,8 @@ struct Chunk {
 struct PreparedObject {
     chunks: Vec<Chunk>,
     n_varyings: usize,
+    /// The object's optics (beyond OpenGL), `None` for plain GL lighting.
+    surface: Option<SurfaceShader>,
 }
 
 /// The per-vertex data of one object.
@@ -327,6 +356,8 @@ struct Vertices {
     inside: Vec<bool>,
     /// The viewport-mapped, snapped position (meaningful where `inside`).
     window: Vec<WindowVertex>,
+    /// Eye-space texture-coordinate tangents (optics only; else empty).
+    tangent: Vec<Vec3>,
 }
 
 /// The clip planes of [`clip::clip_triangle`] for a vertex: true when it is inside
@@ -360,10 +391,12 @@ fn vertex_stage(
     lighting: &Lighting,
     two_side: bool,
     simd: bool,
+    surface: Option<(&SurfaceShader, Option<&[Vec3]>)>,
 ) -> Vertices {
     use rayon::prelude::*;
     let mesh = &object.mesh;
-    let one = |(p, n): (&Vec3, &Vec3)| {
+    let mv3 = Mat3::from_mat4(t.mv);
+    let one = |(i, (p, n)): (usize, (&Vec3, &Vec3))| {
         let p4 = p.extend(1.0);
         let pos_clip = t.mvp * p4;
         let pe = t.mv * p4;
@@ -373,9 +406,37 @@ fn vertex_stage(
             normal_eye = normal_eye.normalize_or_zero();
         }
         let mut varyings = [0.0; MAX_VARYINGS];
-        if object.shading == Shading::Phong {
-            varyings[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
-            varyings[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
+        // Optics (beyond OpenGL): the eye-space texture-coordinate tangent.
+        let tangent_eye = match surface {
+            Some((_, Some(t))) => mv3 * t[i],
+            _ => Vec3::ZERO,
+        };
+        match object.shading {
+            // Optics (beyond OpenGL): lit at the vertices, environment included.
+            // (Plain GL Gouraud lighting is done by `light_vertices`.)
+            Shading::Gouraud => {
+                if let Some((s, _)) = surface {
+                    let lit = |m: &Material, n: Vec3| {
+                        s.shade(m, lighting, pos_eye, n, normal_eye, tangent_eye)
+                    };
+                    put_shade(&mut varyings, PRIMARY, &lit(&object.material, normal_eye));
+                    if two_side {
+                        put_shade(
+                            &mut varyings,
+                            BACK,
+                            &lit(&object.back_material, -normal_eye),
+                        );
+                    }
+                }
+            }
+            Shading::Phong => {
+                varyings[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
+                varyings[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
+                if matches!(surface, Some((_, Some(_)))) {
+                    varyings[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent_eye.to_array());
+                }
+            }
+            Shading::Flat | Shading::FlatProvoking => {}
         }
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
         let inside = finite && inside_clip_volume(pos_clip, t.guard);
@@ -391,12 +452,14 @@ fn vertex_stage(
             finite,
             inside,
             window,
+            tangent_eye,
         )
     };
     let all: Vec<_> = mesh
         .positions
         .par_iter()
         .zip(normals.par_iter())
+        .enumerate()
         .with_min_len(4096)
         .map(one)
         .collect();
@@ -408,8 +471,13 @@ fn vertex_stage(
         finite: Vec::with_capacity(n),
         inside: Vec::with_capacity(n),
         window: Vec::with_capacity(n),
+        tangent: Vec::new(),
     };
-    for (c, e, nn, f, i, w) in all {
+    let keep_tangents = matches!(surface, Some((_, Some(_))));
+    for (c, e, nn, f, i, w, tg) in all {
+        if keep_tangents {
+            v.tangent.push(tg);
+        }
         v.clip.push(c);
         v.eye.push(e);
         v.normal.push(nn);
@@ -417,7 +485,7 @@ fn vertex_stage(
         v.inside.push(i);
         v.window.push(w);
     }
-    if object.shading == Shading::Gouraud {
+    if object.shading == Shading::Gouraud && surface.is_none() {
         light_vertices(object, lighting, two_side, simd, &mut v);
     }
     v
@@ -503,19 +571,49 @@ fn prepare_object(
             NormalWeighting::Uniform,
         ))
     };
+    // Optics (beyond OpenGL): the object's shader and its texture-coordinate tangents.
+    let surface = SurfaceShader::new(scene, object, view);
+    let tangents = match &surface {
+        Some(s) if s.needs_texcoord_tangents() => crate::mesh::texcoord_tangents(mesh),
+        _ => None,
+    };
     let n_varyings = match object.shading {
         Shading::Gouraud if two_side => 14,
         Shading::Gouraud => 7,
+        Shading::Phong if tangents.is_some() => 9,
         Shading::Phong => 6,
         Shading::Flat | Shading::FlatProvoking => 0,
     };
-    let verts = vertex_stage(object, &normals, &t, lighting, two_side, simd);
+    let verts = vertex_stage(
+        object,
+        &normals,
+        &t,
+        lighting,
+        two_side,
+        simd,
+        surface.as_ref().map(|s| (s, tangents.as_deref())),
+    );
     let chunks = mesh
         .triangles
         .par_chunks(CHUNK_TRIANGLES)
-        .map(|tris| prepare_chunk(tris, object, &verts, &t, lighting, two_side, n_varyings))
+        .map(|tris| {
+            prepare_chunk(
+                tris,
+                object,
+                &verts,
+                &t,
+                lighting,
+                two_side,
+                n_varyings,
+                surface.as_ref(),
+            )
+        })
         .collect();
-    PreparedObject { chunks, n_varyings }
+    PreparedObject {
+        chunks,
+        n_varyings,
+        surface,
+    }
 }
 
 /// The primitive stage for a run of triangles: flat colors, clipping, viewport,
@@ -529,6 +627,7 @@ fn prepare_chunk(
     lighting: &Lighting,
     two_side: bool,
     n_varyings: usize,
+    surface: Option<&SurfaceShader>,
 ) -> Chunk {
     let h = t.height;
     let mut out = Chunk {
@@ -557,6 +656,7 @@ fn prepare_chunk(
             &t.normal_matrix,
             lighting,
             two_side,
+            surface,
         );
         let unclipped = idx.iter().all(|&i| verts.inside[i]);
         let emit = |sub: [&ClipVertex; 3], win: [WindowVertex; 3], out: &mut Chunk| {
@@ -643,6 +743,7 @@ fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> Windo
 }
 
 /// One color per polygon for the flat modes: (front, back).
+#[allow(clippy::too_many_arguments)]
 fn flat_colors(
     object: &Object,
     mesh: &crate::mesh::Mesh,
@@ -651,6 +752,7 @@ fn flat_colors(
     normal_matrix: &Mat3,
     lighting: &Lighting,
     two_side: bool,
+    surface: Option<&SurfaceShader>,
 ) -> Option<(Shade, Shade)> {
     let (pos_eye, normal_eye) = match object.shading {
         Shading::FlatProvoking => {
@@ -669,6 +771,23 @@ fn flat_colors(
         }
         Shading::Gouraud | Shading::Phong => return None,
     };
+    // Optics (beyond OpenGL): lit once per polygon, environment included; the
+    // tangent is the provoking vertex's or the mean of the three.
+    if let Some(s) = surface {
+        let tangent = match (object.shading, verts.tangent.is_empty()) {
+            (_, true) => Vec3::ZERO,
+            (Shading::FlatProvoking, false) => verts.tangent[idx[2]],
+            _ => idx.iter().map(|&i| verts.tangent[i]).sum::<Vec3>(),
+        };
+        let lit = |m: &Material, n: Vec3| s.shade(m, lighting, pos_eye, n, normal_eye, tangent);
+        let front = lit(&object.material, normal_eye);
+        let back = if two_side {
+            lit(&object.back_material, -normal_eye)
+        } else {
+            front
+        };
+        return Some((front, back));
+    }
     let front = shade(&object.material, lighting, pos_eye, normal_eye);
     let back = if two_side {
         shade(&object.back_material, lighting, pos_eye, -normal_eye)
@@ -689,7 +808,8 @@ fn draw_prepared(
     simd: bool,
 ) -> u64 {
     use rayon::prelude::*;
-    let batched = simd && object.shading == Shading::Phong;
+    // the SIMD path covers GL lighting; optics take the scalar path
+    let batched = simd && object.shading == Shading::Phong && prepared.surface.is_none();
     let width = frame.width;
     let band_px = (BAND_ROWS * width) as usize;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
@@ -744,7 +864,15 @@ fn draw_prepared(
                     return;
                 }
                 depth[at] = f.depth;
-                let c = fragment_color(object, lighting, tri, vary, n, &f.weights);
+                let c = fragment_color(
+                    object,
+                    lighting,
+                    prepared.surface.as_ref(),
+                    tri,
+                    vary,
+                    n,
+                    &f.weights,
+                );
                 color[at] = to_rgba8(c);
                 shaded += 1;
             });
@@ -767,6 +895,7 @@ fn draw_prepared(
 fn fragment_color(
     object: &Object,
     lighting: &Lighting,
+    surface: Option<&SurfaceShader>,
     tri: &Prepared,
     vary: &[f32],
     n: usize,
@@ -790,6 +919,24 @@ fn fragment_color(
             };
             let pos_eye = interp(POS_EYE);
             let mut normal = interp(NORMAL_EYE).normalize_or_zero();
+            // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
+            // refraction, anisotropic highlights. Objects without optics skip this.
+            if let Some(s) = surface {
+                let tangent = if n > TANGENT_EYE {
+                    interp(TANGENT_EYE)
+                } else {
+                    Vec3::ZERO
+                };
+                let (material, lit) = if tri.back_lit {
+                    (&object.back_material, -normal)
+                } else {
+                    (&object.material, normal)
+                };
+                return s
+                    .shade(material, lighting, pos_eye, lit, normal, tangent)
+                    .color();
+            }
+            // ---- end of optics
             let material: &Material = if tri.back_lit {
                 normal = -normal;
                 &object.back_material
