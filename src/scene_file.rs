@@ -328,7 +328,8 @@ impl SceneDesc {
             }
         }
         let camera = self.camera.unwrap_or_else(|| {
-            let (center, radius) = bounding_sphere(&objects).unwrap_or((DVec3::ZERO, 1.0));
+            let (center, radius) =
+                crate::autoframe::bounding_sphere(&objects).unwrap_or((DVec3::ZERO, 1.0));
             frame_bounding_sphere(center, radius, width as f64 / height as f64)
         });
         Ok(Scene {
@@ -371,33 +372,6 @@ pub fn frame_bounding_sphere(center: DVec3, radius: f64, aspect: f64) -> Camera 
             far,
         },
     }
-}
-
-/// The sphere around the world-space bounding box of the objects, or `None` when they
-/// have no finite vertex.
-fn bounding_sphere(objects: &[Object]) -> Option<(DVec3, f64)> {
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for o in objects {
-        let Some((a, b)) = o.mesh.bounds() else {
-            continue;
-        };
-        let (a, b) = (a.as_dvec3(), b.as_dvec3());
-        for i in 0..8 {
-            let corner = DVec3::new(
-                if i & 1 == 0 { a.x } else { b.x },
-                if i & 2 == 0 { a.y } else { b.y },
-                if i & 4 == 0 { a.z } else { b.z },
-            );
-            let p = o.model * corner.extend(1.0);
-            if p.w != 0.0 && p.is_finite() {
-                let p = p.truncate() / p.w;
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-        }
-    }
-    (lo.x <= hi.x).then(|| ((lo + hi) / 2.0, (hi - lo).length() / 2.0))
 }
 
 /// Parses and validates a scene file. `file_name` is only used in error messages.
