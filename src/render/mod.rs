@@ -130,7 +130,9 @@ impl Frame {
 /// NaN becomes 0.
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     #[allow(clippy::manual_clamp)] // max/min: NaN becomes 0 rather than NaN
-    let q = |v: f32| (v.max(0.0).min(1.0) * 255.0).round_ties_even() as u8;
+    // + 1.5 * 2^23 and back rounds [0, 255] to an integer, ties to even, like
+    // `round_ties_even` (and the SIMD paths' vroundps) without a libm call
+    let q = |v: f32| ((v.max(0.0).min(1.0) * 255.0 + 12582912.0) - 12582912.0) as u8;
     [q(c.x), q(c.y), q(c.z), q(c.w)]
 }
 
@@ -724,8 +726,9 @@ fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> Windo
     let x = map(pos_clip.x, half_w, half_w);
     let y_down = map(-pos_clip.y, half_h, half_h);
     let z = map(pos_clip.z, 0.5, 0.5);
-    // the guard band keeps |x|, |y| far below 2^31 / 256; anything else is garbage
-    let limit = (1u64 << 30) as f32;
+    // the guard band keeps |x|, |y| below 2^21 pixels (2^29 in fixed point);
+    // anything beyond 2^22 is garbage
+    let limit = (1u64 << 22) as f32;
     if !(x.abs() < limit && y_down.abs() < limit && inv_w.is_finite()) {
         return WindowVertex {
             fx: 0,

@@ -48,7 +48,15 @@ impl WindowVertex {
 /// llvmpipe's `lrintf` does (a vertex exactly half-way between two grid points goes
 /// to the even one: rounding it away from zero moved edges across pixel centers).
 pub fn snap(c: f32) -> i64 {
-    (c * ONE as f32).round_ties_even() as i64
+    // c * 256 is exact in f64; adding and removing 1.5 * 2^52 rounds it to an integer
+    // with ties to even, like `round_ties_even` but without a libm call on baseline x86-64
+    const MAGIC: f64 = 6755399441055744.0;
+    let v = c as f64 * ONE as f64;
+    if v.abs() < (1u64 << 51) as f64 {
+        ((v + MAGIC) - MAGIC) as i64
+    } else {
+        v as i64
+    }
 }
 
 /// Converts a window depth in [0, 1] to the 24-bit depth buffer's value.
@@ -60,14 +68,15 @@ pub fn quantize_depth(z: f32) -> u32 {
 #[derive(Clone, Copy, Debug)]
 pub struct Setup {
     /// Snapped positions (1/256 pixel).
-    pub fx: [i64; 3],
-    pub fy: [i64; 3],
+    pub fx: [i32; 3],
+    pub fy: [i32; 3],
     /// Twice the signed area in fixed-point units squared (> 0).
     pub area2: i64,
     pub z: [f32; 3],
     pub inv_w: [f32; 3],
-    /// The original vertex each corner came from (0..3): `swapped` reorders them.
-    pub order: [usize; 3],
+    /// The original vertex each corner came from (0..3), as corners 1 and 2 are
+    /// swapped to make the triangle counter-clockwise.
+    pub order: [u8; 3],
 }
 
 /// The window-space orientation of a triangle: `Some(true)` counter-clockwise (front
@@ -88,8 +97,8 @@ fn signed_area2(x: &[i64; 3], y: &[i64; 3]) -> i64 {
 
 /// Snaps and orients a triangle; `None` when its snapped area is zero.
 pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
-    let mut fx = v.map(|v| v.fx);
-    let mut fy = v.map(|v| v.fy);
+    let fx = v.map(|v| v.fx);
+    let fy = v.map(|v| v.fy);
     let mut z = v.map(|v| v.z);
     let mut inv_w = v.map(|v| v.inv_w);
     let mut order = [0, 1, 2];
@@ -97,6 +106,10 @@ pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
     if area2 == 0 {
         return None;
     }
+    // window coordinates are bounded by the guard band (see `clip`), far inside i32
+    let narrow = |c: i64| i32::try_from(c).ok();
+    let mut fx = [narrow(fx[0])?, narrow(fx[1])?, narrow(fx[2])?];
+    let mut fy = [narrow(fy[0])?, narrow(fy[1])?, narrow(fy[2])?];
     if area2 < 0 {
         fx.swap(1, 2);
         fy.swap(1, 2);
@@ -159,8 +172,8 @@ pub struct Fragment {
 /// The rows `[y0, y1)` of an image `height` rows high whose pixel centers the
 /// triangle's bounding box may cover; `None` when there is none.
 pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
-    let min_y = *s.fy.iter().min()?;
-    let max_y = *s.fy.iter().max()?;
+    let min_y = *s.fy.iter().min()? as i64;
+    let max_y = *s.fy.iter().max()? as i64;
     let y0 = first_center(min_y).max(0);
     let y1 = (last_center(max_y) + 1).min(height as i64);
     (y0 < y1).then_some((y0 as u32, y1 as u32))
@@ -181,10 +194,10 @@ fn last_center(m: i64) -> i64 {
 /// The depth test is the caller's (it owns the buffer).
 pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
     let [rx0, ry0, rx1, ry1] = rect;
-    let min_x = *s.fx.iter().min().unwrap_or(&0);
-    let max_x = *s.fx.iter().max().unwrap_or(&0);
-    let min_y = *s.fy.iter().min().unwrap_or(&0);
-    let max_y = *s.fy.iter().max().unwrap_or(&0);
+    let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
+    let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
+    let min_y = *s.fy.iter().min().unwrap_or(&0) as i64;
+    let max_y = *s.fy.iter().max().unwrap_or(&0) as i64;
     // pixel i's center is i * ONE + ONE / 2
     let (first, last) = (first_center, last_center);
     let x_start = first(min_x).max(rx0 as i64);
@@ -196,7 +209,7 @@ pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
     }
     let px = x_start * ONE + ONE / 2;
     let py = y_start * ONE + ONE / 2;
-    let (x, y) = (&s.fx, &s.fy);
+    let (x, y) = (s.fx.map(i64::from), s.fy.map(i64::from));
     // edge k is opposite vertex k: its value is vertex k's screen-space weight
     let mut edges = [
         Edge::new(x[1], y[1], x[2], y[2], px, py),
@@ -218,7 +231,7 @@ pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
                 let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
                 let mut weights = [0.0; 3];
                 for k in 0..3 {
-                    weights[s.order[k]] = p[k] * inv_sum;
+                    weights[s.order[k] as usize] = p[k] * inv_sum;
                 }
                 frag(&Fragment {
                     x: i as u32,
