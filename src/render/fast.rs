@@ -61,7 +61,7 @@ pub fn available() -> bool {
 }
 
 /// Shades the batch's fragments of one Phong triangle and writes their colors.
-/// `vary` holds the triangle's three vertices' varyings, `n` floats each.
+/// `vary` holds the triangle's three vertices' varyings.
 /// Unused lanes repeat the last fragment and are not written.
 ///
 /// # Safety
@@ -72,8 +72,7 @@ pub unsafe fn flush_phong(
     batch: &mut Batch,
     object: &Object,
     lighting: &Lighting,
-    vary: &[f32],
-    n: usize,
+    vary: &[&[f32]; 3],
     back_lit: bool,
     color: &mut [[u8; 4]],
 ) {
@@ -91,9 +90,9 @@ pub unsafe fn flush_phong(
     let w: [F32x8; 3] = std::array::from_fn(|v| F32x8::load(&batch.weights[v]));
     let corner = |v: usize, at: usize| {
         V3::<F32x8>::new(
-            F32x8::splat(vary[v * n + at]),
-            F32x8::splat(vary[v * n + at + 1]),
-            F32x8::splat(vary[v * n + at + 2]),
+            F32x8::splat(vary[v][at]),
+            F32x8::splat(vary[v][at + 1]),
+            F32x8::splat(vary[v][at + 2]),
         )
     };
     let interp = |at: usize| {

@@ -318,13 +318,22 @@ const BAND_ROWS: u32 = 16;
 /// Triangles per chunk of the parallel primitive stage.
 const CHUNK_TRIANGLES: usize = 16384;
 
+/// Where a prepared triangle's three vertices' varyings are.
+#[derive(Clone, Copy)]
+enum Corners {
+    /// An unclipped triangle: its vertices in the object's vertex array.
+    Vertices([u32; 3]),
+    /// A triangle cut by clipping: `3 * n_varyings` floats at this offset of
+    /// [`Chunk::varyings`].
+    Clipped(u32),
+}
+
 /// A clipped, snapped, visible triangle with what its fragments need.
 struct Prepared {
     setup: raster::Setup,
-    /// Offset of its 3 x n_varyings attributes in [`Chunk::varyings`].
-    varyings_at: usize,
-    /// The polygon's color for the flat modes.
-    flat_color: Vec4,
+    corners: Corners,
+    /// The polygon's color for the flat modes, quantized.
+    flat_rgba: [u8; 4],
     /// Back-facing under two-sided lighting: back material, negated normal.
     back_lit: bool,
 }
@@ -333,6 +342,7 @@ struct Prepared {
 #[derive(Default)]
 struct Chunk {
     triangles: Vec<Prepared>,
+    /// The varyings of clipped triangles' new vertices.
     varyings: Vec<f32>,
     /// For each band of rows, the chunk's triangles that touch it, in order.
     bins: Vec<Vec<u32>>,
@@ -342,6 +352,7 @@ struct Chunk {
 /// An object after the vertex and primitive stages: chunks in submission order.
 struct PreparedObject {
     chunks: Vec<Chunk>,
+    verts: Vertices,
     n_varyings: usize,
     /// The object's optics (beyond OpenGL), `None` for plain GL lighting.
     surface: Option<SurfaceShader>,
@@ -613,6 +624,7 @@ fn prepare_object(
         .collect();
     PreparedObject {
         chunks,
+        verts,
         n_varyings,
         surface,
     }
@@ -634,11 +646,7 @@ fn prepare_chunk(
     let h = t.height;
     let mut out = Chunk {
         triangles: Vec::with_capacity(tris.len()),
-        varyings: Vec::with_capacity(if n_varyings > 0 {
-            tris.len() * 3 * n_varyings
-        } else {
-            0
-        }),
+        varyings: Vec::new(),
         bins: vec![Vec::new(); h.div_ceil(BAND_ROWS) as usize],
         stats: Stats::default(),
     };
@@ -661,47 +669,53 @@ fn prepare_chunk(
             surface,
         );
         let unclipped = idx.iter().all(|&i| verts.inside[i]);
-        let emit = |sub: [&ClipVertex; 3], win: [WindowVertex; 3], out: &mut Chunk| {
-            if !win.iter().all(|v| v.inv_w > 0.0) {
-                return;
-            }
-            let Some(front_facing) = facing(&win) else {
-                return;
+        let emit =
+            |sub: Result<[u32; 3], [&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
+                if !win.iter().all(|v| v.inv_w > 0.0) {
+                    return;
+                }
+                let Some(front_facing) = facing(&win) else {
+                    return;
+                };
+                let culled = match object.cull {
+                    Cull::None => false,
+                    Cull::Back => !front_facing,
+                    Cull::Front => front_facing,
+                };
+                if culled {
+                    out.stats.culled += 1;
+                    return;
+                }
+                let Some(s) = setup(&win) else { return };
+                let Some((y0, y1)) = raster::row_span(&s, h) else {
+                    return;
+                };
+                let back_lit = two_side && !front_facing;
+                let index = out.triangles.len() as u32;
+                for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
+                    out.bins[band as usize].push(index);
+                }
+                let corners = match sub {
+                    Ok(ids) => Corners::Vertices(ids),
+                    Err(clipped) => {
+                        let at = out.varyings.len() as u32;
+                        for v in clipped {
+                            out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
+                        }
+                        Corners::Clipped(at)
+                    }
+                };
+                out.triangles.push(Prepared {
+                    setup: s,
+                    corners,
+                    flat_rgba: flat
+                        .map(|(f, b)| to_rgba8(if back_lit { b } else { f }.color()))
+                        .unwrap_or([0; 4]),
+                    back_lit,
+                });
             };
-            let culled = match object.cull {
-                Cull::None => false,
-                Cull::Back => !front_facing,
-                Cull::Front => front_facing,
-            };
-            if culled {
-                out.stats.culled += 1;
-                return;
-            }
-            let Some(s) = setup(&win) else { return };
-            let Some((y0, y1)) = raster::row_span(&s, h) else {
-                return;
-            };
-            let back_lit = two_side && !front_facing;
-            let index = out.triangles.len() as u32;
-            for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-                out.bins[band as usize].push(index);
-            }
-            let varyings_at = out.varyings.len();
-            for v in sub {
-                out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
-            }
-            out.triangles.push(Prepared {
-                setup: s,
-                varyings_at,
-                flat_color: flat
-                    .map(|(f, b)| if back_lit { b } else { f }.color())
-                    .unwrap_or(Vec4::ZERO),
-                back_lit,
-            });
-        };
         if unclipped {
-            let sub = idx.map(|i| &verts.clip[i]);
-            emit(sub, idx.map(|i| verts.window[i]), &mut out);
+            emit(Ok(*tri), idx.map(|i| verts.window[i]), &mut out);
             continue;
         }
         let input = idx.map(|i| verts.clip[i]);
@@ -709,7 +723,7 @@ fn prepare_chunk(
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [&poly[0], &poly[k], &poly[k + 1]];
             let win = sub.map(|v| window_vertex(v.pos_clip, t.half_w, t.half_h, h));
-            emit(sub, win, &mut out);
+            emit(Err(sub), win, &mut out);
         }
     }
     out
@@ -828,7 +842,15 @@ fn draw_prepared(
         {
             let tri = &chunk.triangles[t as usize];
             let n = prepared.n_varyings;
-            let vary = &chunk.varyings[tri.varyings_at..tri.varyings_at + 3 * n];
+            let vary: [&[f32]; 3] = match tri.corners {
+                Corners::Vertices(ids) => {
+                    ids.map(|i| &prepared.verts.clip[i as usize].varyings[..n])
+                }
+                Corners::Clipped(at) => {
+                    let at = at as usize;
+                    [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
+                }
+            };
             #[cfg(target_arch = "x86_64")]
             if batched {
                 let mut batch = fast::Batch::new();
@@ -847,8 +869,7 @@ fn draw_prepared(
                                 &mut batch,
                                 object,
                                 lighting,
-                                vary,
-                                n,
+                                &vary,
                                 tri.back_lit,
                                 color,
                             )
@@ -857,7 +878,7 @@ fn draw_prepared(
                 });
                 // SAFETY: as above.
                 unsafe {
-                    fast::flush_phong(&mut batch, object, lighting, vary, n, tri.back_lit, color)
+                    fast::flush_phong(&mut batch, object, lighting, &vary, tri.back_lit, color)
                 };
                 continue;
             }
@@ -867,16 +888,17 @@ fn draw_prepared(
                     return;
                 }
                 depth[at] = f.depth;
-                let c = fragment_color(
-                    object,
-                    lighting,
-                    prepared.surface.as_ref(),
-                    tri,
-                    vary,
-                    n,
-                    &f.weights,
-                );
-                color[at] = to_rgba8(c);
+                color[at] = match object.shading {
+                    Shading::Flat | Shading::FlatProvoking => tri.flat_rgba,
+                    _ => to_rgba8(fragment_color(
+                        object,
+                        lighting,
+                        prepared.surface.as_ref(),
+                        tri,
+                        &vary,
+                        &f.weights,
+                    )),
+                };
                 shaded += 1;
             });
         }
@@ -900,24 +922,25 @@ fn fragment_color(
     lighting: &Lighting,
     surface: Option<&SurfaceShader>,
     tri: &Prepared,
-    vary: &[f32],
-    n: usize,
+    vary: &[&[f32]; 3],
     wt: &[f32; 3],
 ) -> Vec4 {
     match object.shading {
-        Shading::Flat | Shading::FlatProvoking => tri.flat_color,
+        Shading::Flat | Shading::FlatProvoking => {
+            Vec4::from_array(tri.flat_rgba.map(|v| v as f32 / 255.0))
+        }
         Shading::Gouraud => {
             let at = if tri.back_lit { BACK } else { PRIMARY };
-            let s0 = get_shade(&vary[at..], 0);
-            let s1 = get_shade(&vary[n + at..], 0);
-            let s2 = get_shade(&vary[2 * n + at..], 0);
+            let s0 = get_shade(vary[0], at);
+            let s1 = get_shade(vary[1], at);
+            let s2 = get_shade(vary[2], at);
             Shade::weighted(&s0, wt[0], &s1, wt[1], &s2, wt[2]).color()
         }
         Shading::Phong => {
             let interp = |at: usize| {
-                let a = Vec3::from_slice(&vary[at..at + 3]);
-                let b = Vec3::from_slice(&vary[n + at..n + at + 3]);
-                let c = Vec3::from_slice(&vary[2 * n + at..2 * n + at + 3]);
+                let a = Vec3::from_slice(&vary[0][at..at + 3]);
+                let b = Vec3::from_slice(&vary[1][at..at + 3]);
+                let c = Vec3::from_slice(&vary[2][at..at + 3]);
                 a * wt[0] + b * wt[1] + c * wt[2]
             };
             let pos_eye = interp(POS_EYE);
@@ -925,7 +948,7 @@ fn fragment_color(
             // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
             // refraction, anisotropic highlights. Objects without optics skip this.
             if let Some(s) = surface {
-                let tangent = if n > TANGENT_EYE {
+                let tangent = if vary[0].len() > TANGENT_EYE {
                     interp(TANGENT_EYE)
                 } else {
                     Vec3::ZERO
