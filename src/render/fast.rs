@@ -74,7 +74,7 @@ pub unsafe fn flush_phong(
     lighting: &Lighting,
     vary: &[&[f32]; 3],
     back_lit: bool,
-    color: &mut [[u8; 4]],
+    color: &mut [u8],
 ) {
     use crate::lanes::avx2::F32x8;
     use crate::lanes::{Real, V3};
@@ -119,7 +119,8 @@ pub unsafe fn flush_phong(
     let (r, g, b) = (q(c.x), q(c.y), q(c.z));
     let a = (s.alpha * 255.0).round_ties_even() as u8; // alpha is already in [0, 1]
     for k in 0..len {
-        color[batch.at[k]] = [r[k] as u8, g[k] as u8, b[k] as u8, a];
+        let c = batch.at[k] * 4;
+        color[c..c + 4].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8, a]);
     }
     batch.len = 0;
 }

@@ -23,7 +23,7 @@ use crate::mesh::{vertex_normals, NormalWeighting};
 use crate::scene::{Cull, Object, Scene, Shading, MAX_IMAGE_SIDE};
 use clip::{clip_triangle, ClipVertex, MAX_VARYINGS};
 use glam::{DMat3, Mat3, Vec3, Vec4, Vec4Swizzles};
-use raster::{facing, scan, setup, WindowVertex};
+use raster::{facing, setup, WindowVertex};
 use std::borrow::Cow;
 use surface::SurfaceShader;
 
@@ -90,11 +90,12 @@ pub fn check_size(width: u64, height: u64) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// The color and depth buffers, rows bottom to top (GL window coordinates).
+/// The color buffer in image order (rows top to bottom, RGBA8: it becomes the
+/// [`Image`] without a copy) and the depth buffer in GL order (rows bottom to top).
 struct Frame {
     width: u32,
     height: u32,
-    color: Vec<[u8; 4]>,
+    color: Vec<u8>,
     depth: Vec<u32>,
 }
 
@@ -104,23 +105,16 @@ impl Frame {
         Frame {
             width,
             height,
-            color: vec![to_rgba8(clear); n],
+            color: to_rgba8(clear).repeat(n),
             depth: vec![raster::DEPTH_MAX; n],
         }
     }
 
     fn into_image(self) -> Image {
-        let w = self.width as usize;
-        let mut data = Vec::with_capacity(self.color.len() * 4);
-        for row in self.color.chunks_exact(w.max(1)).rev() {
-            for px in row {
-                data.extend_from_slice(px);
-            }
-        }
         Image {
             width: self.width,
             height: self.height,
-            data,
+            data: self.color,
         }
     }
 }
@@ -197,8 +191,13 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
         // Optics (beyond OpenGL): the environment as the background.
         if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
             let bg = surface::background(scene, env, scene.width, scene.height);
-            for (px, c) in frame.color.iter_mut().zip(bg) {
-                *px = to_rgba8(c);
+            let w = scene.width as usize;
+            for (y, row) in bg.chunks(w).enumerate() {
+                // `bg` is in GL order, the frame in image order
+                let at = (scene.height as usize - 1 - y) * w * 4;
+                for (x, c) in row.iter().enumerate() {
+                    frame.color[at + x * 4..at + x * 4 + 4].copy_from_slice(&to_rgba8(*c));
+                }
             }
         }
         let mut stats = Stats::default();
@@ -827,13 +826,18 @@ fn draw_prepared(
     use rayon::prelude::*;
     // the SIMD path covers GL lighting; optics take the scalar path
     let batched = simd && object.shading == Shading::Phong && prepared.surface.is_none();
-    let width = frame.width;
-    let band_px = (BAND_ROWS * width) as usize;
+    let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
+    let width = frame.width as usize;
+    let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
-    let band = |(b, (color, depth)): (usize, (&mut [[u8; 4]], &mut [u32]))| -> u64 {
+    // Band b holds GL rows [16 b, 16 b + rows): depth in GL order, color in image
+    // order (so the band's color rows run from GL row y0 + rows - 1 down to y0).
+    let band = |(b, (color, depth)): (usize, (&mut [u8], &mut [u32]))| -> u64 {
         let y0 = b as u32 * BAND_ROWS;
-        let rows = (color.len() / width as usize) as u32;
-        let rect = [0, y0, width, y0 + rows];
+        let rows = (depth.len() / width) as u32;
+        let rect = [0, y0, width as u32, y0 + rows];
+        let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
+        let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
         let mut shaded = 0;
         for (chunk, &t) in prepared
             .chunks
@@ -841,6 +845,25 @@ fn draw_prepared(
             .flat_map(|c| c.bins[b].iter().map(move |t| (c, t)))
         {
             let tri = &chunk.triangles[t as usize];
+            if flat {
+                // one color: write it in the depth test, no weights needed
+                raster::scan_tested(
+                    &tri.setup,
+                    rect,
+                    |x, y, z| {
+                        let d = &mut depth[depth_at(x, y)];
+                        if z < *d {
+                            *d = z;
+                            let c = color_at(x, y) * 4;
+                            color[c..c + 4].copy_from_slice(&tri.flat_rgba);
+                            shaded += 1;
+                        }
+                        false
+                    },
+                    |_| {},
+                );
+                continue;
+            }
             let n = prepared.n_varyings;
             let vary: [&[f32]; 3] = match tri.corners {
                 Corners::Vertices(ids) => {
@@ -851,16 +874,19 @@ fn draw_prepared(
                     [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
                 }
             };
+            let mut test = |x: u32, y: u32, z: u32| {
+                let d = &mut depth[depth_at(x, y)];
+                let pass = z < *d;
+                if pass {
+                    *d = z;
+                }
+                pass
+            };
             #[cfg(target_arch = "x86_64")]
             if batched {
                 let mut batch = fast::Batch::new();
-                scan(&tri.setup, rect, |f| {
-                    let at = (f.y - y0) as usize * width as usize + f.x as usize;
-                    if f.depth >= depth[at] {
-                        return;
-                    }
-                    depth[at] = f.depth;
-                    batch.push(at, &f.weights);
+                raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+                    batch.push(color_at(f.x, f.y), &f.weights);
                     shaded += 1;
                     if batch.is_full() {
                         // SAFETY: `batched` implies fast::available() (AVX2).
@@ -882,23 +908,17 @@ fn draw_prepared(
                 };
                 continue;
             }
-            scan(&tri.setup, rect, |f| {
-                let at = (f.y - y0) as usize * width as usize + f.x as usize;
-                if f.depth >= depth[at] {
-                    return;
-                }
-                depth[at] = f.depth;
-                color[at] = match object.shading {
-                    Shading::Flat | Shading::FlatProvoking => tri.flat_rgba,
-                    _ => to_rgba8(fragment_color(
-                        object,
-                        lighting,
-                        prepared.surface.as_ref(),
-                        tri,
-                        &vary,
-                        &f.weights,
-                    )),
-                };
+            raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+                let rgba = to_rgba8(fragment_color(
+                    object,
+                    lighting,
+                    prepared.surface.as_ref(),
+                    tri,
+                    &vary,
+                    &f.weights,
+                ));
+                let c = color_at(f.x, f.y) * 4;
+                color[c..c + 4].copy_from_slice(&rgba);
                 shaded += 1;
             });
         }
@@ -906,7 +926,7 @@ fn draw_prepared(
     };
     let bands = frame
         .color
-        .chunks_mut(band_px)
+        .rchunks_mut(band_px * 4)
         .zip(frame.depth.chunks_mut(band_px))
         .enumerate();
     if threads <= 1 || n_bands <= 1 {

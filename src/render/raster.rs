@@ -192,7 +192,19 @@ fn last_center(m: i64) -> i64 {
 /// Scans the covered pixels of `s` inside the rectangle `[x0, x1) x [y0, y1)` (GL
 /// window pixels) and calls `frag` for each, in rows bottom to top, left to right.
 /// The depth test is the caller's (it owns the buffer).
-pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
+pub fn scan(s: &Setup, rect: [u32; 4], frag: impl FnMut(&Fragment)) {
+    scan_tested(s, rect, |_, _, _| true, frag)
+}
+
+/// [`scan`] with an early test: `test(x, y, depth)` runs for every covered pixel
+/// (the caller's depth test) and only the pixels it passes get their perspective
+/// weights computed and go to `frag`.
+pub fn scan_tested(
+    s: &Setup,
+    rect: [u32; 4],
+    mut test: impl FnMut(u32, u32, u32) -> bool,
+    mut frag: impl FnMut(&Fragment),
+) {
     let [rx0, ry0, rx1, ry1] = rect;
     let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
     let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
@@ -227,6 +239,13 @@ pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
                     e[2] as f32 * inv_area,
                 ];
                 let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
+                let depth = quantize_depth(z);
+                if !test(i as u32, j as u32, depth) {
+                    for k in 0..3 {
+                        e[k] += edges[k].step_x;
+                    }
+                    continue;
+                }
                 let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
                 let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
                 let mut weights = [0.0; 3];
@@ -236,7 +255,7 @@ pub fn scan(s: &Setup, rect: [u32; 4], mut frag: impl FnMut(&Fragment)) {
                 frag(&Fragment {
                     x: i as u32,
                     y: j as u32,
-                    depth: quantize_depth(z),
+                    depth,
                     weights,
                 });
             }
