@@ -132,26 +132,24 @@ pub unsafe fn flush_phong(
 /// The CPU must support AVX2 ([`available`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub unsafe fn light_8_vertices(
+pub(crate) unsafe fn light_8_vertices(
     object: &Object,
     lighting: &Lighting,
     two_side: bool,
-    eye: &[glam::Vec3],
-    normal: &[glam::Vec3],
-    clip: &mut [super::clip::ClipVertex],
+    verts: &mut [super::VertexOut],
 ) {
     use crate::lanes::avx2::F32x8;
     use crate::lanes::V3;
     let lanes = |f: &dyn Fn(usize) -> f32| F32x8::load(&std::array::from_fn(f));
     let p = V3::new(
-        lanes(&|k| eye[k].x),
-        lanes(&|k| eye[k].y),
-        lanes(&|k| eye[k].z),
+        lanes(&|k| verts[k].eye.x),
+        lanes(&|k| verts[k].eye.y),
+        lanes(&|k| verts[k].eye.z),
     );
     let n = V3::new(
-        lanes(&|k| normal[k].x),
-        lanes(&|k| normal[k].y),
-        lanes(&|k| normal[k].z),
+        lanes(&|k| verts[k].normal.x),
+        lanes(&|k| verts[k].normal.y),
+        lanes(&|k| verts[k].normal.z),
     );
     let mut put = |material: &Material, n: V3<F32x8>, at: usize| {
         let s = shade_lanes::<F32x8>(material, lighting, p, n);
@@ -162,8 +160,8 @@ pub unsafe fn light_8_vertices(
         s.secondary.x.store(&mut c[3]);
         s.secondary.y.store(&mut c[4]);
         s.secondary.z.store(&mut c[5]);
-        for (k, v) in clip.iter_mut().enumerate() {
-            let out = &mut v.varyings[at..at + 7];
+        for (k, v) in verts.iter_mut().enumerate() {
+            let out = &mut v.clip.varyings[at..at + 7];
             out[0] = c[0][k];
             out[1] = c[1][k];
             out[2] = c[2][k];

@@ -357,19 +357,27 @@ struct PreparedObject {
     surface: Option<SurfaceShader>,
 }
 
-/// The per-vertex data of one object.
-struct Vertices {
-    clip: Vec<ClipVertex>,
-    eye: Vec<Vec3>,
-    normal: Vec<Vec3>,
+/// One vertex after the vertex stage.
+#[derive(Clone, Copy)]
+pub(crate) struct VertexOut {
+    pub(crate) clip: ClipVertex,
+    eye: Vec3,
+    normal: Vec3,
     /// Position and normal finite.
-    finite: Vec<bool>,
+    finite: bool,
     /// Inside every clip plane: a triangle of three such vertices is not clipped.
-    inside: Vec<bool>,
+    inside: bool,
     /// The viewport-mapped, snapped position (meaningful where `inside`).
-    window: Vec<WindowVertex>,
-    /// Eye-space texture-coordinate tangents (optics only; else empty).
-    tangent: Vec<Vec3>,
+    window: WindowVertex,
+    /// Eye-space texture-coordinate tangent (optics only; else zero).
+    tangent: Vec3,
+}
+
+/// The per-vertex data of one object, in one array (collected in place by the
+/// parallel vertex stage, with no second copy).
+struct Vertices {
+    v: Vec<VertexOut>,
+    has_tangents: bool,
 }
 
 /// The clip planes of [`clip::clip_triangle`] for a vertex: true when it is inside
@@ -457,17 +465,17 @@ fn vertex_stage(
         } else {
             WindowVertex::new(0.0, 0.0, 0.0, 0.0)
         };
-        (
-            ClipVertex { pos_clip, varyings },
-            pos_eye,
-            normal_eye,
+        VertexOut {
+            clip: ClipVertex { pos_clip, varyings },
+            eye: pos_eye,
+            normal: normal_eye,
             finite,
             inside,
             window,
-            tangent_eye,
-        )
+            tangent: tangent_eye,
+        }
     };
-    let all: Vec<_> = mesh
+    let all: Vec<VertexOut> = mesh
         .positions
         .par_iter()
         .zip(normals.par_iter())
@@ -475,28 +483,10 @@ fn vertex_stage(
         .with_min_len(4096)
         .map(one)
         .collect();
-    let n = all.len();
     let mut v = Vertices {
-        clip: Vec::with_capacity(n),
-        eye: Vec::with_capacity(n),
-        normal: Vec::with_capacity(n),
-        finite: Vec::with_capacity(n),
-        inside: Vec::with_capacity(n),
-        window: Vec::with_capacity(n),
-        tangent: Vec::new(),
+        v: all,
+        has_tangents: matches!(surface, Some((_, Some(_)))),
     };
-    let keep_tangents = matches!(surface, Some((_, Some(_))));
-    for (c, e, nn, f, i, w, tg) in all {
-        if keep_tangents {
-            v.tangent.push(tg);
-        }
-        v.clip.push(c);
-        v.eye.push(e);
-        v.normal.push(nn);
-        v.finite.push(f);
-        v.inside.push(i);
-        v.window.push(w);
-    }
     if object.shading == Shading::Gouraud && surface.is_none() {
         light_vertices(object, lighting, two_side, simd, &mut v);
     }
@@ -514,41 +504,29 @@ fn light_vertices(
 ) {
     use rayon::prelude::*;
     const GROUP: usize = 8 * 256;
-    let (eye, normal) = (&v.eye, &v.normal);
-    v.clip
-        .par_chunks_mut(GROUP)
-        .enumerate()
-        .for_each(|(g, clip)| {
-            let base = g * GROUP;
-            let mut start = 0;
-            #[cfg(target_arch = "x86_64")]
-            if simd {
-                while start + 8 <= clip.len() {
-                    // SAFETY: `simd` is only set when fast::available() (AVX2).
-                    unsafe {
-                        fast::light_8_vertices(
-                            object,
-                            lighting,
-                            two_side,
-                            &eye[base + start..base + start + 8],
-                            &normal[base + start..base + start + 8],
-                            &mut clip[start..start + 8],
-                        )
-                    };
-                    start += 8;
-                }
+    v.v.par_chunks_mut(GROUP).for_each(|verts| {
+        let mut start = 0;
+        #[cfg(target_arch = "x86_64")]
+        if simd {
+            while start + 8 <= verts.len() {
+                // SAFETY: `simd` is only set when fast::available() (AVX2).
+                unsafe {
+                    fast::light_8_vertices(object, lighting, two_side, &mut verts[start..start + 8])
+                };
+                start += 8;
             }
-            let _ = simd;
-            for (k, c) in clip.iter_mut().enumerate().skip(start) {
-                let (p, n) = (eye[base + k], normal[base + k]);
-                let front = shade(&object.material, lighting, p, n);
-                put_shade(&mut c.varyings, PRIMARY, &front);
-                if two_side {
-                    let back = shade(&object.back_material, lighting, p, -n);
-                    put_shade(&mut c.varyings, BACK, &back);
-                }
+        }
+        let _ = simd;
+        for v in verts.iter_mut().skip(start) {
+            let (p, n) = (v.eye, v.normal);
+            let front = shade(&object.material, lighting, p, n);
+            put_shade(&mut v.clip.varyings, PRIMARY, &front);
+            if two_side {
+                let back = shade(&object.back_material, lighting, p, -n);
+                put_shade(&mut v.clip.varyings, BACK, &back);
             }
-        });
+        }
+    });
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -653,7 +631,7 @@ fn prepare_chunk(
     for tri in tris {
         out.stats.triangles += 1;
         let idx = tri.map(|i| i as usize);
-        if !idx.iter().all(|&i| verts.finite[i]) {
+        if !idx.iter().all(|&i| verts.v[i].finite) {
             out.stats.dropped_nonfinite += 1;
             continue;
         }
@@ -667,7 +645,7 @@ fn prepare_chunk(
             two_side,
             surface,
         );
-        let unclipped = idx.iter().all(|&i| verts.inside[i]);
+        let unclipped = idx.iter().all(|&i| verts.v[i].inside);
         let emit =
             |sub: Result<[u32; 3], [&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
                 if !win.iter().all(|v| v.inv_w > 0.0) {
@@ -714,10 +692,10 @@ fn prepare_chunk(
                 });
             };
         if unclipped {
-            emit(Ok(*tri), idx.map(|i| verts.window[i]), &mut out);
+            emit(Ok(*tri), idx.map(|i| verts.v[i].window), &mut out);
             continue;
         }
-        let input = idx.map(|i| verts.clip[i]);
+        let input = idx.map(|i| verts.v[i].clip);
         clip_triangle(&input, t.guard, n_varyings, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [&poly[0], &poly[k], &poly[k + 1]];
@@ -773,7 +751,7 @@ fn flat_colors(
     let (pos_eye, normal_eye) = match object.shading {
         Shading::FlatProvoking => {
             let k = idx[2]; // GL's provoking vertex: the last
-            (verts.eye[k], verts.normal[k])
+            (verts.v[k].eye, verts.v[k].normal)
         }
         Shading::Flat => {
             let p = idx.map(|i| mesh.positions[i]);
@@ -782,7 +760,7 @@ fn flat_colors(
             if object.normalize {
                 n_eye = n_eye.normalize_or_zero();
             }
-            let centroid = (verts.eye[idx[0]] + verts.eye[idx[1]] + verts.eye[idx[2]]) / 3.0;
+            let centroid = (verts.v[idx[0]].eye + verts.v[idx[1]].eye + verts.v[idx[2]].eye) / 3.0;
             (centroid, n_eye)
         }
         Shading::Gouraud | Shading::Phong => return None,
@@ -790,10 +768,10 @@ fn flat_colors(
     // Optics (beyond OpenGL): lit once per polygon, environment included; the
     // tangent is the provoking vertex's or the mean of the three.
     if let Some(s) = surface {
-        let tangent = match (object.shading, verts.tangent.is_empty()) {
+        let tangent = match (object.shading, !verts.has_tangents) {
             (_, true) => Vec3::ZERO,
-            (Shading::FlatProvoking, false) => verts.tangent[idx[2]],
-            _ => idx.iter().map(|&i| verts.tangent[i]).sum::<Vec3>(),
+            (Shading::FlatProvoking, false) => verts.v[idx[2]].tangent,
+            _ => idx.iter().map(|&i| verts.v[i].tangent).sum::<Vec3>(),
         };
         let lit = |m: &Material, n: Vec3| s.shade(m, lighting, pos_eye, n, normal_eye, tangent);
         let front = lit(&object.material, normal_eye);
@@ -867,7 +845,7 @@ fn draw_prepared(
             let n = prepared.n_varyings;
             let vary: [&[f32]; 3] = match tri.corners {
                 Corners::Vertices(ids) => {
-                    ids.map(|i| &prepared.verts.clip[i as usize].varyings[..n])
+                    ids.map(|i| &prepared.verts.v[i as usize].clip.varyings[..n])
                 }
                 Corners::Clipped(at) => {
                     let at = at as usize;
