@@ -401,6 +401,7 @@ struct Transforms {
     guard: f32,
     half_w: f32,
     half_h: f32,
+    width: u32,
     height: u32,
 }
 
@@ -549,6 +550,7 @@ fn prepare_object(
         guard: ((1u32 << 22) as f32 / w.max(h) as f32 - 1.0).max(1.0),
         half_w: w as f32 * 0.5,
         half_h: h as f32 * 0.5,
+        width: w,
         height: h,
     };
     let two_side = scene.light_model.two_side;
@@ -667,6 +669,9 @@ fn prepare_chunk(
                 let Some((y0, y1)) = raster::row_span(&s, h) else {
                     return;
                 };
+                if !raster::spans_a_column(&s, t.width) {
+                    return;
+                }
                 let back_lit = two_side && !front_facing;
                 let index = out.triangles.len() as u32;
                 for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {

@@ -179,6 +179,16 @@ pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
     (y0 < y1).then_some((y0 as u32, y1 as u32))
 }
 
+/// True when the triangle's bounding box holds a pixel center of the `width`-wide
+/// image in x (tiny triangles between centers cover nothing and are dropped early).
+pub fn spans_a_column(s: &Setup, width: u32) -> bool {
+    let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
+    let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
+    let x0 = first_center(min_x).max(0);
+    let x1 = (last_center(max_x) + 1).min(width as i64);
+    x0 < x1
+}
+
 /// The first pixel whose center is at or after the fixed-point coordinate `m`.
 fn first_center(m: i64) -> i64 {
     (m - ONE / 2 + ONE - 1).div_euclid(ONE)
