@@ -335,12 +335,21 @@ fn simd_and_threads_give_the_scalar_bytes() {
         "grid_shiny_local_phong",
         "three_lights_separate_specular",
         "torus_point_atten_local",
+        "sphere_dir_flat",
+        "sphere_dir_gouraud",
+        "twoside_box_gouraud",
+        "near_plane_clip",
+        "cull_back_box_320x240",
     ] {
         let (case, mesh) =
             polyshade::case::load_case_file(&dir.join(format!("{name}.json"))).unwrap();
         scenes.push(case.scene(Arc::new(mesh)));
     }
     scenes.push(polyshade::builtin::builtin_scene(320, 200));
+    // the GL-flat faceted sphere with Flat (face normal at the centroid) shading too
+    let mut flat = scenes[6].clone();
+    flat.objects[0].shading = polyshade::Shading::Flat;
+    scenes.push(flat);
     // and random shading modes and specular models on one case
     for _ in 0..4 {
         let mut s = scenes[0].clone();

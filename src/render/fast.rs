@@ -176,3 +176,42 @@ pub(crate) unsafe fn light_8_vertices(
         put(&object.back_material, n.neg(), super::BACK);
     }
 }
+
+/// [`crate::lighting::shade`] at eight points at once.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn shade_8(
+    material: &Material,
+    lighting: &Lighting,
+    pos: &[glam::Vec3; 8],
+    normal: &[glam::Vec3; 8],
+) -> [crate::lighting::Shade; 8] {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::V3;
+    let lanes = |f: &dyn Fn(usize) -> f32| F32x8::load(&std::array::from_fn(f));
+    let p = V3::new(
+        lanes(&|k| pos[k].x),
+        lanes(&|k| pos[k].y),
+        lanes(&|k| pos[k].z),
+    );
+    let n = V3::new(
+        lanes(&|k| normal[k].x),
+        lanes(&|k| normal[k].y),
+        lanes(&|k| normal[k].z),
+    );
+    let s = shade_lanes::<F32x8>(material, lighting, p, n);
+    let mut c = [[0.0f32; 8]; 6];
+    s.primary.x.store(&mut c[0]);
+    s.primary.y.store(&mut c[1]);
+    s.primary.z.store(&mut c[2]);
+    s.secondary.x.store(&mut c[3]);
+    s.secondary.y.store(&mut c[4]);
+    s.secondary.z.store(&mut c[5]);
+    std::array::from_fn(|k| crate::lighting::Shade {
+        primary: glam::Vec4::new(c[0][k], c[1][k], c[2][k], s.alpha),
+        secondary: glam::Vec3::new(c[3][k], c[4][k], c[5][k]),
+    })
+}

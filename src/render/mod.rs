@@ -598,6 +598,7 @@ fn prepare_object(
                 two_side,
                 n_varyings,
                 surface.as_ref(),
+                simd,
             )
         })
         .collect();
@@ -621,6 +622,7 @@ fn prepare_chunk(
     two_side: bool,
     n_varyings: usize,
     surface: Option<&SurfaceShader>,
+    simd: bool,
 ) -> Chunk {
     let h = t.height;
     let mut out = Chunk {
@@ -630,23 +632,34 @@ fn prepare_chunk(
         stats: Stats::default(),
     };
     let mut poly = Vec::with_capacity(12);
-    for tri in tris {
+    #[cfg(target_arch = "x86_64")]
+    let flat_table = (simd
+        && surface.is_none()
+        && matches!(object.shading, Shading::Flat | Shading::FlatProvoking))
+    .then(|| flat_colors_simd(tris, object, verts, &t.normal_matrix, lighting, two_side));
+    #[cfg(not(target_arch = "x86_64"))]
+    let flat_table: Option<Vec<(Shade, Shade)>> = None;
+    let _ = simd;
+    for (k, tri) in tris.iter().enumerate() {
         out.stats.triangles += 1;
         let idx = tri.map(|i| i as usize);
         if !idx.iter().all(|&i| verts.v[i].finite) {
             out.stats.dropped_nonfinite += 1;
             continue;
         }
-        let flat = flat_colors(
-            object,
-            &object.mesh,
-            &idx,
-            verts,
-            &t.normal_matrix,
-            lighting,
-            two_side,
-            surface,
-        );
+        let flat = match &flat_table {
+            Some(table) => Some(table[k]),
+            None => flat_colors(
+                object,
+                &object.mesh,
+                &idx,
+                verts,
+                &t.normal_matrix,
+                lighting,
+                two_side,
+                surface,
+            ),
+        };
         let unclipped = idx.iter().all(|&i| verts.v[i].inside);
         let emit =
             |sub: Result<[u32; 3], [&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
@@ -741,6 +754,80 @@ fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> Windo
     }
 }
 
+/// Where and with which normal a flat-shaded polygon is lit: its provoking vertex
+/// (GL_FLAT), or its centroid with the face normal; `None` for smooth shading.
+fn flat_input(
+    object: &Object,
+    mesh: &crate::mesh::Mesh,
+    idx: &[usize; 3],
+    verts: &Vertices,
+    normal_matrix: &Mat3,
+) -> Option<(Vec3, Vec3)> {
+    match object.shading {
+        Shading::FlatProvoking => {
+            let k = idx[2]; // GL's provoking vertex: the last
+            Some((verts.v[k].eye, verts.v[k].normal))
+        }
+        Shading::Flat => {
+            let p = idx.map(|i| mesh.positions[i]);
+            let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
+            let mut n_eye = *normal_matrix * n;
+            if object.normalize {
+                n_eye = n_eye.normalize_or_zero();
+            }
+            let centroid = (verts.v[idx[0]].eye + verts.v[idx[1]].eye + verts.v[idx[2]].eye) / 3.0;
+            Some((centroid, n_eye))
+        }
+        Shading::Gouraud | Shading::Phong => None,
+    }
+}
+
+/// The flat colors (front, back) of a run of triangles eight at a time with AVX2:
+/// the same bits as [`flat_colors`] one at a time.
+#[cfg(target_arch = "x86_64")]
+fn flat_colors_simd(
+    tris: &[[u32; 3]],
+    object: &Object,
+    verts: &Vertices,
+    normal_matrix: &Mat3,
+    lighting: &Lighting,
+    two_side: bool,
+) -> Vec<(Shade, Shade)> {
+    let inputs: Vec<(Vec3, Vec3)> = tris
+        .iter()
+        .map(|t| {
+            let idx = t.map(|i| i as usize);
+            flat_input(object, &object.mesh, &idx, verts, normal_matrix).unwrap_or_default()
+        })
+        .collect();
+    let mut out = Vec::with_capacity(tris.len());
+    let mut groups = inputs.chunks_exact(8);
+    for g in &mut groups {
+        let pos: [Vec3; 8] = std::array::from_fn(|k| g[k].0);
+        let n: [Vec3; 8] = std::array::from_fn(|k| g[k].1);
+        // SAFETY: only called when fast::available() (AVX2).
+        let front = unsafe { fast::shade_8(&object.material, lighting, &pos, &n) };
+        let back = if two_side {
+            let neg: [Vec3; 8] = std::array::from_fn(|k| -n[k]);
+            // SAFETY: as above.
+            unsafe { fast::shade_8(&object.back_material, lighting, &pos, &neg) }
+        } else {
+            front
+        };
+        out.extend(front.into_iter().zip(back));
+    }
+    for &(p, n) in groups.remainder() {
+        let front = shade(&object.material, lighting, p, n);
+        let back = if two_side {
+            shade(&object.back_material, lighting, p, -n)
+        } else {
+            front
+        };
+        out.push((front, back));
+    }
+    out
+}
+
 /// One color per polygon for the flat modes: (front, back).
 #[allow(clippy::too_many_arguments)]
 fn flat_colors(
@@ -753,23 +840,7 @@ fn flat_colors(
     two_side: bool,
     surface: Option<&SurfaceShader>,
 ) -> Option<(Shade, Shade)> {
-    let (pos_eye, normal_eye) = match object.shading {
-        Shading::FlatProvoking => {
-            let k = idx[2]; // GL's provoking vertex: the last
-            (verts.v[k].eye, verts.v[k].normal)
-        }
-        Shading::Flat => {
-            let p = idx.map(|i| mesh.positions[i]);
-            let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
-            let mut n_eye = *normal_matrix * n;
-            if object.normalize {
-                n_eye = n_eye.normalize_or_zero();
-            }
-            let centroid = (verts.v[idx[0]].eye + verts.v[idx[1]].eye + verts.v[idx[2]].eye) / 3.0;
-            (centroid, n_eye)
-        }
-        Shading::Gouraud | Shading::Phong => return None,
-    };
+    let (pos_eye, normal_eye) = flat_input(object, mesh, idx, verts, normal_matrix)?;
     // Optics (beyond OpenGL): lit once per polygon, environment included; the
     // tangent is the provoking vertex's or the mean of the three.
     if let Some(s) = surface {
