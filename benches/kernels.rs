@@ -1,0 +1,82 @@
+//! Micro-benchmarks of the hot kernels: triangle setup, coverage, shading a tile,
+//! and whole frames of small scenes. `cargo bench`; timing lives here and in
+//! BENCHMARKS.md, never in a test.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use glam::{Mat4, Vec3, Vec4};
+use polyshade::lighting::{shade, Light, LightModel, Lighting, Material, Specular};
+use polyshade::render::raster::{scan, setup, WindowVertex};
+use polyshade::render::{render_with, RenderOptions};
+use std::hint::black_box;
+
+fn triangle_setup(c: &mut Criterion) {
+    let tri = [
+        WindowVertex::new(10.3, 20.7, 0.5, 1.0),
+        WindowVertex::new(50.1, 22.9, 0.4, 0.9),
+        WindowVertex::new(31.4, 60.2, 0.6, 1.1),
+    ];
+    c.bench_function("setup one triangle", |b| b.iter(|| setup(black_box(&tri))));
+}
+
+fn coverage(c: &mut Criterion) {
+    let tri = [
+        WindowVertex::new(0.3, 0.7, 0.5, 1.0),
+        WindowVertex::new(63.1, 2.9, 0.4, 0.9),
+        WindowVertex::new(31.4, 63.2, 0.6, 1.1),
+    ];
+    let s = setup(&tri).unwrap();
+    c.bench_function("scan a 64x64 triangle (~2000 pixels)", |b| {
+        b.iter(|| {
+            let mut n = 0u32;
+            scan(black_box(&s), [0, 0, 64, 64], |f| n += f.depth & 1);
+            n
+        })
+    });
+}
+
+fn shading_a_tile(c: &mut Criterion) {
+    let material = Material {
+        specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
+        shininess: 40.0,
+        ..Material::default()
+    };
+    let lights: Vec<Light> = (0..4)
+        .map(|i| Light {
+            attenuation: [1.0, 0.1, 0.01],
+            ..Light::point(Vec3::new(i as f32 - 1.5, 2.0, 1.0), Vec3::splat(0.6))
+        })
+        .collect();
+    let model = LightModel {
+        local_viewer: true,
+        ..LightModel::default()
+    };
+    let lighting = Lighting::new(&model, &lights, &Mat4::IDENTITY, Specular::BlinnPhong);
+    c.bench_function("shade a 64x64 tile, 4 point lights, scalar", |b| {
+        b.iter(|| {
+            let mut acc = 0.0f32;
+            for y in 0..64 {
+                for x in 0..64 {
+                    let p = Vec3::new(x as f32 / 32.0 - 1.0, y as f32 / 32.0 - 1.0, -3.0);
+                    acc += shade(&material, &lighting, p, Vec3::Z).primary.x;
+                }
+            }
+            acc
+        })
+    });
+}
+
+fn frames(c: &mut Criterion) {
+    let scene = polyshade::builtin::builtin_scene(320, 180);
+    for (name, scalar_only) in [("SIMD", false), ("scalar", true)] {
+        let opts = RenderOptions {
+            threads: Some(1),
+            scalar_only,
+        };
+        c.bench_function(&format!("built-in scene 320x180, 1 thread, {name}"), |b| {
+            b.iter(|| render_with(black_box(&scene), &opts).unwrap())
+        });
+    }
+}
+
+criterion_group!(benches, triangle_setup, coverage, shading_a_tile, frames);
+criterion_main!(benches);
