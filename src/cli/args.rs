@@ -160,7 +160,7 @@ pub struct RenderArgs {
     /// How to compute vertex normals.
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
-    /// Anti-aliasing: supersampling factor per axis (default 3 for meshes and scenes,
+    /// Anti-aliasing: supersampling factor per axis (default 2 for meshes and scenes,
     /// 1 for conformance cases).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub aa: Option<u32>,

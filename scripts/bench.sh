@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Reproduces the tables of BENCHMARKS.md on this machine.
+#
+#   scripts/bench.sh [FRAMES]        (default 10 frames per measurement)
+#
+# Needs: a release build (cargo build --release), and for the Mesa columns
+# `apt-get install -y libosmesa6 && pip install PyOpenGL numpy pillow`.
+# Mesa and polyshade are run alternately, case by case, so that they share the
+# machine's state; compare only figures from the same run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+FRAMES="${1:-10}"
+BIN=target/release/polyshade
+SHARED=../shared
+BENCH="$SHARED/bench/cases"
+GLREF="$SHARED/conformance/tools/glref.py"
+[ -x "$BIN" ] || cargo build --release
+have_mesa=1
+python3 -c "import OpenGL, numpy, PIL" 2>/dev/null || have_mesa=0
+[ -f "$GLREF" ] || have_mesa=0
+
+median() { grep -o 'median_ms: [0-9.]*' | awk '{print $2}'; }
+ours() { "$BIN" bench "$1" --frames "$FRAMES" ${2:+--threads "$2"} | median; }
+mesa() { if [ "$have_mesa" = 1 ]; then python3 "$GLREF" "$1" --bench "$FRAMES" 2>/dev/null | median; else echo "-"; fi; }
+ratio() { python3 -c "import sys; a,b=sys.argv[1:]; print('-' if b=='-' else f'{float(a)/float(b):.2f}')" "$1" "$2"; }
+
+echo "## Bench cases ($FRAMES frames each, median ms per frame)"
+echo
+echo "| case | polyshade | llvmpipe | ratio |"
+echo "| --- | --- | --- | --- |"
+for f in "$BENCH"/*.json; do
+  a=$(ours "$f"); b=$(mesa "$f")
+  echo "| $(basename "$f" .json) | $a | $b | $(ratio "$a" "$b") |"
+done
+echo
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# a variant of a bench case: python edits of the JSON
+variant() { # SRC OUT PYTHON-EXPR-ON-c
+  python3 - "$1" "$2" "$3" <<'PY'
+import json, sys
+src, out, expr = sys.argv[1:]
+c = json.load(open(src))
+exec(expr)
+json.dump(c, open(out, "w"))
+PY
+}
+
+echo "## Frame time against triangle count (uv sphere, gouraud, 1080p)"
+echo
+echo "| triangles | polyshade ms | llvmpipe ms |"
+echo "| --- | --- | --- |"
+for s in 72:36 228:114 724:362 1448:724; do
+  sl=${s%:*}; st=${s#*:}
+  mkdir -p "$tmp/tri/cases"
+  v="$tmp/tri/cases/s$sl.json"
+  variant "$BENCH/sphere_1m_gouraud_1080p.json" "$v" "c['mesh']={'generate':{'uv_sphere':{'slices':$sl,'stacks':$st}}}"
+  echo "| $((2 * sl * (st - 1))) | $(ours "$v") | $(mesa "$v") |"
+done
+echo
+
+echo "## Frame time against resolution (grid, phong, 4 point lights)"
+echo
+echo "| size | polyshade ms | llvmpipe ms |"
+echo "| --- | --- | --- |"
+for wh in 1280x720 1920x1080 2560x1440 3840x2160; do
+  w=${wh%x*}; h=${wh#*x}
+  mkdir -p "$tmp/res/cases"
+  v="$tmp/res/cases/g$w.json"
+  variant "$BENCH/grid_phong_4point_1080p.json" "$v" "c['size']=[$w,$h]"
+  echo "| $wh | $(ours "$v") | $(mesa "$v") |"
+done
+echo
+
+echo "## Threads (polyshade, median ms)"
+echo
+echo "| case | 1 thread | 2 threads | speed-up |"
+echo "| --- | --- | --- | --- |"
+for f in "$BENCH"/*.json; do
+  a=$(ours "$f" 1); b=$(ours "$f" 2)
+  echo "| $(basename "$f" .json) | $a | $b | $(python3 -c "print(f'{$a/$b:.2f}')") |"
+done
+echo
+
+echo "## End to end: load, normals, render, PNG, write"
+echo
+if [ -f "$SHARED/meshes/stanford-bunny.obj" ]; then
+  for i in 1 2 3; do
+    /usr/bin/time -f "%e s, %M KiB peak" "$BIN" render "$SHARED/meshes/stanford-bunny.obj" --size 1280x720 -o "$tmp/bunny.png" 2>&1 | tail -1
+  done
+fi
