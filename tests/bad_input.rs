@@ -277,7 +277,7 @@ fn image_sizes_are_refused_before_any_work() {
     ) {
         failures.push(e);
     }
-    // a scene file at the largest size, with its default aa 3
+    // a scene file at the largest size, with its default aa 2
     let dir = temp_dir("big-scene");
     let scene = dir.join("big.toml");
     std::fs::write(
@@ -290,7 +290,7 @@ fn image_sizes_are_refused_before_any_work() {
         "big.toml",
         &[scene.to_str().unwrap()],
         1,
-        "cannot render 16384x16384 at --aa 3",
+        "cannot render 16384x16384 at --aa 2",
     ) {
         failures.push(e);
     }
