@@ -538,11 +538,13 @@ fn bench_command(args: BenchArgs) -> Result<()> {
     };
     let mut times = Vec::with_capacity(args.frames as usize);
     let mut pixels = 0;
+    // one renderer for all frames, as a GL context keeps its buffers
+    let mut renderer = polyshade::render::Renderer::new();
     for i in 0..args.frames + 2 {
         let t = Instant::now();
-        let r = polyshade::render::render_with(&scene, &opts)?;
+        let stats = renderer.render(&scene, &opts)?;
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        pixels = r.stats.pixels_shaded;
+        pixels = stats.pixels_shaded;
         if i >= 2 {
             times.push(ms);
         }

@@ -389,3 +389,34 @@ fn simd_and_threads_give_the_scalar_bytes() {
         }
     }
 }
+
+/// A renderer reused across frames of different scenes and sizes gives the images
+/// of fresh renders (nothing left over from the last frame).
+#[test]
+fn a_reused_renderer_gives_fresh_images() {
+    use polyshade::render::{render_with, RenderOptions, Renderer};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/conformance/cases");
+    let load = |name: &str| {
+        let (case, mesh) =
+            polyshade::case::load_case_file(&dir.join(format!("{name}.json"))).unwrap();
+        case.scene(Arc::new(mesh))
+    };
+    let scenes = [
+        load("sphere_dir_gouraud"),
+        load("cull_back_box_320x240"),
+        load("near_plane_clip"),
+        polyshade::builtin::builtin_scene(200, 120),
+        load("sphere_dir_gouraud"),
+    ];
+    let opts = RenderOptions::default();
+    let mut renderer = Renderer::new();
+    for (i, scene) in scenes.iter().enumerate() {
+        let stats = renderer.render(scene, &opts).unwrap();
+        let fresh = render_with(scene, &opts).unwrap();
+        assert_eq!(stats, fresh.stats, "scene {i}");
+        assert!(
+            renderer.pixels().unwrap() == fresh.image.data.as_slice(),
+            "scene {i}"
+        );
+    }
+}

@@ -110,6 +110,20 @@ impl Frame {
         }
     }
 
+    /// Clears for a new frame, reusing the buffers when the size allows.
+    fn reset(&mut self, width: u32, height: u32, clear: Vec4) {
+        let n = width as usize * height as usize;
+        self.width = width;
+        self.height = height;
+        let rgba = to_rgba8(clear);
+        self.color.resize(n * 4, 0);
+        for px in self.color.chunks_exact_mut(4) {
+            px.copy_from_slice(&rgba);
+        }
+        self.depth.clear();
+        self.depth.resize(n, raster::DEPTH_MAX);
+    }
+
     fn into_image(self) -> Image {
         Image {
             width: self.width,
@@ -158,6 +172,83 @@ pub fn render(scene: &Scene) -> Result<Rendered, RenderError> {
 /// for every thread count: threads split the frame into bands of rows, and each band
 /// draws the triangles that touch it in submission order.
 pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, RenderError> {
+    let mut renderer = Renderer::new();
+    let stats = renderer.render(scene, options)?;
+    Ok(Rendered {
+        image: renderer
+            .take_image()
+            .unwrap_or_else(|| Image::filled(0, 0, [0; 4])),
+        stats,
+    })
+}
+
+/// A renderer that keeps its buffers and thread pool from frame to frame, for
+/// rendering many frames (animation, benchmarks) without allocating and faulting in
+/// the frame, vertex and triangle arrays each time. The pixels are those of
+/// [`render_with`].
+#[derive(Default)]
+pub struct Renderer {
+    frame: Option<Frame>,
+    vertices: Vec<VertexOut>,
+    chunks: Vec<Chunk>,
+    pool: Option<(usize, rayon::ThreadPool)>,
+}
+
+impl Renderer {
+    pub fn new() -> Renderer {
+        Renderer::default()
+    }
+
+    /// The last frame rendered, moved out (the next frame allocates a new one).
+    pub fn take_image(&mut self) -> Option<Image> {
+        self.frame.take().map(Frame::into_image)
+    }
+
+    /// The last frame's pixels (RGBA8, top row first), if any.
+    pub fn pixels(&self) -> Option<&[u8]> {
+        self.frame.as_ref().map(|f| f.color.as_slice())
+    }
+
+    /// Renders `scene` into the renderer's buffers.
+    pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Stats, RenderError> {
+        check_scene(scene)?;
+        let threads = options.effective_threads();
+        let mut frame = match self.frame.take() {
+            Some(mut f) => {
+                f.reset(scene.width, scene.height, scene.clear_color);
+                f
+            }
+            None => Frame::new(scene.width, scene.height, scene.clear_color),
+        };
+        let mut scratch = (
+            std::mem::take(&mut self.vertices),
+            std::mem::take(&mut self.chunks),
+        );
+        let mut work = || draw_scene(scene, options, threads, &mut frame, &mut scratch);
+        let stats = if threads == 1 {
+            work()
+        } else {
+            if self.pool.as_ref().is_none_or(|(n, _)| *n != threads) {
+                self.pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .ok()
+                    .map(|p| (threads, p));
+            }
+            match &self.pool {
+                Some((_, pool)) => pool.install(work),
+                None => work(),
+            }
+        };
+        self.vertices = scratch.0;
+        self.chunks = scratch.1;
+        self.frame = Some(frame);
+        Ok(stats)
+    }
+}
+
+/// Checks a scene before any work: the image size and every mesh.
+fn check_scene(scene: &Scene) -> Result<(), RenderError> {
     check_size(scene.width as u64, scene.height as u64)?;
     for (index, object) in scene.objects.iter().enumerate() {
         object
@@ -185,53 +276,54 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
             }
         }
     }
-    let threads = options.effective_threads();
-    let work = || {
-        let mut frame = Frame::new(scene.width, scene.height, scene.clear_color);
-        // Optics (beyond OpenGL): the environment as the background.
-        if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
-            let bg = surface::background(scene, env, scene.width, scene.height);
-            let w = scene.width as usize;
-            for (y, row) in bg.chunks(w).enumerate() {
-                // `bg` is in GL order, the frame in image order
-                let at = (scene.height as usize - 1 - y) * w * 4;
-                for (x, c) in row.iter().enumerate() {
-                    frame.color[at + x * 4..at + x * 4 + 4].copy_from_slice(&to_rgba8(*c));
-                }
+    Ok(())
+}
+
+/// One frame: every object through the pipeline into `frame`.
+fn draw_scene(
+    scene: &Scene,
+    options: &RenderOptions,
+    threads: usize,
+    frame: &mut Frame,
+    scratch: &mut (Vec<VertexOut>, Vec<Chunk>),
+) -> Stats {
+    // Optics (beyond OpenGL): the environment as the background.
+    if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
+        let bg = surface::background(scene, env, scene.width, scene.height);
+        let w = scene.width as usize;
+        for (y, row) in bg.chunks(w).enumerate() {
+            // `bg` is in GL order, the frame in image order
+            let at = (scene.height as usize - 1 - y) * w * 4;
+            for (x, c) in row.iter().enumerate() {
+                frame.color[at + x * 4..at + x * 4 + 4].copy_from_slice(&to_rgba8(*c));
             }
         }
-        let mut stats = Stats::default();
-        let view = scene.camera.view();
-        let proj = scene.projection_matrix();
-        let lighting = Lighting::new(
-            &scene.light_model,
-            &scene.lights,
-            &view.as_mat4(),
-            scene.specular,
+    }
+    let mut stats = Stats::default();
+    let view = scene.camera.view();
+    let proj = scene.projection_matrix();
+    let lighting = Lighting::new(
+        &scene.light_model,
+        &scene.lights,
+        &view.as_mat4(),
+        scene.specular,
+    );
+    let simd = !options.scalar_only && fast::available();
+    for object in &scene.objects {
+        let buffers = (
+            std::mem::take(&mut scratch.0),
+            std::mem::take(&mut scratch.1),
         );
-        let simd = !options.scalar_only && fast::available();
-        for object in &scene.objects {
-            let prepared = prepare_object(scene, object, &view, &proj, &lighting, simd);
-            for c in &prepared.chunks {
-                stats.triangles += c.stats.triangles;
-                stats.dropped_nonfinite += c.stats.dropped_nonfinite;
-                stats.culled += c.stats.culled;
-            }
-            stats.pixels_shaded +=
-                draw_prepared(&prepared, object, &lighting, &mut frame, threads, simd);
+        let prepared = prepare_object(scene, object, &view, &proj, &lighting, simd, buffers);
+        for c in &prepared.chunks {
+            stats.triangles += c.stats.triangles;
+            stats.dropped_nonfinite += c.stats.dropped_nonfinite;
+            stats.culled += c.stats.culled;
         }
-        Rendered {
-            image: frame.into_image(),
-            stats,
-        }
-    };
-    if threads == 1 {
-        return Ok(work());
+        stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, simd);
+        *scratch = (prepared.verts.v, prepared.chunks);
     }
-    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(pool) => Ok(pool.install(work)),
-        Err(_) => Ok(work()),
-    }
+    stats
 }
 
 /// Renders at `factor` times the scene's size in each direction and averages each
@@ -405,6 +497,7 @@ struct Transforms {
     height: u32,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn vertex_stage(
     object: &Object,
     normals: &[Vec3],
@@ -413,6 +506,7 @@ fn vertex_stage(
     two_side: bool,
     simd: bool,
     surface: Option<(&SurfaceShader, Option<&[Vec3]>)>,
+    mut all: Vec<VertexOut>,
 ) -> Vertices {
     use rayon::prelude::*;
     let mesh = &object.mesh;
@@ -476,14 +570,16 @@ fn vertex_stage(
             tangent: tangent_eye,
         }
     };
-    let all: Vec<VertexOut> = mesh
-        .positions
-        .par_iter()
-        .zip(normals.par_iter())
-        .enumerate()
-        .with_min_len(4096)
-        .map(one)
-        .collect();
+    // written in place into the reused array (an indexed parallel extend)
+    all.clear();
+    all.par_extend(
+        mesh.positions
+            .par_iter()
+            .zip(normals.par_iter())
+            .enumerate()
+            .with_min_len(4096)
+            .map(one),
+    );
     let mut v = Vertices {
         v: all,
         has_tangents: matches!(surface, Some((_, Some(_)))),
@@ -538,8 +634,10 @@ fn prepare_object(
     proj: &glam::DMat4,
     lighting: &Lighting,
     simd: bool,
+    scratch: (Vec<VertexOut>, Vec<Chunk>),
 ) -> PreparedObject {
     use rayon::prelude::*;
+    let (vertex_buffer, mut chunks) = scratch;
     let mesh = &object.mesh;
     let modelview = *view * object.model;
     let (w, h) = (scene.width, scene.height);
@@ -584,12 +682,17 @@ fn prepare_object(
         two_side,
         simd,
         surface.as_ref().map(|s| (s, tangents.as_deref())),
+        vertex_buffer,
     );
-    let chunks = mesh
-        .triangles
-        .par_chunks(CHUNK_TRIANGLES)
-        .map(|tris| {
+    let n_chunks = mesh.triangles.len().div_ceil(CHUNK_TRIANGLES);
+    chunks.truncate(n_chunks);
+    chunks.resize_with(n_chunks, Chunk::default);
+    chunks
+        .par_iter_mut()
+        .zip(mesh.triangles.par_chunks(CHUNK_TRIANGLES))
+        .for_each(|(chunk, tris)| {
             prepare_chunk(
+                chunk,
                 tris,
                 object,
                 &verts,
@@ -600,8 +703,7 @@ fn prepare_object(
                 surface.as_ref(),
                 simd,
             )
-        })
-        .collect();
+        });
     PreparedObject {
         chunks,
         verts,
@@ -614,6 +716,7 @@ fn prepare_object(
 /// facing, culling, setup and binning.
 #[allow(clippy::too_many_arguments)]
 fn prepare_chunk(
+    out: &mut Chunk,
     tris: &[[u32; 3]],
     object: &Object,
     verts: &Vertices,
@@ -623,14 +726,18 @@ fn prepare_chunk(
     n_varyings: usize,
     surface: Option<&SurfaceShader>,
     simd: bool,
-) -> Chunk {
+) {
     let h = t.height;
-    let mut out = Chunk {
-        triangles: Vec::with_capacity(tris.len()),
-        varyings: Vec::new(),
-        bins: vec![Vec::new(); h.div_ceil(BAND_ROWS) as usize],
-        stats: Stats::default(),
-    };
+    // reuse the chunk's arrays from the last frame
+    out.triangles.clear();
+    out.varyings.clear();
+    let n_bands = h.div_ceil(BAND_ROWS) as usize;
+    out.bins.truncate(n_bands);
+    out.bins.resize_with(n_bands, Vec::new);
+    for bin in &mut out.bins {
+        bin.clear();
+    }
+    out.stats = Stats::default();
     let mut poly = Vec::with_capacity(12);
     #[cfg(target_arch = "x86_64")]
     let flat_table = (simd
@@ -710,7 +817,7 @@ fn prepare_chunk(
                 });
             };
         if unclipped {
-            emit(Ok(*tri), idx.map(|i| verts.v[i].window), &mut out);
+            emit(Ok(*tri), idx.map(|i| verts.v[i].window), out);
             continue;
         }
         let input = idx.map(|i| verts.v[i].clip);
@@ -718,10 +825,9 @@ fn prepare_chunk(
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [&poly[0], &poly[k], &poly[k + 1]];
             let win = sub.map(|v| window_vertex(v.pos_clip, t.half_w, t.half_h, h));
-            emit(Err(sub), win, &mut out);
+            emit(Err(sub), win, out);
         }
     }
-    out
 }
 
 /// The viewport transform and snapping, in the arithmetic llvmpipe uses: x and y are
