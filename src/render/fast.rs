@@ -215,3 +215,48 @@ pub(crate) unsafe fn shade_8(
         secondary: glam::Vec3::new(c[3][k], c[4][k], c[5][k]),
     })
 }
+
+/// Gouraud fragments eight at a time: the interpolated primary and secondary colors,
+/// summed and clamped, as `Shade::weighted(..).color()` and `to_rgba8` do one at a
+/// time. `at` is the offset of the colors in the varyings (front or back).
+///
+/// # Safety
+/// The CPU must support AVX2 ([`available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, color: &mut [u8]) {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::{Real, V3};
+    let len = batch.len;
+    if len == 0 {
+        return;
+    }
+    for v in 0..3 {
+        for k in len..8 {
+            batch.weights[v][k] = batch.weights[v][len - 1];
+        }
+    }
+    let w: [F32x8; 3] = std::array::from_fn(|v| F32x8::load(&batch.weights[v]));
+    let interp = |i: usize| {
+        F32x8::splat(vary[0][at + i]) * w[0]
+            + F32x8::splat(vary[1][at + i]) * w[1]
+            + F32x8::splat(vary[2][at + i]) * w[2]
+    };
+    let primary = V3::new(interp(0), interp(1), interp(2));
+    let alpha = interp(3);
+    let secondary = V3::new(interp(4), interp(5), interp(6));
+    let c = primary.add(secondary).clamp01();
+    let q = |x: F32x8| {
+        let mut out = [0.0f32; 8];
+        (x.max(F32x8::splat(0.0)).min(F32x8::splat(1.0)) * F32x8::splat(255.0))
+            .round()
+            .store(&mut out);
+        out
+    };
+    let (r, g, b, a) = (q(c.x), q(c.y), q(c.z), q(alpha));
+    for k in 0..len {
+        let p = batch.at[k] * 4;
+        color[p..p + 4].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8, a[k] as u8]);
+    }
+    batch.len = 0;
+}

@@ -986,6 +986,7 @@ fn draw_prepared(
     use rayon::prelude::*;
     // the SIMD path covers GL lighting; optics take the scalar path
     let batched = simd && object.shading == Shading::Phong && prepared.surface.is_none();
+    let batched_gouraud = simd && object.shading == Shading::Gouraud && prepared.surface.is_none();
     let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
@@ -1066,6 +1067,22 @@ fn draw_prepared(
                 unsafe {
                     fast::flush_phong(&mut batch, object, lighting, &vary, tri.back_lit, color)
                 };
+                continue;
+            }
+            #[cfg(target_arch = "x86_64")]
+            if batched_gouraud {
+                let at = if tri.back_lit { BACK } else { PRIMARY };
+                let mut batch = fast::Batch::new();
+                raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+                    batch.push(color_at(f.x, f.y), &f.weights);
+                    shaded += 1;
+                    if batch.is_full() {
+                        // SAFETY: `batched_gouraud` implies fast::available() (AVX2).
+                        unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
+                    }
+                });
+                // SAFETY: as above.
+                unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
                 continue;
             }
             raster::scan_tested(&tri.setup, rect, &mut test, |f| {
