@@ -61,7 +61,9 @@ pub fn snap(c: f32) -> i64 {
 
 /// Converts a window depth in [0, 1] to the 24-bit depth buffer's value.
 pub fn quantize_depth(z: f32) -> u32 {
-    (z.clamp(0.0, 1.0) * DEPTH_MAX as f32).round() as u32
+    // round half away from zero, as `f32::round`, without its libm call: in f64 the
+    // + 0.5 is exact and the conversion truncates
+    (((z.clamp(0.0, 1.0) * DEPTH_MAX as f32) as f64) + 0.5) as u32
 }
 
 /// A triangle ready for scanning: snapped, counter-clockwise (positive area).
