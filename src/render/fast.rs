@@ -40,6 +40,20 @@ impl Batch {
     pub fn is_full(&self) -> bool {
         self.len == 8
     }
+
+    /// The weights as lanes, unused lanes repeating the last fragment (their results
+    /// are not written). Only for AVX2 functions (it is inlined into them).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn lane_weights(&mut self) -> [crate::lanes::avx2::F32x8; 3] {
+        let len = self.len.max(1);
+        for v in 0..3 {
+            for k in len..8 {
+                self.weights[v][k] = self.weights[v][len - 1];
+            }
+        }
+        std::array::from_fn(|v| crate::lanes::avx2::F32x8::load(&self.weights[v]))
+    }
 }
 
 impl Default for Batch {
@@ -82,12 +96,7 @@ pub unsafe fn flush_phong(
     if len == 0 {
         return;
     }
-    for v in 0..3 {
-        for k in len..8 {
-            batch.weights[v][k] = batch.weights[v][len - 1];
-        }
-    }
-    let w: [F32x8; 3] = std::array::from_fn(|v| F32x8::load(&batch.weights[v]));
+    let w = batch.lane_weights();
     let corner = |v: usize, at: usize| {
         V3::<F32x8>::new(
             F32x8::splat(vary[v][at]),
@@ -138,42 +147,18 @@ pub(crate) unsafe fn light_8_vertices(
     two_side: bool,
     verts: &mut [super::VertexOut],
 ) {
-    use crate::lanes::avx2::F32x8;
-    use crate::lanes::V3;
-    let lanes = |f: &dyn Fn(usize) -> f32| F32x8::load(&std::array::from_fn(f));
-    let p = V3::new(
-        lanes(&|k| verts[k].eye.x),
-        lanes(&|k| verts[k].eye.y),
-        lanes(&|k| verts[k].eye.z),
-    );
-    let n = V3::new(
-        lanes(&|k| verts[k].normal.x),
-        lanes(&|k| verts[k].normal.y),
-        lanes(&|k| verts[k].normal.z),
-    );
-    let mut put = |material: &Material, n: V3<F32x8>, at: usize| {
-        let s = shade_lanes::<F32x8>(material, lighting, p, n);
-        let mut c = [[0.0f32; 8]; 6];
-        s.primary.x.store(&mut c[0]);
-        s.primary.y.store(&mut c[1]);
-        s.primary.z.store(&mut c[2]);
-        s.secondary.x.store(&mut c[3]);
-        s.secondary.y.store(&mut c[4]);
-        s.secondary.z.store(&mut c[5]);
-        for (k, v) in verts.iter_mut().enumerate() {
-            let out = &mut v.clip.varyings[at..at + 7];
-            out[0] = c[0][k];
-            out[1] = c[1][k];
-            out[2] = c[2][k];
-            out[3] = s.alpha;
-            out[4] = c[3][k];
-            out[5] = c[4][k];
-            out[6] = c[5][k];
-        }
-    };
-    put(&object.material, n, super::PRIMARY);
+    let pos: [glam::Vec3; 8] = std::array::from_fn(|k| verts[k].eye);
+    let normal: [glam::Vec3; 8] = std::array::from_fn(|k| verts[k].normal);
+    let front = shade_8(&object.material, lighting, &pos, &normal);
+    for (v, s) in verts.iter_mut().zip(&front) {
+        super::put_shade(&mut v.clip.varyings, super::PRIMARY, s);
+    }
     if two_side {
-        put(&object.back_material, n.neg(), super::BACK);
+        let neg: [glam::Vec3; 8] = std::array::from_fn(|k| -normal[k]);
+        let back = shade_8(&object.back_material, lighting, &pos, &neg);
+        for (v, s) in verts.iter_mut().zip(&back) {
+            super::put_shade(&mut v.clip.varyings, super::BACK, s);
+        }
     }
 }
 
@@ -231,12 +216,7 @@ pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, co
     if len == 0 {
         return;
     }
-    for v in 0..3 {
-        for k in len..8 {
-            batch.weights[v][k] = batch.weights[v][len - 1];
-        }
-    }
-    let w: [F32x8; 3] = std::array::from_fn(|v| F32x8::load(&batch.weights[v]));
+    let w = batch.lane_weights();
     let interp = |i: usize| {
         F32x8::splat(vary[0][at + i]) * w[0]
             + F32x8::splat(vary[1][at + i]) * w[1]

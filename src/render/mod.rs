@@ -391,7 +391,7 @@ pub(crate) const POS_EYE: usize = 0; // xyz
 pub(crate) const NORMAL_EYE: usize = 3; // xyz
 const TANGENT_EYE: usize = 6; // xyz, Phong with optics' texture-coordinate tangents only
 
-fn put_shade(v: &mut [f32; MAX_VARYINGS], at: usize, s: &Shade) {
+pub(crate) fn put_shade(v: &mut [f32; MAX_VARYINGS], at: usize, s: &Shade) {
     v[at..at + 4].copy_from_slice(&s.primary.to_array());
     v[at + 4..at + 7].copy_from_slice(&s.secondary.to_array());
 }
