@@ -613,7 +613,7 @@ fn light_vertices(
                 start += 8;
             }
         }
-        let _ = simd;
+        let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
         for v in verts.iter_mut().skip(start) {
             let (p, n) = (v.eye, v.normal);
             let front = shade(&object.material, lighting, p, n);
@@ -746,7 +746,7 @@ fn prepare_chunk(
     .then(|| flat_colors_simd(tris, object, verts, &t.normal_matrix, lighting, two_side));
     #[cfg(not(target_arch = "x86_64"))]
     let flat_table: Option<Vec<(Shade, Shade)>> = None;
-    let _ = simd;
+    let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
     for (k, tri) in tris.iter().enumerate() {
         out.stats.triangles += 1;
         let idx = tri.map(|i| i as usize);
