@@ -347,8 +347,13 @@ pub fn render_supersampled(
     big.width = w as u32;
     big.height = h as u32;
     let rendered = render_with(&big, options)?;
+    let threads = options.effective_threads();
+    let image = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(pool) => pool.install(|| downsample(&rendered.image, factor)),
+        Err(_) => downsample(&rendered.image, factor),
+    };
     Ok(Rendered {
-        image: downsample(&rendered.image, factor),
+        image,
         stats: rendered.stats,
     })
 }
@@ -356,27 +361,31 @@ pub fn render_supersampled(
 /// Box-filters an image by an integer factor (each output pixel is the rounded mean
 /// of a `factor x factor` block).
 pub fn downsample(img: &Image, factor: u32) -> Image {
+    use rayon::prelude::*;
     let (w, h) = (img.width / factor, img.height / factor);
     let f = factor as usize;
     let n = (f * f) as u32;
-    let mut data = Vec::with_capacity(w as usize * h as usize * 4);
-    for y in 0..h as usize {
-        for x in 0..w as usize {
-            let mut sum = [0u32; 4];
-            for dy in 0..f {
-                let row = (y * f + dy) * img.width as usize;
-                for dx in 0..f {
-                    let p = (row + x * f + dx) * 4;
-                    for (c, s) in sum.iter_mut().enumerate() {
-                        *s += img.data[p + c] as u32;
+    let mut data = vec![0u8; w as usize * h as usize * 4];
+    // rows in parallel: each output row depends only on its own input rows
+    data.par_chunks_mut((w as usize * 4).max(1))
+        .enumerate()
+        .for_each(|(y, out)| {
+            for (x, px) in out.chunks_exact_mut(4).enumerate() {
+                let mut sum = [0u32; 4];
+                for dy in 0..f {
+                    let row = (y * f + dy) * img.width as usize;
+                    for dx in 0..f {
+                        let p = (row + x * f + dx) * 4;
+                        for (c, s) in sum.iter_mut().enumerate() {
+                            *s += img.data[p + c] as u32;
+                        }
                     }
                 }
+                for (o, s) in px.iter_mut().zip(sum) {
+                    *o = ((s + n / 2) / n) as u8;
+                }
             }
-            for s in sum {
-                data.push(((s + n / 2) / n) as u8);
-            }
-        }
-    }
+        });
     Image {
         width: w,
         height: h,
