@@ -242,8 +242,33 @@ pub fn scan_tested(
     ];
     let inv_area = 1.0 / s.area2 as f32;
     for j in y_start..y_end {
-        let mut e = edges.map(|e| e.row);
-        for i in x_start..x_end {
+        // The pixels of this row inside all three edges form one run [lo, hi): find
+        // it from the edge values instead of testing every pixel of the bounding box
+        // (each pixel is still tested below, so this only skips work).
+        let (mut lo, mut hi) = (x_start, x_end);
+        for edge in &edges {
+            // covered where row + k * step_x + bias >= 0, k = i - x_start
+            let (v, step) = (edge.row + edge.bias, edge.step_x);
+            if step > 0 {
+                // k >= ceil(-v / step)
+                let k = (-v).div_euclid(step) + ((-v).rem_euclid(step) != 0) as i64;
+                lo = lo.max(x_start + k);
+            } else if step < 0 {
+                // k <= floor(v / -step)
+                let k = v.div_euclid(-step);
+                hi = hi.min(x_start + k + 1);
+            } else if v < 0 {
+                hi = lo; // this edge excludes the whole row
+            }
+        }
+        if lo >= hi {
+            for edge in &mut edges {
+                edge.row += edge.step_y;
+            }
+            continue;
+        }
+        let mut e = edges.map(|e| e.row + (lo - x_start) * e.step_x);
+        for i in lo..hi {
             if e[0] + edges[0].bias >= 0 && e[1] + edges[1].bias >= 0 && e[2] + edges[2].bias >= 0 {
                 let b = [
                     e[0] as f32 * inv_area,
@@ -350,6 +375,49 @@ mod tests {
         assert_eq!(snap(239737.5 / 256.0), 239738);
         assert_eq!(snap(-0.5 / 256.0), 0);
         assert_eq!(snap(1.25), 320);
+    }
+
+    #[test]
+    fn the_row_runs_match_a_per_pixel_edge_test() {
+        // brute force: every pixel center of the rectangle against the three edge
+        // functions computed from scratch, with the fill rule
+        let mut seed = 0x2545_f491u64;
+        let mut next = |scale: f32| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) * scale
+        };
+        for trial in 0..2000 {
+            let snap_half = |v: f32| {
+                if trial % 3 == 0 {
+                    (v * 2.0).round() / 2.0
+                } else {
+                    v
+                }
+            };
+            let tri = [0; 3].map(|_| wv(snap_half(next(40.0) - 4.0), snap_half(next(30.0) - 3.0)));
+            let Some(s) = setup(&tri) else { continue };
+            let mut got = Vec::new();
+            scan(&s, [0, 0, 32, 24], |f| got.push((f.x, f.y)));
+            let (x, y) = (s.fx.map(i64::from), s.fy.map(i64::from));
+            let mut want = Vec::new();
+            for j in 0..24i64 {
+                for i in 0..32i64 {
+                    let (px, py) = (i * ONE + ONE / 2, j * ONE + ONE / 2);
+                    let inside = [(1, 2), (2, 0), (0, 1)].iter().all(|&(a, b)| {
+                        let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
+                        let e = dx * (py - y[a]) - dy * (px - x[a]);
+                        let inclusive = dy < 0 || (dy == 0 && dx > 0);
+                        e > 0 || (e == 0 && inclusive)
+                    });
+                    if inside {
+                        want.push((i as u32, j as u32));
+                    }
+                }
+            }
+            assert_eq!(got, want, "trial {trial}");
+        }
     }
 
     #[test]
