@@ -208,9 +208,17 @@ fuzz_target!(|data: &[u8]| {
             Specular::BlinnPhong
         },
         objects,
+        environment: None,
     };
-    let r = render_supersampled(&scene, aa, &RenderOptions { threads: Some(1) })
-        .expect("a valid small scene must render");
+    let r = render_supersampled(
+        &scene,
+        aa,
+        &RenderOptions {
+            threads: Some(1),
+            scalar_only: false,
+        },
+    )
+    .expect("a valid small scene must render");
     assert_eq!(
         (r.image.width, r.image.height, r.image.data.len()),
         (width, height, (width * height * 4) as usize)

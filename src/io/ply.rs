@@ -110,6 +110,11 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
             mesh.triangles
                 .reserve(usize::try_from(element.count).unwrap_or(0));
         }
+        if element.props.is_empty() {
+            // Items without properties hold no bytes: nothing to read, however many
+            // the header declares (a fuzzed header declared 8.9e17 and the loop hung).
+            continue;
+        }
         let mut list = Vec::new();
         for item in 0..element.count {
             let mut row = [0.0f64; 8];
@@ -927,6 +932,18 @@ mod tests {
             let e = parse(text.as_bytes(), "h.ply").unwrap_err();
             assert!(e.to_string().contains(want), "{want}: {e}");
         }
+    }
+
+    #[test]
+    fn regression_fuzz_timeout_an_element_without_properties_is_not_iterated() {
+        // found by the `ply` fuzz target: an element with no properties and a count of
+        // 888288114002711189 passed the size check (0 bytes) and its item loop hung
+        let bytes =
+            include_bytes!("../../tests/fuzz-regressions/ply-zero-property-element-huge-count.ply");
+        let _ = parse(bytes, "timeout.ply");
+        let ok = b"ply\nformat ascii 1.0\nelement nothing 999999999999\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+        let m = parse(ok, "ok.ply").unwrap();
+        assert_eq!(m.triangle_count(), 1);
     }
 
     #[test]
