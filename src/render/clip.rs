@@ -33,6 +33,13 @@ fn planes(guard: f32) -> [Plane; 6] {
     ]
 }
 
+/// True when a vertex is inside every clip plane (NaN is outside): a triangle of
+/// three such vertices is passed through [`clip_triangle`] untouched, so the
+/// pipeline can skip clipping it.
+pub fn inside(pos_clip: Vec4, guard: f32) -> bool {
+    planes(guard).iter().all(|p| p.dot(pos_clip) >= 0.0)
+}
+
 /// Clips the triangle `tri` and appends the resulting convex polygon's vertices to
 /// `out` (cleared first). Fewer than three vertices means nothing is left.
 ///

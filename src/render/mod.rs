@@ -209,6 +209,23 @@ impl Renderer {
         self.frame.as_ref().map(|f| f.color.as_slice())
     }
 
+    /// Runs `f` in the renderer's pool of `threads` workers (built on first use), so
+    /// that every parallel stage inside uses exactly that many threads, one included
+    /// (outside a pool, rayon's iterators would use the global pool).
+    fn install<R: Send>(&mut self, threads: usize, f: impl FnOnce() -> R + Send) -> R {
+        if self.pool.as_ref().is_none_or(|(n, _)| *n != threads) {
+            self.pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .ok()
+                .map(|p| (threads, p));
+        }
+        match &self.pool {
+            Some((_, pool)) => pool.install(f),
+            None => f(),
+        }
+    }
+
     /// Renders `scene` into the renderer's buffers.
     pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Stats, RenderError> {
         check_scene(scene)?;
@@ -224,22 +241,8 @@ impl Renderer {
             std::mem::take(&mut self.vertices),
             std::mem::take(&mut self.chunks),
         );
-        let mut work = || draw_scene(scene, options, threads, &mut frame, &mut scratch);
-        let stats = if threads == 1 {
-            work()
-        } else {
-            if self.pool.as_ref().is_none_or(|(n, _)| *n != threads) {
-                self.pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .ok()
-                    .map(|p| (threads, p));
-            }
-            match &self.pool {
-                Some((_, pool)) => pool.install(work),
-                None => work(),
-            }
-        };
+        let work = || draw_scene(scene, options, threads, &mut frame, &mut scratch);
+        let stats = self.install(threads, work);
         self.vertices = scratch.0;
         self.chunks = scratch.1;
         self.frame = Some(frame);
@@ -346,16 +349,14 @@ pub fn render_supersampled(
     let mut big = scene.clone();
     big.width = w as u32;
     big.height = h as u32;
-    let rendered = render_with(&big, options)?;
-    let threads = options.effective_threads();
-    let image = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(pool) => pool.install(|| downsample(&rendered.image, factor)),
-        Err(_) => downsample(&rendered.image, factor),
-    };
-    Ok(Rendered {
-        image,
-        stats: rendered.stats,
-    })
+    // one renderer, so the downsampling runs in the same thread pool as the render
+    let mut renderer = Renderer::new();
+    let stats = renderer.render(&big, options)?;
+    let samples = renderer
+        .take_image()
+        .unwrap_or_else(|| Image::filled(0, 0, [0; 4]));
+    let image = renderer.install(options.effective_threads(), || downsample(&samples, factor));
+    Ok(Rendered { image, stats })
 }
 
 /// Box-filters an image by an integer factor (each output pixel is the rounded mean
@@ -481,20 +482,6 @@ struct Vertices {
     has_tangents: bool,
 }
 
-/// The clip planes of [`clip::clip_triangle`] for a vertex: true when it is inside
-/// all of them (NaN is outside).
-fn inside_clip_volume(p: Vec4, guard: f32) -> bool {
-    let d = [
-        p.z + p.w,
-        -p.z + p.w,
-        -p.x + guard * p.w,
-        p.x + guard * p.w,
-        -p.y + guard * p.w,
-        p.y + guard * p.w,
-    ];
-    d.iter().all(|&d| d >= 0.0)
-}
-
 struct Transforms {
     mv: glam::Mat4,
     mvp: glam::Mat4,
@@ -563,7 +550,7 @@ fn vertex_stage(
             Shading::Flat | Shading::FlatProvoking => {}
         }
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
-        let inside = finite && inside_clip_volume(pos_clip, t.guard);
+        let inside = finite && clip::inside(pos_clip, t.guard);
         let window = if inside {
             window_vertex(pos_clip, t.half_w, t.half_h, t.height)
         } else {
