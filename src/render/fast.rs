@@ -135,7 +135,8 @@ pub unsafe fn flush_phong(
 }
 
 /// Gouraud's vertex lighting for eight vertices: front (and back under two-sided
-/// lighting) colors into the varyings, as `render::light_vertices` does one at a time.
+/// lighting) colors into their varyings (`stride` floats a vertex), as
+/// `render::light_vertices` does one at a time.
 ///
 /// # Safety
 /// The CPU must support AVX2 ([`available`]).
@@ -145,19 +146,21 @@ pub(crate) unsafe fn light_8_vertices(
     object: &Object,
     lighting: &Lighting,
     two_side: bool,
-    verts: &mut [super::VertexOut],
+    verts: &[super::VertexOut],
+    vary: &mut [f32],
+    stride: usize,
 ) {
     let pos: [glam::Vec3; 8] = std::array::from_fn(|k| verts[k].eye);
     let normal: [glam::Vec3; 8] = std::array::from_fn(|k| verts[k].normal);
     let front = shade_8(&object.material, lighting, &pos, &normal);
-    for (v, s) in verts.iter_mut().zip(&front) {
-        super::put_shade(&mut v.clip.varyings, super::PRIMARY, s);
+    for (v, s) in vary.chunks_exact_mut(stride).zip(&front) {
+        super::put_shade(v, super::PRIMARY, s);
     }
     if two_side {
         let neg: [glam::Vec3; 8] = std::array::from_fn(|k| -normal[k]);
         let back = shade_8(&object.back_material, lighting, &pos, &neg);
-        for (v, s) in verts.iter_mut().zip(&back) {
-            super::put_shade(&mut v.clip.varyings, super::BACK, s);
+        for (v, s) in vary.chunks_exact_mut(stride).zip(&back) {
+            super::put_shade(v, super::BACK, s);
         }
     }
 }

@@ -115,13 +115,21 @@ impl Frame {
         let n = width as usize * height as usize;
         self.width = width;
         self.height = height;
-        let rgba = to_rgba8(clear);
+        let rgba = u32::from_ne_bytes(to_rgba8(clear));
         self.color.resize(n * 4, 0);
-        for px in self.color.chunks_exact_mut(4) {
-            px.copy_from_slice(&rgba);
-        }
-        self.depth.clear();
-        self.depth.resize(n, raster::DEPTH_MAX);
+        self.depth.resize(n, 0);
+        // in parallel (in the caller's pool): a 1080p frame is 16 MB to write
+        use rayon::prelude::*;
+        const ROWS: usize = 1 << 16;
+        self.color
+            .par_chunks_mut(ROWS * 4)
+            .zip(self.depth.par_chunks_mut(ROWS))
+            .for_each(|(color, depth)| {
+                for px in color.chunks_exact_mut(4) {
+                    px.copy_from_slice(&rgba.to_ne_bytes());
+                }
+                depth.fill(raster::DEPTH_MAX);
+            });
     }
 
     fn into_image(self) -> Image {
@@ -189,9 +197,31 @@ pub fn render_with(scene: &Scene, options: &RenderOptions) -> Result<Rendered, R
 #[derive(Default)]
 pub struct Renderer {
     frame: Option<Frame>,
-    vertices: Vec<VertexOut>,
-    chunks: Vec<Chunk>,
+    scratch: Scratch,
     pool: Option<(usize, rayon::ThreadPool)>,
+    times: StageTimes,
+}
+
+/// The arrays the stages fill, kept between frames.
+#[derive(Default)]
+struct Scratch {
+    vertices: Vec<VertexOut>,
+    varyings: Vec<f32>,
+    chunks: Vec<Chunk>,
+}
+
+/// Where the last frame's time went, stage by stage (summed over objects), for
+/// benchmarks; the pixels never depend on it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// Clearing the color and depth buffers (and drawing an environment background).
+    pub clear: std::time::Duration,
+    /// Transforming (and for Gouraud, lighting) the vertices.
+    pub vertex: std::time::Duration,
+    /// Flat colors, clipping, culling, triangle setup and binning.
+    pub primitive: std::time::Duration,
+    /// Rasterization, depth test and fragment shading.
+    pub raster: std::time::Duration,
 }
 
 impl Renderer {
@@ -230,23 +260,39 @@ impl Renderer {
     pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Stats, RenderError> {
         check_scene(scene)?;
         let threads = options.effective_threads();
-        let mut frame = match self.frame.take() {
-            Some(mut f) => {
-                f.reset(scene.width, scene.height, scene.clear_color);
-                f
-            }
-            None => Frame::new(scene.width, scene.height, scene.clear_color),
+        let mut frame = self.frame.take();
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let mut times = StageTimes::default();
+        let work = || {
+            let start = std::time::Instant::now();
+            let mut frame = match frame.take() {
+                Some(mut f) => {
+                    f.reset(scene.width, scene.height, scene.clear_color);
+                    f
+                }
+                None => Frame::new(scene.width, scene.height, scene.clear_color),
+            };
+            times.clear = start.elapsed();
+            let stats = draw_scene(
+                scene,
+                options,
+                threads,
+                &mut frame,
+                &mut scratch,
+                &mut times,
+            );
+            (frame, stats)
         };
-        let mut scratch = (
-            std::mem::take(&mut self.vertices),
-            std::mem::take(&mut self.chunks),
-        );
-        let work = || draw_scene(scene, options, threads, &mut frame, &mut scratch);
-        let stats = self.install(threads, work);
-        self.vertices = scratch.0;
-        self.chunks = scratch.1;
+        let (frame, stats) = self.install(threads, work);
+        self.scratch = scratch;
         self.frame = Some(frame);
+        self.times = times;
         Ok(stats)
+    }
+
+    /// Where the last frame's time went.
+    pub fn stage_times(&self) -> StageTimes {
+        self.times
     }
 }
 
@@ -288,8 +334,10 @@ fn draw_scene(
     options: &RenderOptions,
     threads: usize,
     frame: &mut Frame,
-    scratch: &mut (Vec<VertexOut>, Vec<Chunk>),
+    scratch: &mut Scratch,
+    times: &mut StageTimes,
 ) -> Stats {
+    let start = std::time::Instant::now();
     // Optics (beyond OpenGL): the environment as the background.
     if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
         let bg = surface::background(scene, env, scene.width, scene.height);
@@ -302,6 +350,7 @@ fn draw_scene(
             }
         }
     }
+    times.clear += start.elapsed();
     let mut stats = Stats::default();
     let view = scene.camera.view();
     let proj = scene.projection_matrix();
@@ -313,18 +362,29 @@ fn draw_scene(
     );
     let simd = !options.scalar_only && fast::available();
     for object in &scene.objects {
-        let buffers = (
-            std::mem::take(&mut scratch.0),
-            std::mem::take(&mut scratch.1),
+        let prepared = prepare_object(
+            scene,
+            object,
+            &view,
+            &proj,
+            &lighting,
+            simd,
+            std::mem::take(scratch),
+            times,
         );
-        let prepared = prepare_object(scene, object, &view, &proj, &lighting, simd, buffers);
         for c in &prepared.chunks {
             stats.triangles += c.stats.triangles;
             stats.dropped_nonfinite += c.stats.dropped_nonfinite;
             stats.culled += c.stats.culled;
         }
+        let start = std::time::Instant::now();
         stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, simd);
-        *scratch = (prepared.verts.v, prepared.chunks);
+        times.raster += start.elapsed();
+        *scratch = Scratch {
+            vertices: prepared.verts.v,
+            varyings: prepared.verts.varyings,
+            chunks: prepared.chunks,
+        };
     }
     stats
 }
@@ -401,7 +461,7 @@ pub(crate) const POS_EYE: usize = 0; // xyz
 pub(crate) const NORMAL_EYE: usize = 3; // xyz
 const TANGENT_EYE: usize = 6; // xyz, Phong with optics' texture-coordinate tangents only
 
-pub(crate) fn put_shade(v: &mut [f32; MAX_VARYINGS], at: usize, s: &Shade) {
+pub(crate) fn put_shade(v: &mut [f32], at: usize, s: &Shade) {
     v[at..at + 4].copy_from_slice(&s.primary.to_array());
     v[at + 4..at + 7].copy_from_slice(&s.secondary.to_array());
 }
@@ -459,28 +519,53 @@ struct PreparedObject {
     surface: Option<SurfaceShader>,
 }
 
-/// One vertex after the vertex stage.
-#[derive(Clone, Copy)]
+/// One vertex after the vertex stage (its varyings are in [`Vertices::varyings`]).
+#[derive(Clone, Copy, Default)]
 pub(crate) struct VertexOut {
-    pub(crate) clip: ClipVertex,
-    eye: Vec3,
-    normal: Vec3,
+    pos_clip: Vec4,
+    /// The viewport-mapped, snapped position (meaningful where `inside`).
+    window: WindowVertex,
+    pub(crate) eye: Vec3,
+    pub(crate) normal: Vec3,
     /// Position and normal finite.
     finite: bool,
     /// Inside every clip plane: a triangle of three such vertices is not clipped.
     inside: bool,
-    /// The viewport-mapped, snapped position (meaningful where `inside`).
-    window: WindowVertex,
-    /// Eye-space texture-coordinate tangent (optics only; else zero).
-    tangent: Vec3,
 }
 
-/// The per-vertex data of one object, in one array (collected in place by the
-/// parallel vertex stage, with no second copy).
+/// The per-vertex data of one object: the vertices, and their varyings in one flat
+/// array (`stride` floats a vertex; none for the flat modes). Both arrays are reused
+/// from frame to frame and written in place by the parallel vertex stage.
 struct Vertices {
     v: Vec<VertexOut>,
-    has_tangents: bool,
+    varyings: Vec<f32>,
+    stride: usize,
+    /// Eye-space texture-coordinate tangents (optics only; else empty).
+    tangents: Vec<Vec3>,
 }
+
+impl Vertices {
+    fn varyings(&self, i: usize) -> &[f32] {
+        &self.varyings[i * self.stride..(i + 1) * self.stride]
+    }
+
+    /// Vertex `i` as the clipper takes it.
+    fn clip_vertex(&self, i: usize) -> ClipVertex {
+        let mut varyings = [0.0; MAX_VARYINGS];
+        varyings[..self.stride].copy_from_slice(self.varyings(i));
+        ClipVertex {
+            pos_clip: self.v[i].pos_clip,
+            varyings,
+        }
+    }
+
+    fn tangent(&self, i: usize) -> Vec3 {
+        self.tangents.get(i).copied().unwrap_or(Vec3::ZERO)
+    }
+}
+
+/// Vertices per work item of the parallel vertex stage.
+const VERTEX_GROUP: usize = 4096;
 
 struct Transforms {
     mv: glam::Mat4,
@@ -493,6 +578,26 @@ struct Transforms {
     height: u32,
 }
 
+/// Splits the vertex and varying arrays into matching groups of `VERTEX_GROUP`
+/// vertices: (index of the first vertex, its vertices, their varyings).
+fn vertex_groups<'a>(
+    mut v: &'a mut [VertexOut],
+    mut vary: &'a mut [f32],
+    stride: usize,
+) -> Vec<(usize, &'a mut [VertexOut], &'a mut [f32])> {
+    let mut groups = Vec::with_capacity(v.len().div_ceil(VERTEX_GROUP));
+    let mut start = 0;
+    while !v.is_empty() {
+        let n = v.len().min(VERTEX_GROUP);
+        let (a, rest_v) = std::mem::take(&mut v).split_at_mut(n);
+        let (b, rest_vary) = std::mem::take(&mut vary).split_at_mut(n * stride);
+        groups.push((start, a, b));
+        (v, vary) = (rest_v, rest_vary);
+        start += n;
+    }
+    groups
+}
+
 #[allow(clippy::too_many_arguments)]
 fn vertex_stage(
     object: &Object,
@@ -502,49 +607,51 @@ fn vertex_stage(
     two_side: bool,
     simd: bool,
     surface: Option<(&SurfaceShader, Option<&[Vec3]>)>,
-    mut all: Vec<VertexOut>,
+    stride: usize,
+    scratch: (Vec<VertexOut>, Vec<f32>),
 ) -> Vertices {
     use rayon::prelude::*;
     let mesh = &object.mesh;
+    let (mut all, mut varyings) = scratch;
+    // Optics (beyond OpenGL): the eye-space texture-coordinate tangents.
     let mv3 = Mat3::from_mat4(t.mv);
-    let one = |(i, (p, n)): (usize, (&Vec3, &Vec3))| {
+    let tangents: Vec<Vec3> = match surface {
+        Some((_, Some(tg))) => tg.par_iter().map(|v| mv3 * *v).collect(),
+        _ => Vec::new(),
+    };
+    // every entry is overwritten below; resizing only allocates when the mesh grew
+    all.resize(mesh.positions.len(), VertexOut::default());
+    varyings.resize(mesh.positions.len() * stride, 0.0);
+    let one = |i: usize, out: &mut VertexOut, vary: &mut [f32]| {
+        let (p, n) = (mesh.positions[i], normals[i]);
         let p4 = p.extend(1.0);
         let pos_clip = t.mvp * p4;
         let pe = t.mv * p4;
         let pos_eye = pe.xyz() / pe.w;
-        let mut normal_eye = t.normal_matrix * *n;
+        let mut normal_eye = t.normal_matrix * n;
         if object.normalize {
             normal_eye = normal_eye.normalize_or_zero();
         }
-        let mut varyings = [0.0; MAX_VARYINGS];
-        // Optics (beyond OpenGL): the eye-space texture-coordinate tangent.
-        let tangent_eye = match surface {
-            Some((_, Some(t))) => mv3 * t[i],
-            _ => Vec3::ZERO,
-        };
         match object.shading {
             // Optics (beyond OpenGL): lit at the vertices, environment included.
             // (Plain GL Gouraud lighting is done by `light_vertices`.)
             Shading::Gouraud => {
                 if let Some((s, _)) = surface {
+                    let tangent_eye = tangents.get(i).copied().unwrap_or(Vec3::ZERO);
                     let lit = |m: &Material, n: Vec3| {
                         s.shade(m, lighting, pos_eye, n, normal_eye, tangent_eye)
                     };
-                    put_shade(&mut varyings, PRIMARY, &lit(&object.material, normal_eye));
+                    put_shade(vary, PRIMARY, &lit(&object.material, normal_eye));
                     if two_side {
-                        put_shade(
-                            &mut varyings,
-                            BACK,
-                            &lit(&object.back_material, -normal_eye),
-                        );
+                        put_shade(vary, BACK, &lit(&object.back_material, -normal_eye));
                     }
                 }
             }
             Shading::Phong => {
-                varyings[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
-                varyings[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
-                if matches!(surface, Some((_, Some(_)))) {
-                    varyings[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent_eye.to_array());
+                vary[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
+                vary[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
+                if let Some(tangent) = tangents.get(i) {
+                    vary[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent.to_array());
                 }
             }
             Shading::Flat | Shading::FlatProvoking => {}
@@ -556,70 +663,75 @@ fn vertex_stage(
         } else {
             WindowVertex::new(0.0, 0.0, 0.0, 0.0)
         };
-        VertexOut {
-            clip: ClipVertex { pos_clip, varyings },
+        *out = VertexOut {
+            pos_clip,
+            window,
             eye: pos_eye,
             normal: normal_eye,
             finite,
             inside,
-            window,
-            tangent: tangent_eye,
-        }
+        };
     };
-    // written in place into the reused array (an indexed parallel extend)
-    all.clear();
-    all.par_extend(
-        mesh.positions
-            .par_iter()
-            .zip(normals.par_iter())
-            .enumerate()
-            .with_min_len(4096)
-            .map(one),
-    );
-    let mut v = Vertices {
+    let gouraud = object.shading == Shading::Gouraud && surface.is_none();
+    vertex_groups(&mut all, &mut varyings, stride)
+        .into_par_iter()
+        .for_each(|(start, verts, vary)| {
+            for (k, v) in verts.iter_mut().enumerate() {
+                one(start + k, v, &mut vary[k * stride..(k + 1) * stride]);
+            }
+            // lit while the group is in cache
+            if gouraud {
+                light_vertices(object, lighting, two_side, simd, verts, vary, stride);
+            }
+        });
+    Vertices {
         v: all,
-        has_tangents: matches!(surface, Some((_, Some(_)))),
-    };
-    if object.shading == Shading::Gouraud && surface.is_none() {
-        light_vertices(object, lighting, two_side, simd, &mut v);
+        varyings,
+        stride,
+        tangents,
     }
-    v
 }
 
-/// Gouraud's per-vertex lighting, into the clip vertices' varyings; eight vertices at
-/// a time with AVX2 where available (the same bits as one at a time).
+/// Gouraud's per-vertex lighting, into the vertices' varyings; eight vertices at a
+/// time with AVX2 where available (the same bits as one at a time).
 fn light_vertices(
     object: &Object,
     lighting: &Lighting,
     two_side: bool,
     simd: bool,
-    v: &mut Vertices,
+    verts: &[VertexOut],
+    vary: &mut [f32],
+    stride: usize,
 ) {
-    use rayon::prelude::*;
-    const GROUP: usize = 8 * 256;
-    v.v.par_chunks_mut(GROUP).for_each(|verts| {
-        let mut start = 0;
-        #[cfg(target_arch = "x86_64")]
-        if simd {
-            while start + 8 <= verts.len() {
-                // SAFETY: `simd` is only set when fast::available() (AVX2).
-                unsafe {
-                    fast::light_8_vertices(object, lighting, two_side, &mut verts[start..start + 8])
-                };
-                start += 8;
-            }
+    let mut start = 0;
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        while start + 8 <= verts.len() {
+            // SAFETY: `simd` is only set when fast::available() (AVX2).
+            unsafe {
+                fast::light_8_vertices(
+                    object,
+                    lighting,
+                    two_side,
+                    &verts[start..start + 8],
+                    &mut vary[start * stride..(start + 8) * stride],
+                    stride,
+                )
+            };
+            start += 8;
         }
-        let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
-        for v in verts.iter_mut().skip(start) {
-            let (p, n) = (v.eye, v.normal);
-            let front = shade(&object.material, lighting, p, n);
-            put_shade(&mut v.clip.varyings, PRIMARY, &front);
-            if two_side {
-                let back = shade(&object.back_material, lighting, p, -n);
-                put_shade(&mut v.clip.varyings, BACK, &back);
-            }
+    }
+    let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
+    for (k, v) in verts.iter().enumerate().skip(start) {
+        let vary = &mut vary[k * stride..(k + 1) * stride];
+        let (p, n) = (v.eye, v.normal);
+        let front = shade(&object.material, lighting, p, n);
+        put_shade(vary, PRIMARY, &front);
+        if two_side {
+            let back = shade(&object.back_material, lighting, p, -n);
+            put_shade(vary, BACK, &back);
         }
-    });
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -630,10 +742,16 @@ fn prepare_object(
     proj: &glam::DMat4,
     lighting: &Lighting,
     simd: bool,
-    scratch: (Vec<VertexOut>, Vec<Chunk>),
+    scratch: Scratch,
+    times: &mut StageTimes,
 ) -> PreparedObject {
     use rayon::prelude::*;
-    let (vertex_buffer, mut chunks) = scratch;
+    let start = std::time::Instant::now();
+    let Scratch {
+        vertices,
+        varyings,
+        mut chunks,
+    } = scratch;
     let mesh = &object.mesh;
     let modelview = *view * object.model;
     let (w, h) = (scene.width, scene.height);
@@ -678,8 +796,11 @@ fn prepare_object(
         two_side,
         simd,
         surface.as_ref().map(|s| (s, tangents.as_deref())),
-        vertex_buffer,
+        n_varyings,
+        (vertices, varyings),
     );
+    let vertex_done = std::time::Instant::now();
+    times.vertex += vertex_done - start;
     let n_chunks = mesh.triangles.len().div_ceil(CHUNK_TRIANGLES);
     chunks.truncate(n_chunks);
     chunks.resize_with(n_chunks, Chunk::default);
@@ -700,6 +821,7 @@ fn prepare_object(
                 simd,
             )
         });
+    times.primitive += vertex_done.elapsed();
     PreparedObject {
         chunks,
         verts,
@@ -816,7 +938,7 @@ fn prepare_chunk(
             emit(Ok(*tri), idx.map(|i| verts.v[i].window), out);
             continue;
         }
-        let input = idx.map(|i| verts.v[i].clip);
+        let input = idx.map(|i| verts.clip_vertex(i));
         clip_triangle(&input, t.guard, n_varyings, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [&poly[0], &poly[k], &poly[k + 1]];
@@ -946,10 +1068,10 @@ fn flat_colors(
     // Optics (beyond OpenGL): lit once per polygon, environment included; the
     // tangent is the provoking vertex's or the mean of the three.
     if let Some(s) = surface {
-        let tangent = match (object.shading, !verts.has_tangents) {
+        let tangent = match (object.shading, verts.tangents.is_empty()) {
             (_, true) => Vec3::ZERO,
-            (Shading::FlatProvoking, false) => verts.v[idx[2]].tangent,
-            _ => idx.iter().map(|&i| verts.v[i].tangent).sum::<Vec3>(),
+            (Shading::FlatProvoking, false) => verts.tangent(idx[2]),
+            _ => idx.iter().map(|&i| verts.tangent(i)).sum::<Vec3>(),
         };
         let lit = |m: &Material, n: Vec3| s.shade(m, lighting, pos_eye, n, normal_eye, tangent);
         let front = lit(&object.material, normal_eye);
@@ -1023,9 +1145,7 @@ fn draw_prepared(
             }
             let n = prepared.n_varyings;
             let vary: [&[f32]; 3] = match tri.corners {
-                Corners::Vertices(ids) => {
-                    ids.map(|i| &prepared.verts.v[i as usize].clip.varyings[..n])
-                }
+                Corners::Vertices(ids) => ids.map(|i| prepared.verts.varyings(i as usize)),
                 Corners::Clipped(at) => {
                     let at = at as usize;
                     [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])

@@ -21,7 +21,7 @@ pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 pub const DEPTH_MAX: u32 = (1 << 24) - 1;
 
 /// A vertex after the viewport transform and snapping.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WindowVertex {
     /// Window x and y (y up, GL window coordinates) in 1/256 pixel.
     pub fx: i64,
@@ -208,6 +208,10 @@ pub fn scan(s: &Setup, rect: [u32; 4], frag: impl FnMut(&Fragment)) {
     scan_tested(s, rect, |_, _, _| true, frag)
 }
 
+/// Bounding boxes at most this many pixels wide are scanned pixel by pixel, without
+/// computing each row's covered run first.
+const NARROW_BOX: i64 = 12;
+
 /// [`scan`] with an early test: `test(x, y, depth)` runs for every covered pixel
 /// (the caller's depth test) and only the pixels it passes get their perspective
 /// weights computed and go to `frag`.
@@ -246,7 +250,9 @@ pub fn scan_tested(
         // it from the edge values instead of testing every pixel of the bounding box
         // (each pixel is still tested below, so this only skips work).
         let (mut lo, mut hi) = (x_start, x_end);
-        for edge in &edges {
+        // Narrow boxes skip it: testing a few pixels is cheaper than the divisions.
+        let narrow = x_end - x_start <= NARROW_BOX;
+        for edge in edges.iter().filter(|_| !narrow) {
             // covered where row + k * step_x + bias >= 0, k = i - x_start
             let (v, step) = (edge.row + edge.bias, edge.step_x);
             if step > 0 {
