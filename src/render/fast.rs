@@ -74,6 +74,19 @@ pub fn available() -> bool {
     }
 }
 
+/// Eight lanes from `f(0..8)` (the closure is inlined: no indirect calls).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::avx2::F32x8> {
+    use crate::lanes::avx2::F32x8;
+    let v: [glam::Vec3; 8] = std::array::from_fn(f);
+    crate::lanes::V3::new(
+        F32x8::load(&std::array::from_fn(|k| v[k].x)),
+        F32x8::load(&std::array::from_fn(|k| v[k].y)),
+        F32x8::load(&std::array::from_fn(|k| v[k].z)),
+    )
+}
+
 /// Shades the batch's fragments of one Phong triangle and writes their colors.
 /// `vary` holds the triangle's three vertices' varyings.
 /// Unused lanes repeat the last fragment and are not written.
@@ -178,18 +191,8 @@ pub(crate) unsafe fn shade_8(
     normal: &[glam::Vec3; 8],
 ) -> [crate::lighting::Shade; 8] {
     use crate::lanes::avx2::F32x8;
-    use crate::lanes::V3;
-    let lanes = |f: &dyn Fn(usize) -> f32| F32x8::load(&std::array::from_fn(f));
-    let p = V3::new(
-        lanes(&|k| pos[k].x),
-        lanes(&|k| pos[k].y),
-        lanes(&|k| pos[k].z),
-    );
-    let n = V3::new(
-        lanes(&|k| normal[k].x),
-        lanes(&|k| normal[k].y),
-        lanes(&|k| normal[k].z),
-    );
+    let p = lanes_v3(|k| pos[k]);
+    let n = lanes_v3(|k| normal[k]);
     let s = shade_lanes::<F32x8>(material, lighting, p, n);
     let mut c = [[0.0f32; 8]; 6];
     s.primary.x.store(&mut c[0]);

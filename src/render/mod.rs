@@ -953,6 +953,7 @@ fn prepare_chunk(
 /// framebuffer has y down, so y is mapped as `-y_ndc * h/2 + h/2` and snapped there;
 /// the snapped value is then turned into GL's y-up fixed point exactly.
 /// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
+#[inline]
 fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
     let inv_w = 1.0 / pos_clip.w;
     let map = |c: f32, scale: f32, translate: f32| (c * inv_w).mul_add(scale, translate);
@@ -1118,11 +1119,27 @@ fn draw_prepared(
         let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
         let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
         let mut shaded = 0;
-        for (chunk, &t) in prepared
+        for (chunk, k, &t) in prepared
             .chunks
             .iter()
-            .flat_map(|c| c.bins[b].iter().map(move |t| (c, t)))
+            .flat_map(|c| c.bins[b].iter().enumerate().map(move |(k, t)| (c, k, t)))
         {
+            // The triangles were written by the primitive stage long ago (out of
+            // cache); fetch a few ahead, and the varyings of the nearer ones.
+            let bin = &chunk.bins[b];
+            if let Some(&ahead) = bin.get(k + 8) {
+                prefetch(&chunk.triangles[ahead as usize]);
+            }
+            if let Some(&ahead) = bin.get(k + 3) {
+                if let Corners::Vertices(ids) = chunk.triangles[ahead as usize].corners {
+                    for i in ids {
+                        let at = i as usize * prepared.n_varyings;
+                        if let Some(v) = prepared.verts.varyings.get(at) {
+                            prefetch(v);
+                        }
+                    }
+                }
+            }
             let tri = &chunk.triangles[t as usize];
             if flat {
                 // one color: write it in the depth test, no weights needed
@@ -1227,6 +1244,20 @@ fn draw_prepared(
     } else {
         bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
     }
+}
+
+/// A hint to bring `r`'s cache line in; no effect on results.
+#[inline(always)]
+fn prefetch<T>(r: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults and changes no memory; SSE is baseline on x86-64.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            (r as *const T).cast::<i8>(),
+        )
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = r;
 }
 
 /// The fragment stage: the color of one covered pixel.

@@ -47,6 +47,7 @@ impl WindowVertex {
 /// Snaps a window coordinate to the 1/256 pixel grid, rounding halves to even as
 /// llvmpipe's `lrintf` does (a vertex exactly half-way between two grid points goes
 /// to the even one: rounding it away from zero moved edges across pixel centers).
+#[inline]
 pub fn snap(c: f32) -> i64 {
     // c * 256 is exact in f64; adding and removing 1.5 * 2^52 rounds it to an integer
     // with ties to even, like `round_ties_even` but without a libm call on baseline x86-64
@@ -60,6 +61,7 @@ pub fn snap(c: f32) -> i64 {
 }
 
 /// Converts a window depth in [0, 1] to the 24-bit depth buffer's value.
+#[inline]
 pub fn quantize_depth(z: f32) -> u32 {
     // round half away from zero, as `f32::round`, without its libm call: in f64 the
     // + 0.5 is exact and the conversion truncates
@@ -84,6 +86,7 @@ pub struct Setup {
 /// The window-space orientation of a triangle: `Some(true)` counter-clockwise (front
 /// facing with GL's default glFrontFace), `Some(false)` clockwise, `None` zero area
 /// after snapping.
+#[inline]
 pub fn facing(v: &[WindowVertex; 3]) -> Option<bool> {
     let area = signed_area2(&v.map(|v| v.fx), &v.map(|v| v.fy));
     match area.cmp(&0) {
@@ -93,11 +96,13 @@ pub fn facing(v: &[WindowVertex; 3]) -> Option<bool> {
     }
 }
 
+#[inline]
 fn signed_area2(x: &[i64; 3], y: &[i64; 3]) -> i64 {
     (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
 }
 
 /// Snaps and orients a triangle; `None` when its snapped area is zero.
+#[inline]
 pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
     let fx = v.map(|v| v.fx);
     let fy = v.map(|v| v.fy);
@@ -173,6 +178,7 @@ pub struct Fragment {
 
 /// The rows `[y0, y1)` of an image `height` rows high whose pixel centers the
 /// triangle's bounding box may cover; `None` when there is none.
+#[inline]
 pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
     let min_y = *s.fy.iter().min()? as i64;
     let max_y = *s.fy.iter().max()? as i64;
@@ -183,6 +189,7 @@ pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
 
 /// True when the triangle's bounding box holds a pixel center of the `width`-wide
 /// image in x (tiny triangles between centers cover nothing and are dropped early).
+#[inline]
 pub fn spans_a_column(s: &Setup, width: u32) -> bool {
     let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
     let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
@@ -192,11 +199,13 @@ pub fn spans_a_column(s: &Setup, width: u32) -> bool {
 }
 
 /// The first pixel whose center is at or after the fixed-point coordinate `m`.
+#[inline]
 fn first_center(m: i64) -> i64 {
     (m - ONE / 2 + ONE - 1).div_euclid(ONE)
 }
 
 /// The last pixel whose center is at or before `m`.
+#[inline]
 fn last_center(m: i64) -> i64 {
     (m - ONE / 2).div_euclid(ONE)
 }
