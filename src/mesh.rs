@@ -115,6 +115,12 @@ impl Mesh {
                 n
             ));
         }
+        // the largest index first (a reduction the compiler vectorizes: this runs
+        // every frame), then the first offender only when there is one
+        let max = self.triangles.iter().flatten().fold(0u32, |m, &i| m.max(i));
+        if self.triangles.is_empty() || (max as usize) < n {
+            return Ok(());
+        }
         for (ti, t) in self.triangles.iter().enumerate() {
             for &i in t {
                 if i as usize >= n {
