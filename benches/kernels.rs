@@ -34,6 +34,52 @@ fn coverage(c: &mut Criterion) {
     });
 }
 
+/// The 1M-triangle sphere's case: a thousand triangles of one to three pixels with
+/// a depth test, as the raster stage runs them (per triangle cost dominates).
+fn tiny_triangles(c: &mut Criterion) {
+    use polyshade::render::raster::scan_tested;
+    let mut seed = 12345u32;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    let tris: Vec<_> = (0..1000)
+        .filter_map(|_| {
+            let (x, y) = (next() * 60.0 + 2.0, next() * 60.0 + 2.0);
+            let mut v = || WindowVertex::new(x + next() * 2.5, y + next() * 2.5, next(), 1.0);
+            setup(&[v(), v(), v()])
+        })
+        .collect();
+    let mut depth = vec![u32::MAX; 64 * 64];
+    c.bench_function(
+        "scan 1000 tiny triangles (1-3 pixels) with a depth test",
+        |b| {
+            b.iter(|| {
+                depth.fill(u32::MAX);
+                let mut n = 0u32;
+                for s in &tris {
+                    scan_tested(
+                        black_box(s),
+                        [0, 0, 64, 64],
+                        |x, y, z| {
+                            let d = &mut depth[(y * 64 + x) as usize];
+                            let pass = z < *d;
+                            if pass {
+                                *d = z;
+                            }
+                            pass
+                        },
+                        |f| n += f.weights[0].to_bits() & 1,
+                    );
+                }
+                n
+            })
+        },
+    );
+}
+
 fn shading_a_tile(c: &mut Criterion) {
     let material = Material {
         specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
@@ -78,5 +124,12 @@ fn frames(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, triangle_setup, coverage, shading_a_tile, frames);
+criterion_group!(
+    benches,
+    triangle_setup,
+    coverage,
+    tiny_triangles,
+    shading_a_tile,
+    frames
+);
 criterion_main!(benches);

@@ -217,8 +217,8 @@ pub fn scan(s: &Setup, rect: [u32; 4], frag: impl FnMut(&Fragment)) {
     scan_tested(s, rect, |_, _, _| true, frag)
 }
 
-/// Bounding boxes at most this many pixels wide are scanned pixel by pixel, without
-/// computing each row's covered run first.
+/// Bounding boxes at most this many pixels wide are tested pixel by pixel, without
+/// computing each row's covered run first (at most 64: the row's tests are bits).
 const NARROW_BOX: i64 = 12;
 
 /// [`scan`] with an early test: `test(x, y, depth)` runs for every covered pixel
@@ -256,8 +256,7 @@ pub fn scan_tested(
     let inv_area = 1.0 / s.area2 as f32;
     for j in y_start..y_end {
         // The pixels of this row inside all three edges form one run [lo, hi): find
-        // it from the edge values instead of testing every pixel of the bounding box
-        // (each pixel is still tested below, so this only skips work).
+        // it from the edge values instead of testing every pixel of the bounding box.
         let (mut lo, mut hi) = (x_start, x_end);
         // Narrow boxes skip it: testing a few pixels is cheaper than the divisions.
         let narrow = x_end - x_start <= NARROW_BOX;
@@ -282,37 +281,57 @@ pub fn scan_tested(
             }
             continue;
         }
-        let mut e = edges.map(|e| e.row + (lo - x_start) * e.step_x);
-        for i in lo..hi {
-            if e[0] + edges[0].bias >= 0 && e[1] + edges[1].bias >= 0 && e[2] + edges[2].bias >= 0 {
-                let b = [
-                    e[0] as f32 * inv_area,
-                    e[1] as f32 * inv_area,
-                    e[2] as f32 * inv_area,
-                ];
-                let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
-                let depth = quantize_depth(z);
-                if !test(i as u32, j as u32, depth) {
-                    for k in 0..3 {
-                        e[k] += edges[k].step_x;
-                    }
-                    continue;
-                }
-                let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
-                let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
-                let mut weights = [0.0; 3];
-                for k in 0..3 {
-                    weights[s.order[k] as usize] = p[k] * inv_sum;
-                }
-                frag(&Fragment {
-                    x: i as u32,
-                    y: j as u32,
-                    depth,
-                    weights,
-                });
+        // a covered pixel: the depth test, then the weights for the ones that pass
+        let mut covered = |i: i64, e: [i64; 3]| {
+            let b = [
+                e[0] as f32 * inv_area,
+                e[1] as f32 * inv_area,
+                e[2] as f32 * inv_area,
+            ];
+            let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
+            let depth = quantize_depth(z);
+            if !test(i as u32, j as u32, depth) {
+                return;
             }
+            let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
+            let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
+            let mut weights = [0.0; 3];
             for k in 0..3 {
-                e[k] += edges[k].step_x;
+                weights[s.order[k] as usize] = p[k] * inv_sum;
+            }
+            frag(&Fragment {
+                x: i as u32,
+                y: j as u32,
+                depth,
+                weights,
+            });
+        };
+        if narrow {
+            // Each pixel's test as a bit, without branches (a tiny triangle's
+            // coverage is unpredictable), then the covered pixels in order.
+            let mut e = edges.map(|e| e.row + e.bias);
+            let mut mask = 0u64;
+            for k in 0..(hi - lo) {
+                let outside = (e[0] | e[1] | e[2]) < 0;
+                mask |= ((!outside) as u64) << k;
+                for (v, edge) in e.iter_mut().zip(&edges) {
+                    *v += edge.step_x;
+                }
+            }
+            while mask != 0 {
+                let k = mask.trailing_zeros() as i64;
+                mask &= mask - 1;
+                covered(lo + k, edges.map(|e| e.row + k * e.step_x));
+            }
+        } else {
+            // the run [lo, hi) is exactly the covered pixels of the row
+            let mut e = edges.map(|e| e.row + (lo - x_start) * e.step_x);
+            for i in lo..hi {
+                debug_assert!((0..3).all(|k| e[k] + edges[k].bias >= 0));
+                covered(i, e);
+                for k in 0..3 {
+                    e[k] += edges[k].step_x;
+                }
             }
         }
         for edge in &mut edges {
