@@ -83,6 +83,7 @@ pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result
         warnings: Vec::new(),
         warned: Vec::new(),
         corners: Vec::new(),
+        first_use: Vec::new(),
     };
     let mut pending = String::new();
     let mut pending_line = 0;
@@ -331,6 +332,12 @@ struct Parser<'f> {
     warned: Vec<String>,
     /// Scratch: the mesh vertices of the face being read.
     corners: Vec<u32>,
+    /// For each source position, the first corner that used it: (part, texcoord,
+    /// normal, mesh vertex), or `NONE` as the part before any. Most files use each
+    /// position with one texcoord and normal, so most corners are found here
+    /// without hashing; the others go to the part's map. One entry per position
+    /// read, so it is bounded by the file.
+    first_use: Vec<[u32; 4]>,
 }
 
 impl Parser<'_> {
@@ -502,7 +509,18 @@ impl Parser<'_> {
                 resolve(n, nn, "normal", "normals").map_err(err)?
             };
             let next = part.mesh.positions.len() as u32;
-            let id = *part.vertices.entry((vi, ti, ni)).or_insert(next);
+            if self.first_use.len() < np {
+                self.first_use.resize(np, [NONE; 4]);
+            }
+            let slot = &mut self.first_use[vi as usize];
+            let id = if slot[0] == NONE {
+                *slot = [part_no as u32, ti, ni, next];
+                next
+            } else if slot[..3] == [part_no as u32, ti, ni] {
+                slot[3]
+            } else {
+                *part.vertices.entry((vi, ti, ni)).or_insert(next)
+            };
             if id == next {
                 let pos = self
                     .positions
@@ -778,6 +796,24 @@ mod tests {
         newmtl red\nKa 0.1 0 0\nKd 0.8 0 0\nKs 0.5 0.5 0.5\nKe 0 0 0.25\nNs 500\nd 0.5\nillum 2\n\
         newmtl flat\nKd 0 1 0\nillum 0\n\
         newmtl matte\nKd 0.5\nKs 1 1 1\nNs 10\nTr 0.25\nillum 1\nmap_Kd tex.png\n";
+
+    #[test]
+    fn corners_share_a_vertex_only_with_the_same_indices_in_the_same_part() {
+        // position 1 with normal 1 (twice), with normal 2, and in a second group
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 -1\n\
+                    f 1//1 2//1 3//1\nf 3//1 2//1 1//1\nf 1//2 2//2 3//2\ng b\nf 1//1 2//1 3//1\n";
+        let mut no_mtl = |_: &str| Ok(Vec::new());
+        let m = parse(text.as_bytes(), "t.obj", &mut no_mtl).unwrap();
+        assert_eq!(m.parts.len(), 2);
+        let a = &m.parts[0].mesh;
+        assert_eq!(a.positions.len(), 6, "three with +z, three with -z");
+        assert_eq!(a.triangles, vec![[0, 1, 2], [2, 1, 0], [3, 4, 5]]);
+        assert_eq!(a.normals[0], Vec3::Z);
+        assert_eq!(a.normals[3], -Vec3::Z);
+        let b = &m.parts[1].mesh;
+        assert_eq!(b.positions.len(), 3, "a part has vertices of its own");
+        assert_eq!(b.triangles, vec![[0, 1, 2]]);
+    }
 
     #[test]
     fn groups_and_materials_from_an_mtl() {
