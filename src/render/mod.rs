@@ -955,6 +955,25 @@ fn prepare_chunk(
 /// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
 #[inline]
 fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has FMA (checked just above).
+        return unsafe { window_vertex_fma(pos_clip, half_w, half_h, height) };
+    }
+    window_vertex_body(pos_clip, half_w, half_h, height)
+}
+
+/// [`window_vertex`] where `mul_add` is the FMA instruction instead of a call to the
+/// library's `fmaf` (4% of the flat bench case): the same result, as a fused
+/// multiply-add rounds once either way.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn window_vertex_fma(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
+    window_vertex_body(pos_clip, half_w, half_h, height)
+}
+
+#[inline(always)]
+fn window_vertex_body(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
     let inv_w = 1.0 / pos_clip.w;
     let map = |c: f32, scale: f32, translate: f32| (c * inv_w).mul_add(scale, translate);
     let x = map(pos_clip.x, half_w, half_w);
@@ -1314,6 +1333,32 @@ fn fragment_color(
                 &object.material
             };
             shade(material, lighting, pos_eye, normal).color()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fma_viewport_map_gives_the_library_bits() {
+        let mut seed = 0x2545_f491u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            f32::from_bits(seed % 0x4f00_0000) * if seed & 1 == 0 { 1.0 } else { -1.0 }
+        };
+        for _ in 0..100_000 {
+            let p = Vec4::new(next(), next(), next(), next().abs() + 1e-3);
+            let (w, h) = (1 + (next().to_bits() % 4096), 1 + (next().to_bits() % 4096));
+            let (hw, hh) = (w as f32 * 0.5, h as f32 * 0.5);
+            assert_eq!(
+                window_vertex(p, hw, hh, h),
+                window_vertex_body(p, hw, hh, h),
+                "{p}"
+            );
         }
     }
 }
