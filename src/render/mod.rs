@@ -857,24 +857,37 @@ fn prepare_chunk(
     }
     out.stats = Stats::default();
     let mut poly = Vec::with_capacity(12);
-    #[cfg(target_arch = "x86_64")]
-    let flat_table = (simd
+    // The flat colors eight at a time with AVX2, a block of triangles ahead (small
+    // enough that their vertices are still in cache for the loop below).
+    const FLAT_BLOCK: usize = 256;
+    let flat_simd = cfg!(target_arch = "x86_64")
+        && simd
         && surface.is_none()
-        && matches!(object.shading, Shading::Flat | Shading::FlatProvoking))
-    .then(|| flat_colors_simd(tris, object, verts, &t.normal_matrix, lighting, two_side));
-    #[cfg(not(target_arch = "x86_64"))]
-    let flat_table: Option<Vec<(Shade, Shade)>> = None;
-    let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
+        && matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
+    let mut flat_block = Vec::with_capacity(if flat_simd { FLAT_BLOCK } else { 0 });
     for (k, tri) in tris.iter().enumerate() {
+        #[cfg(target_arch = "x86_64")]
+        if flat_simd && k % FLAT_BLOCK == 0 {
+            let block = &tris[k..(k + FLAT_BLOCK).min(tris.len())];
+            flat_colors_simd(
+                block,
+                object,
+                verts,
+                &t.normal_matrix,
+                lighting,
+                two_side,
+                &mut flat_block,
+            );
+        }
         out.stats.triangles += 1;
         let idx = tri.map(|i| i as usize);
         if !idx.iter().all(|&i| verts.v[i].finite) {
             out.stats.dropped_nonfinite += 1;
             continue;
         }
-        let flat = match &flat_table {
-            Some(table) => Some(table[k]),
-            None => flat_colors(
+        let flat = match flat_simd {
+            true => Some(flat_block[k % FLAT_BLOCK]),
+            false => flat_colors(
                 object,
                 &object.mesh,
                 &idx,
@@ -1036,19 +1049,18 @@ fn flat_colors_simd(
     normal_matrix: &Mat3,
     lighting: &Lighting,
     two_side: bool,
-) -> Vec<(Shade, Shade)> {
-    let inputs: Vec<(Vec3, Vec3)> = tris
-        .iter()
-        .map(|t| {
-            let idx = t.map(|i| i as usize);
-            flat_input(object, &object.mesh, &idx, verts, normal_matrix).unwrap_or_default()
-        })
-        .collect();
-    let mut out = Vec::with_capacity(tris.len());
-    let mut groups = inputs.chunks_exact(8);
+    out: &mut Vec<(Shade, Shade)>,
+) {
+    let input = |t: &[u32; 3]| {
+        let idx = t.map(|i| i as usize);
+        flat_input(object, &object.mesh, &idx, verts, normal_matrix).unwrap_or_default()
+    };
+    out.clear();
+    let mut groups = tris.chunks_exact(8);
     for g in &mut groups {
-        let pos: [Vec3; 8] = std::array::from_fn(|k| g[k].0);
-        let n: [Vec3; 8] = std::array::from_fn(|k| g[k].1);
+        let inputs: [(Vec3, Vec3); 8] = std::array::from_fn(|k| input(&g[k]));
+        let pos: [Vec3; 8] = std::array::from_fn(|k| inputs[k].0);
+        let n: [Vec3; 8] = std::array::from_fn(|k| inputs[k].1);
         // SAFETY: only called when fast::available() (AVX2).
         let front = unsafe { fast::shade_8(&object.material, lighting, &pos, &n) };
         let back = if two_side {
@@ -1060,7 +1072,7 @@ fn flat_colors_simd(
         };
         out.extend(front.into_iter().zip(back));
     }
-    for &(p, n) in groups.remainder() {
+    for (p, n) in groups.remainder().iter().map(input) {
         let front = shade(&object.material, lighting, p, n);
         let back = if two_side {
             shade(&object.back_material, lighting, p, -n)
@@ -1069,7 +1081,6 @@ fn flat_colors_simd(
         };
         out.push((front, back));
     }
-    out
 }
 
 /// One color per polygon for the flat modes: (front, back).
