@@ -147,8 +147,9 @@ pub unsafe fn flush_phong(
     batch.len = 0;
 }
 
-/// Gouraud's vertex lighting for eight vertices: front (and back under two-sided
-/// lighting) colors into their varyings (`stride` floats a vertex), as
+/// Gouraud's vertex lighting for eight vertices at their (eye position, normal):
+/// front (and back under two-sided lighting) colors into their varyings (`stride`
+/// floats a vertex), as
 /// `render::light_vertices` does one at a time.
 ///
 /// # Safety
@@ -159,12 +160,12 @@ pub(crate) unsafe fn light_8_vertices(
     object: &Object,
     lighting: &Lighting,
     two_side: bool,
-    verts: &[super::VertexOut],
+    eye: &[(glam::Vec3, glam::Vec3)],
     vary: &mut [f32],
     stride: usize,
 ) {
-    let pos: [glam::Vec3; 8] = std::array::from_fn(|k| verts[k].eye);
-    let normal: [glam::Vec3; 8] = std::array::from_fn(|k| verts[k].normal);
+    let pos: [glam::Vec3; 8] = std::array::from_fn(|k| eye[k].0);
+    let normal: [glam::Vec3; 8] = std::array::from_fn(|k| eye[k].1);
     let front = shade_8(&object.material, lighting, &pos, &normal);
     for (v, s) in vary.chunks_exact_mut(stride).zip(&front) {
         super::put_shade(v, super::PRIMARY, s);

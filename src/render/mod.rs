@@ -519,22 +519,44 @@ struct PreparedObject {
     surface: Option<SurfaceShader>,
 }
 
-/// One vertex after the vertex stage (its varyings are in [`Vertices::varyings`]).
+/// One vertex after the vertex stage: what the primitive stage needs of every
+/// vertex, in 20 bytes (the stage is bound by memory traffic on big meshes). Its
+/// varyings are in [`Vertices::varyings`]; its clip position is computed again for
+/// the few triangles that need clipping ([`clip_position`]).
 #[derive(Clone, Copy, Default)]
 pub(crate) struct VertexOut {
-    pos_clip: Vec4,
-    /// The viewport-mapped, snapped position (meaningful where `inside`).
-    window: WindowVertex,
-    pub(crate) eye: Vec3,
-    pub(crate) normal: Vec3,
+    /// The viewport-mapped, snapped position (meaningful where `inside`): the fields
+    /// of a [`WindowVertex`], x and y narrowed (the guard band bounds them by 2^30).
+    fx: i32,
+    fy: i32,
+    z: f32,
+    inv_w: f32,
     /// Position and normal finite.
     finite: bool,
     /// Inside every clip plane: a triangle of three such vertices is not clipped.
     inside: bool,
 }
 
+impl VertexOut {
+    fn window(&self) -> WindowVertex {
+        WindowVertex {
+            fx: self.fx as i64,
+            fy: self.fy as i64,
+            z: self.z,
+            inv_w: self.inv_w,
+        }
+    }
+}
+
+/// A vertex's clip-space position (the vertex stage's and the clipper's, the same
+/// bits).
+#[inline]
+fn clip_position(mvp: &glam::Mat4, p: Vec3) -> Vec4 {
+    *mvp * p.extend(1.0)
+}
+
 /// The per-vertex data of one object: the vertices, and their varyings in one flat
-/// array (`stride` floats a vertex; none for the flat modes). Both arrays are reused
+/// array (`stride` floats a vertex). Both arrays are reused
 /// from frame to frame and written in place by the parallel vertex stage.
 struct Vertices {
     v: Vec<VertexOut>,
@@ -549,14 +571,21 @@ impl Vertices {
         &self.varyings[i * self.stride..(i + 1) * self.stride]
     }
 
-    /// Vertex `i` as the clipper takes it.
-    fn clip_vertex(&self, i: usize) -> ClipVertex {
+    /// Vertex `i`, at `pos_clip`, as the clipper takes it.
+    fn clip_vertex(&self, i: usize, pos_clip: Vec4) -> ClipVertex {
         let mut varyings = [0.0; MAX_VARYINGS];
         varyings[..self.stride].copy_from_slice(self.varyings(i));
-        ClipVertex {
-            pos_clip: self.v[i].pos_clip,
-            varyings,
-        }
+        ClipVertex { pos_clip, varyings }
+    }
+
+    /// The eye-space position and normal of vertex `i` (flat modes: they are its
+    /// varyings).
+    fn eye_and_normal(&self, i: usize) -> (Vec3, Vec3) {
+        let v = self.varyings(i);
+        (
+            Vec3::from_slice(&v[POS_EYE..POS_EYE + 3]),
+            Vec3::from_slice(&v[NORMAL_EYE..NORMAL_EYE + 3]),
+        )
     }
 
     fn tangent(&self, i: usize) -> Vec3 {
@@ -622,10 +651,11 @@ fn vertex_stage(
     // every entry is overwritten below; resizing only allocates when the mesh grew
     all.resize(mesh.positions.len(), VertexOut::default());
     varyings.resize(mesh.positions.len() * stride, 0.0);
+    // vertex i into `out` and its varyings; returns its eye position and normal
     let one = |i: usize, out: &mut VertexOut, vary: &mut [f32]| {
         let (p, n) = (mesh.positions[i], normals[i]);
         let p4 = p.extend(1.0);
-        let pos_clip = t.mvp * p4;
+        let pos_clip = clip_position(&t.mvp, p);
         let pe = t.mv * p4;
         let pos_eye = pe.xyz() / pe.w;
         let mut normal_eye = t.normal_matrix * n;
@@ -647,14 +677,14 @@ fn vertex_stage(
                     }
                 }
             }
-            Shading::Phong => {
+            // Phong's varyings; the flat modes light polygons from them
+            Shading::Phong | Shading::Flat | Shading::FlatProvoking => {
                 vary[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
                 vary[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
-                if let Some(tangent) = tangents.get(i) {
+                if let (Shading::Phong, Some(tangent)) = (object.shading, tangents.get(i)) {
                     vary[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent.to_array());
                 }
             }
-            Shading::Flat | Shading::FlatProvoking => {}
         }
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
         let inside = finite && clip::inside(pos_clip, t.guard);
@@ -664,24 +694,30 @@ fn vertex_stage(
             WindowVertex::new(0.0, 0.0, 0.0, 0.0)
         };
         *out = VertexOut {
-            pos_clip,
-            window,
-            eye: pos_eye,
-            normal: normal_eye,
+            fx: window.fx as i32,
+            fy: window.fy as i32,
+            z: window.z,
+            inv_w: window.inv_w,
             finite,
             inside,
         };
+        (pos_eye, normal_eye)
     };
     let gouraud = object.shading == Shading::Gouraud && surface.is_none();
     vertex_groups(&mut all, &mut varyings, stride)
         .into_par_iter()
         .for_each(|(start, verts, vary)| {
-            for (k, v) in verts.iter_mut().enumerate() {
-                one(start + k, v, &mut vary[k * stride..(k + 1) * stride]);
-            }
-            // lit while the group is in cache
             if gouraud {
-                light_vertices(object, lighting, two_side, simd, verts, vary, stride);
+                // lit from the group's eye positions and normals, kept only here
+                let mut eye = Vec::with_capacity(verts.len());
+                for (k, v) in verts.iter_mut().enumerate() {
+                    eye.push(one(start + k, v, &mut vary[k * stride..(k + 1) * stride]));
+                }
+                light_vertices(object, lighting, two_side, simd, &eye, vary, stride);
+            } else {
+                for (k, v) in verts.iter_mut().enumerate() {
+                    one(start + k, v, &mut vary[k * stride..(k + 1) * stride]);
+                }
             }
         });
     Vertices {
@@ -699,21 +735,21 @@ fn light_vertices(
     lighting: &Lighting,
     two_side: bool,
     simd: bool,
-    verts: &[VertexOut],
+    eye: &[(Vec3, Vec3)],
     vary: &mut [f32],
     stride: usize,
 ) {
     let mut start = 0;
     #[cfg(target_arch = "x86_64")]
     if simd {
-        while start + 8 <= verts.len() {
+        while start + 8 <= eye.len() {
             // SAFETY: `simd` is only set when fast::available() (AVX2).
             unsafe {
                 fast::light_8_vertices(
                     object,
                     lighting,
                     two_side,
-                    &verts[start..start + 8],
+                    &eye[start..start + 8],
                     &mut vary[start * stride..(start + 8) * stride],
                     stride,
                 )
@@ -722,9 +758,8 @@ fn light_vertices(
         }
     }
     let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
-    for (k, v) in verts.iter().enumerate().skip(start) {
+    for (k, &(p, n)) in eye.iter().enumerate().skip(start) {
         let vary = &mut vary[k * stride..(k + 1) * stride];
-        let (p, n) = (v.eye, v.normal);
         let front = shade(&object.material, lighting, p, n);
         put_shade(vary, PRIMARY, &front);
         if two_side {
@@ -785,8 +820,7 @@ fn prepare_object(
         Shading::Gouraud if two_side => 14,
         Shading::Gouraud => 7,
         Shading::Phong if tangents.is_some() => 9,
-        Shading::Phong => 6,
-        Shading::Flat | Shading::FlatProvoking => 0,
+        Shading::Phong | Shading::Flat | Shading::FlatProvoking => 6,
     };
     let verts = vertex_stage(
         object,
@@ -948,10 +982,11 @@ fn prepare_chunk(
                 });
             };
         if unclipped {
-            emit(Ok(*tri), idx.map(|i| verts.v[i].window), out);
+            emit(Ok(*tri), idx.map(|i| verts.v[i].window()), out);
             continue;
         }
-        let input = idx.map(|i| verts.clip_vertex(i));
+        let input =
+            idx.map(|i| verts.clip_vertex(i, clip_position(&t.mvp, object.mesh.positions[i])));
         clip_triangle(&input, t.guard, n_varyings, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [&poly[0], &poly[k], &poly[k + 1]];
@@ -1023,7 +1058,7 @@ fn flat_input(
     match object.shading {
         Shading::FlatProvoking => {
             let k = idx[2]; // GL's provoking vertex: the last
-            Some((verts.v[k].eye, verts.v[k].normal))
+            Some(verts.eye_and_normal(k))
         }
         Shading::Flat => {
             let p = idx.map(|i| mesh.positions[i]);
@@ -1032,7 +1067,8 @@ fn flat_input(
             if object.normalize {
                 n_eye = n_eye.normalize_or_zero();
             }
-            let centroid = (verts.v[idx[0]].eye + verts.v[idx[1]].eye + verts.v[idx[2]].eye) / 3.0;
+            let eye = idx.map(|i| verts.eye_and_normal(i).0);
+            let centroid = (eye[0] + eye[1] + eye[2]) / 3.0;
             Some((centroid, n_eye))
         }
         Shading::Gouraud | Shading::Phong => None,
