@@ -1268,8 +1268,10 @@ fn draw_prepared(
                 };
                 continue;
             }
+            // Triangles of a few pixels take the one-at-a-time path: a batch's setup
+            // and eight lanes cost more than the two or three fragments they shade.
             #[cfg(target_arch = "x86_64")]
-            if batched_gouraud {
+            if batched_gouraud && tri.setup.area2 >= GOURAUD_BATCH_AREA2 {
                 let at = if tri.back_lit { BACK } else { PRIMARY };
                 let mut batch = fast::Batch::new();
                 raster::scan_tested(&tri.setup, rect, &mut test, |f| {
@@ -1311,6 +1313,10 @@ fn draw_prepared(
         bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
     }
 }
+
+/// The smallest triangle (twice its area in fixed-point units: 16 pixels) whose
+/// Gouraud fragments are shaded in SIMD batches.
+const GOURAUD_BATCH_AREA2: i64 = 2 * 16 * raster::ONE * raster::ONE;
 
 /// A hint to bring `r`'s cache line in; no effect on results.
 #[inline(always)]
