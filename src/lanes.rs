@@ -424,6 +424,258 @@ pub mod avx2 {
     }
 }
 
+/// A lane type the SIMD fragment paths load from and store to arrays of `N` floats.
+/// Only reach its methods from functions compiled for the type's target features,
+/// after checking the CPU (as for every SIMD lane type here).
+pub trait Lanes: Real {
+    /// The number of lanes.
+    const N: usize;
+    /// The first `N` floats of `s` (which must hold at least `N`).
+    fn load_lanes(s: &[f32]) -> Self;
+    /// Into the first `N` floats of `s` (which must hold at least `N`).
+    fn store_lanes(self, s: &mut [f32]);
+    /// Lanes holding integers in [0, 255] packed as RGBA8 (`r` in the low byte) into
+    /// the first `N` words of `out`: the bytes `v as u8` gives for each.
+    fn pack_rgba8(r: Self, g: Self, b: Self, a: Self, out: &mut [u32]);
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Lanes for avx2::F32x8 {
+    const N: usize = 8;
+    #[inline(always)]
+    fn load_lanes(s: &[f32]) -> Self {
+        let s: &[f32; 8] = s[..8].try_into().expect("eight floats");
+        avx2::F32x8::load(s)
+    }
+    #[inline(always)]
+    fn store_lanes(self, s: &mut [f32]) {
+        let s: &mut [f32; 8] = (&mut s[..8]).try_into().expect("eight floats");
+        self.store(s)
+    }
+    #[inline(always)]
+    fn pack_rgba8(r: Self, g: Self, b: Self, a: Self, out: &mut [u32]) {
+        use std::arch::x86_64::*;
+        let out = &mut out[..8];
+        // SAFETY: `out` holds eight words (sliced above); only reached from AVX2
+        // functions (the trait's contract).
+        unsafe {
+            let i = |v: Self| _mm256_cvttps_epi32(v.0);
+            let rg = _mm256_or_si256(i(r), _mm256_slli_epi32::<8>(i(g)));
+            let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(i(b)), _mm256_slli_epi32::<24>(i(a)));
+            _mm256_storeu_si256(out.as_mut_ptr().cast(), _mm256_or_si256(rg, ba));
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub mod avx512 {
+    //! Sixteen f32 lanes in an AVX-512 register, with `__mmask16` masks. It uses
+    //! AVX-512F only. Only reach these through functions compiled with
+    //! `#[target_feature(enable = "avx512f")]` after checking the CPU ([`available`]).
+    use super::{Lanes, Real};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub struct F32x16(pub __m512);
+
+    impl F32x16 {
+        #[inline(always)]
+        pub fn load(a: &[f32; 16]) -> Self {
+            // SAFETY: `a` is sixteen readable floats; AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_loadu_ps(a.as_ptr())) }
+        }
+        #[inline(always)]
+        pub fn store(self, a: &mut [f32; 16]) {
+            // SAFETY: `a` is sixteen writable floats; AVX-512F per the module's rule.
+            unsafe { _mm512_storeu_ps(a.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn bits(self) -> __m512i {
+            // SAFETY: a bit cast; AVX-512F per the module's rule.
+            unsafe { _mm512_castps_si512(self.0) }
+        }
+        #[inline(always)]
+        fn from_bits(v: __m512i) -> Self {
+            // SAFETY: a bit cast; AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_castsi512_ps(v)) }
+        }
+    }
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for F32x16 {
+                type Output = F32x16;
+                #[inline(always)]
+                fn $f(self, o: F32x16) -> F32x16 {
+                    // SAFETY: one exactly rounded IEEE operation per lane; AVX-512F
+                    // per the module's rule.
+                    unsafe { F32x16($intr(self.0, o.0)) }
+                }
+            }
+        };
+    }
+    binop!(Add, add, _mm512_add_ps);
+    binop!(Sub, sub, _mm512_sub_ps);
+    binop!(Mul, mul, _mm512_mul_ps);
+    binop!(Div, div, _mm512_div_ps);
+
+    impl Neg for F32x16 {
+        type Output = F32x16;
+        #[inline(always)]
+        fn neg(self) -> F32x16 {
+            // SAFETY: flips the sign bits (as f32's `-`); AVX-512F per the module's rule.
+            unsafe { F32x16::from_bits(_mm512_xor_si512(self.bits(), _mm512_set1_epi32(i32::MIN))) }
+        }
+    }
+
+    impl Real for F32x16 {
+        type Mask = __mmask16;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            // SAFETY: AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_set1_ps(v)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: exactly rounded; AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_sqrt_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            // SAFETY: vmaxps(a, b) is `a > b ? a : b` (NaN or equal gives `b`), the
+            // scalar rule; AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_max_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            // SAFETY: vminps(a, b) is `a < b ? a : b`; AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_min_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> __mmask16 {
+            // SAFETY: AVX-512F per the module's rule.
+            unsafe { _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> __mmask16 {
+            // SAFETY: AVX-512F per the module's rule.
+            unsafe { _mm512_cmp_ps_mask::<_CMP_LE_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> __mmask16 {
+            // SAFETY: AVX-512F per the module's rule.
+            unsafe { _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn and(a: __mmask16, b: __mmask16) -> __mmask16 {
+            a & b
+        }
+        #[inline(always)]
+        fn or(a: __mmask16, b: __mmask16) -> __mmask16 {
+            a | b
+        }
+        #[inline(always)]
+        fn not(a: __mmask16) -> __mmask16 {
+            !a
+        }
+        #[inline(always)]
+        fn select(mask: __mmask16, a: Self, b: Self) -> Self {
+            // SAFETY: lane i from `a` where mask bit i is set, else from `b`;
+            // AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_mask_blend_ps(mask, b.0, a.0)) }
+        }
+        #[inline(always)]
+        fn all(mask: __mmask16) -> bool {
+            mask == 0xffff
+        }
+        #[inline(always)]
+        fn any(mask: __mmask16) -> bool {
+            mask != 0
+        }
+        #[inline(always)]
+        fn round(self) -> Self {
+            // SAFETY: scale 0, round to nearest even, no exceptions: f32's
+            // `round_ties_even`; AVX-512F per the module's rule.
+            unsafe {
+                F32x16(_mm512_roundscale_ps::<
+                    { _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC },
+                >(self.0))
+            }
+        }
+        #[inline(always)]
+        fn exp2_int(n: Self) -> Self {
+            // SAFETY: integer ops on the lanes' bits; AVX-512F per the module's rule.
+            unsafe {
+                let i = _mm512_cvttps_epi32(n.0);
+                F32x16::from_bits(_mm512_slli_epi32::<23>(_mm512_add_epi32(
+                    i,
+                    _mm512_set1_epi32(127),
+                )))
+            }
+        }
+        #[inline(always)]
+        fn frexp(self) -> (Self, Self) {
+            // SAFETY: integer ops on the lanes' bits; AVX-512F per the module's rule.
+            unsafe {
+                let bits = self.bits();
+                let e = _mm512_sub_epi32(
+                    _mm512_and_si512(_mm512_srli_epi32::<23>(bits), _mm512_set1_epi32(0xff)),
+                    _mm512_set1_epi32(127),
+                );
+                let m = _mm512_or_si512(
+                    _mm512_and_si512(bits, _mm512_set1_epi32(0x007f_ffff)),
+                    _mm512_set1_epi32(0x3f80_0000),
+                );
+                (F32x16(_mm512_cvtepi32_ps(e)), F32x16::from_bits(m))
+            }
+        }
+        #[inline(always)]
+        fn is_finite(self) -> __mmask16 {
+            // SAFETY: |x| < inf on the bits with the sign cleared; AVX-512F per the
+            // module's rule.
+            unsafe {
+                let abs =
+                    F32x16::from_bits(_mm512_and_si512(self.bits(), _mm512_set1_epi32(i32::MAX)));
+                _mm512_cmp_ps_mask::<_CMP_LT_OQ>(abs.0, _mm512_set1_ps(f32::INFINITY))
+            }
+        }
+    }
+
+    impl Lanes for F32x16 {
+        const N: usize = 16;
+        #[inline(always)]
+        fn load_lanes(s: &[f32]) -> Self {
+            let s: &[f32; 16] = s[..16].try_into().expect("sixteen floats");
+            F32x16::load(s)
+        }
+        #[inline(always)]
+        fn store_lanes(self, s: &mut [f32]) {
+            let s: &mut [f32; 16] = (&mut s[..16]).try_into().expect("sixteen floats");
+            self.store(s)
+        }
+        #[inline(always)]
+        fn pack_rgba8(r: Self, g: Self, b: Self, a: Self, out: &mut [u32]) {
+            let out = &mut out[..16];
+            // SAFETY: `out` holds sixteen words (sliced above); AVX-512F per the
+            // module's rule.
+            unsafe {
+                let i = |v: Self| _mm512_cvttps_epi32(v.0);
+                let rg = _mm512_or_si512(i(r), _mm512_slli_epi32::<8>(i(g)));
+                let ba =
+                    _mm512_or_si512(_mm512_slli_epi32::<16>(i(b)), _mm512_slli_epi32::<24>(i(a)));
+                _mm512_storeu_si512(out.as_mut_ptr().cast(), _mm512_or_si512(rg, ba));
+            }
+        }
+    }
+
+    /// True when this CPU can run the AVX-512 paths (AVX-512F is all they use).
+    pub fn available() -> bool {
+        is_x86_feature_detected!("avx512f")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -482,6 +734,164 @@ mod tests {
                 let (x, e) = (xs[k], es[k]);
                 let scalar = x.pow(e) + Real::max(Real::sqrt(x / e), x) - Real::round(x) * 0.5;
                 assert_eq!(simd[k].to_bits(), scalar.to_bits(), "x {x} e {e}");
+            }
+        }
+    }
+
+    /// Everything a lane type does, as one value per operation, for comparing lane
+    /// types bit for bit.
+    #[inline(always)]
+    fn every_operation<R: Real>(x: R, e: R) -> [R; 14] {
+        let v = V3::new(x, e, x - e).normalize_or_zero();
+        [
+            x.pow(e),
+            (x / e).sqrt(),
+            x.max(e),
+            x.min(e),
+            x.round(),
+            x.log2(),
+            (e * R::splat(0.25) - R::splat(16.0)).exp2(),
+            R::select(x.le(e), x, e),
+            R::select(
+                R::or(x.eq(e), R::not(x.is_finite())),
+                R::splat(1.0),
+                R::splat(2.0),
+            ),
+            R::select(R::and(x.gt(R::splat(0.5)), e.gt(R::splat(8.0))), -x, e),
+            v.x + v.y * R::splat(3.0),
+            v.clamp01().z,
+            x.frexp().0 + x.frexp().1,
+            R::exp2_int(e.min(R::splat(100.0)).round() - R::splat(60.0)),
+        ]
+    }
+
+    /// Lanes of `xs` and `es` through [`every_operation`], scalar and with `L`, and
+    /// the lanes' `any`/`all` against the scalar's.
+    fn compare_lanes<L: Lanes>(xs: &[f32], es: &[f32], run: impl Fn(&[f32], &[f32]) -> Vec<f32>) {
+        for (xs, es) in xs.chunks_exact(L::N).zip(es.chunks_exact(L::N)) {
+            let simd = run(xs, es);
+            for k in 0..L::N {
+                let scalar = every_operation(xs[k], es[k]);
+                for (op, want) in scalar.iter().enumerate() {
+                    let got = simd[op * L::N + k];
+                    assert_eq!(
+                        got.to_bits(),
+                        want.to_bits(),
+                        "op {op}: x {:e} e {:e}: lanes {got:e}, scalar {want:e}",
+                        xs[k],
+                        es[k]
+                    );
+                }
+            }
+        }
+    }
+
+    /// Random inputs with the special values mixed in: NaN, signed zeros, infinities,
+    /// subnormals, negatives, halves (for rounding) and equal pairs.
+    fn special_inputs(n: usize) -> (Vec<f32>, Vec<f32>) {
+        let special = [
+            f32::NAN,
+            -f32::NAN,
+            0.0,
+            -0.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-40,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            -1.5,
+            0.5,
+            2.5,
+            1.0,
+            f32::MAX,
+        ];
+        let mut seed = 0x9e37_79b9u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        let mut pick = |scale: f32| {
+            let r = next();
+            if r % 5 == 0 {
+                special[(r >> 8) as usize % special.len()]
+            } else {
+                (next() as f32 / u32::MAX as f32) * scale
+            }
+        };
+        let xs: Vec<f32> = (0..n).map(|_| pick(1.5)).collect();
+        let es: Vec<f32> = (0..n)
+            .map(|i| if i % 7 == 0 { xs[i] } else { pick(128.0) })
+            .collect();
+        (xs, es)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_give_the_scalar_bits_on_every_operation() {
+        use avx2::F32x8;
+        if !avx2::available() {
+            return;
+        }
+        #[target_feature(enable = "avx2")]
+        fn run(xs: &[f32], es: &[f32]) -> Vec<f32> {
+            let r = every_operation(F32x8::load_lanes(xs), F32x8::load_lanes(es));
+            let mut out = vec![0.0; r.len() * 8];
+            for (v, o) in r.iter().zip(out.chunks_exact_mut(8)) {
+                v.store_lanes(o);
+            }
+            out
+        }
+        let (xs, es) = special_inputs(8 * 4000);
+        // SAFETY: AVX2 was detected above.
+        compare_lanes::<F32x8>(&xs, &es, |x, e| unsafe { run(x, e) });
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx512_lanes_give_the_scalar_bits() {
+        use avx512::F32x16;
+        if !avx512::available() {
+            eprintln!("no AVX-512F on this CPU: the 16-lane check did not run");
+            return;
+        }
+        #[target_feature(enable = "avx512f")]
+        fn run(xs: &[f32], es: &[f32]) -> Vec<f32> {
+            let r = every_operation(F32x16::load_lanes(xs), F32x16::load_lanes(es));
+            let mut out = vec![0.0; r.len() * 16];
+            for (v, o) in r.iter().zip(out.chunks_exact_mut(16)) {
+                v.store_lanes(o);
+            }
+            out
+        }
+        let (xs, es) = special_inputs(16 * 4000);
+        // SAFETY: AVX-512F was detected above.
+        compare_lanes::<F32x16>(&xs, &es, |x, e| unsafe { run(x, e) });
+
+        // the masks' all/any and the RGBA packing
+        #[target_feature(enable = "avx512f")]
+        fn masks(xs: &[f32; 16]) -> (bool, bool, [u32; 16]) {
+            let x = F32x16::load(xs);
+            let m = x.gt(F32x16::splat(0.5));
+            let q = (x * F32x16::splat(255.0)).round();
+            let mut out = [0u32; 16];
+            F32x16::pack_rgba8(q, q * F32x16::splat(0.5), F32x16::splat(7.0), q, &mut out);
+            (F32x16::all(m), F32x16::any(m), out)
+        }
+        for xs in [
+            [0.25f32; 16],
+            [0.75; 16],
+            std::array::from_fn(|i| i as f32 / 15.0),
+        ] {
+            // SAFETY: AVX-512F was detected above.
+            let (all, any, px) = unsafe { masks(&xs) };
+            assert_eq!(all, xs.iter().all(|&x| x > 0.5));
+            assert_eq!(any, xs.iter().any(|&x| x > 0.5));
+            for (x, p) in xs.iter().zip(px) {
+                let q = (x * 255.0).round_ties_even();
+                let want = u32::from_le_bytes([q as u8, (q * 0.5) as u8, 7, q as u8]);
+                assert_eq!(p, want);
             }
         }
     }

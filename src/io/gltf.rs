@@ -579,7 +579,7 @@ impl<'a> Loader<'a> {
                 None => (0..n as u32).collect(),
             };
             out.triangles = triangles(mode, &order);
-            if mode == Mode::Triangles && order.len() % 3 != 0 {
+            if mode == Mode::Triangles && !order.len().is_multiple_of(3) {
                 self.warnings.push(format!(
                     "{file}: {place} has {} indices, not a multiple of 3; the last {} ignored",
                     order.len(),
@@ -762,7 +762,7 @@ mod tests {
             len = bin.len()
         );
         let mut json = edit(json).into_bytes();
-        while json.len() % 4 != 0 {
+        while !json.len().is_multiple_of(4) {
             json.push(b' ');
         }
         let total = 12 + 8 + json.len() + 8 + bin.len();
