@@ -71,6 +71,7 @@ fn frames(c: &mut Criterion) {
         let opts = RenderOptions {
             threads: Some(1),
             scalar_only,
+            max_lanes: None,
         };
         c.bench_function(&format!("built-in scene 320x180, 1 thread, {name}"), |b| {
             b.iter(|| render_with(black_box(&scene), &opts).unwrap())

@@ -66,6 +66,7 @@ fn options(threads: Option<u32>) -> RenderOptions {
     RenderOptions {
         threads: threads.map(|t| t as usize),
         scalar_only: false,
+        max_lanes: None,
     }
 }
 
@@ -534,6 +535,7 @@ fn bench_command(args: BenchArgs) -> Result<()> {
     let scene = case.scene(Arc::new(mesh));
     let opts = RenderOptions {
         scalar_only: args.scalar,
+        max_lanes: args.lanes.map(|n| n as usize),
         ..options(args.threads)
     };
     let mut times = Vec::with_capacity(args.frames as usize);

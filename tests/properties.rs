@@ -368,26 +368,147 @@ fn simd_and_threads_give_the_scalar_bytes() {
             &RenderOptions {
                 threads: Some(1),
                 scalar_only: true,
+                max_lanes: None,
             },
         )
         .unwrap()
         .image;
-        for threads in [1, 2, 3] {
-            let fast = render_with(
-                scene,
-                &RenderOptions {
-                    threads: Some(threads),
-                    scalar_only: false,
-                },
-            )
-            .unwrap()
-            .image;
-            assert!(
-                fast.data == reference.data,
-                "scene {i}: {threads} threads differ from the scalar reference"
-            );
+        // the widest SIMD here (AVX-512 where there is one) and AVX2 alone
+        for max_lanes in [None, Some(8)] {
+            for threads in [1, 2, 3] {
+                let fast = render_with(
+                    scene,
+                    &RenderOptions {
+                        threads: Some(threads),
+                        scalar_only: false,
+                        max_lanes,
+                    },
+                )
+                .unwrap()
+                .image;
+                assert!(
+                    fast.data == reference.data,
+                    "scene {i}: {threads} threads, at most {max_lanes:?} lanes, differ from the scalar reference"
+                );
+            }
         }
     }
+}
+
+/// Phong fragments batched across triangles (16 lanes with AVX-512, 8 with AVX2)
+/// give the scalar reference's bytes: many triangles of a few pixels each, so one
+/// batch holds fragments of several; triangles stacked towards the camera, so one
+/// batch holds the same pixel twice (the later must stay); both facings under
+/// two-sided lighting with different back materials, so batches switch between
+/// materials; and one to four lights of every kind.
+#[test]
+fn phong_batches_across_triangles_give_the_scalar_bytes() {
+    use polyshade::render::{render_with, RenderOptions};
+    #[cfg(target_arch = "x86_64")]
+    if !polyshade::lanes::avx512::available() {
+        eprintln!("no AVX-512F on this CPU: only the AVX2 batches were checked");
+    }
+    let mut r = rng(31);
+    let random_light = |r: &mut Pcg64| Light {
+        position: if r.gen_bool(0.3) {
+            rand_unit(r).extend(0.0)
+        } else {
+            (rand_unit(r) * r.gen_range(0.5..3.0)).extend(1.0)
+        },
+        ambient: rand_color(r, 0.2),
+        diffuse: rand_color(r, 0.8),
+        specular: rand_color(r, 1.0),
+        spot_direction: rand_unit(r),
+        spot_exponent: r.gen_range(0.0..30.0),
+        spot_cutoff: if r.gen_bool(0.6) {
+            180.0
+        } else {
+            r.gen_range(20.0..90.0)
+        },
+        attenuation: [
+            r.gen_range(0.2..1.0),
+            r.gen_range(0.0..0.5),
+            r.gen_range(0.0..0.5),
+        ],
+    };
+    let random_material = |r: &mut Pcg64| Material {
+        ambient: rand_color(r, 0.3),
+        diffuse: rand_color(r, 0.9),
+        specular: rand_color(r, 1.0),
+        emission: rand_color(r, 0.1),
+        shininess: if r.gen_bool(0.2) {
+            0.0
+        } else {
+            r.gen_range(1.0..128.0)
+        },
+    };
+    let mut checked = 0;
+    for trial in 0..24 {
+        let mut mesh = Mesh::default();
+        let add = |mesh: &mut Mesh, p: [Vec3; 3], n: [Vec3; 3]| {
+            let base = mesh.positions.len() as u32;
+            mesh.positions.extend(p);
+            mesh.normals.extend(n);
+            mesh.triangles.push([base, base + 1, base + 2]);
+        };
+        // small triangles (a few pixels of the 64x48 image), either winding
+        let size = [0.1, 0.15, 0.25][trial % 3];
+        for _ in 0..300 {
+            let c = Vec3::new(
+                r.gen_range(-1.3..1.3),
+                r.gen_range(-1.0..1.0),
+                r.gen_range(-1.0..1.0),
+            );
+            let p = [0; 3].map(|_| c + rand_unit(&mut r) * size);
+            let n = [0; 3].map(|_| rand_unit(&mut r));
+            add(&mut mesh, p, n);
+        }
+        // stacks: one small triangle drawn again and again, each copy nearer, with
+        // other normals, so each copy's fragments pass the depth test over the last
+        for _ in 0..12 {
+            let c = Vec3::new(r.gen_range(-1.0..1.0), r.gen_range(-0.8..0.8), 0.0);
+            let p = [0; 3].map(|_| c + rand_unit(&mut r) * 0.12);
+            for k in 0..4 {
+                let lift = Vec3::new(0.0, 0.0, 0.05 * k as f32);
+                let n = [0; 3].map(|_| rand_unit(&mut r));
+                add(&mut mesh, p.map(|q| q + lift), n);
+            }
+        }
+        let lights = (0..1 + trial % 4).map(|_| random_light(&mut r)).collect();
+        let model = LightModel {
+            ambient: rand_color(&mut r, 0.3),
+            local_viewer: r.gen_bool(0.5),
+            two_side: trial % 4 != 3,
+            separate_specular: r.gen_bool(0.3),
+        };
+        let mut scene = scene_with(mesh, random_material(&mut r), lights, model, Shading::Phong);
+        scene.objects[0].back_material = random_material(&mut r);
+        scene.specular = if r.gen_bool(0.3) {
+            Specular::Phong
+        } else {
+            Specular::BlinnPhong
+        };
+        let options = |scalar_only, max_lanes| RenderOptions {
+            threads: Some(1),
+            scalar_only,
+            max_lanes,
+        };
+        let reference = render_with(&scene, &options(true, None)).unwrap();
+        assert!(
+            reference.stats.pixels_shaded > 200,
+            "trial {trial}: too few fragments"
+        );
+        for max_lanes in [None, Some(16), Some(8)] {
+            let fast = render_with(&scene, &options(false, max_lanes)).unwrap();
+            assert_eq!(fast.stats, reference.stats, "trial {trial}");
+            assert!(
+                fast.image.data == reference.image.data,
+                "trial {trial}: at most {max_lanes:?} lanes differ from the scalar reference"
+            );
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 24);
 }
 
 /// A renderer reused across frames of different scenes and sizes gives the images

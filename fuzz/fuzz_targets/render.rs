@@ -216,6 +216,7 @@ fuzz_target!(|data: &[u8]| {
         &RenderOptions {
             threads: Some(1),
             scalar_only: false,
+            max_lanes: None,
         },
     )
     .expect("a valid small scene must render");

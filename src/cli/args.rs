@@ -253,6 +253,10 @@ pub struct BenchArgs {
     /// Time the scalar reference code instead of the SIMD paths.
     #[arg(long)]
     pub scalar: bool,
+    /// The most f32 lanes the SIMD paths may use (8: AVX2 even where AVX-512 is
+    /// there; default: the widest this CPU has). The pixels are the same.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub lanes: Option<u32>,
 }
 
 #[derive(Args, Debug)]

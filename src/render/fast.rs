@@ -1,12 +1,15 @@
-//! The SIMD fragment stage: per-pixel Phong shading eight fragments at a time with
-//! AVX2, through the same [`crate::lighting::shade_lanes`] code as the scalar
-//! reference, so the bytes are the same (a test says so).
+//! The SIMD fragment stage: per-pixel Phong shading 16 fragments at a time with
+//! AVX-512 or 8 with AVX2, through the same [`crate::lighting::shade_lanes`] code as
+//! the scalar reference, so the bytes are the same (tests say so).
+//!
+//! Phong fragments are gathered across triangles ([`Fragments`]): their eye-space
+//! position and normal are interpolated when they are pushed, in the scalar
+//! reference's arithmetic, so a batch is full however small the triangles are.
 //!
 //! Measured on the 1080p grid with four point lights (`polyshade bench
 //! grid_phong_4point_1080p.json --threads 1`): the scalar fragment stage is
 //! dominated by the lighting; eight lanes divide that part by about six.
 
-use super::{NORMAL_EYE, POS_EYE};
 use crate::lighting::{shade_lanes, Lighting, Material};
 use crate::scene::Object;
 
@@ -74,64 +77,216 @@ pub fn available() -> bool {
     }
 }
 
-/// Shades the batch's fragments of one Phong triangle and writes their colors.
-/// `vary` holds the triangle's three vertices' varyings.
-/// Unused lanes repeat the last fragment and are not written.
-///
-/// # Safety
-/// The CPU must support AVX2 ([`available`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-pub unsafe fn flush_phong(
-    batch: &mut Batch,
+/// The most lanes a fragment path uses (AVX-512's sixteen).
+pub const MAX_LANES: usize = 16;
+
+/// A SIMD width whose instructions this CPU has been checked to run. Only
+/// [`Width::detect`] makes one, so holding one is the proof that the functions
+/// compiled for its target features may be called.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Width(Isa);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+enum Isa {
+    /// 8 lanes (AVX2).
+    Avx2,
+    /// 16 lanes (AVX-512F; AVX2 too, for the paths that have no 16-lane form).
+    Avx512,
+}
+
+impl Width {
+    /// The widest SIMD this CPU runs with at most `max_lanes` lanes (`None`: no
+    /// limit); `None` where that is fewer than AVX2's eight.
+    pub fn detect(max_lanes: Option<usize>) -> Option<Width> {
+        let max = max_lanes.unwrap_or(usize::MAX);
+        #[cfg(target_arch = "x86_64")]
+        {
+            use crate::lanes::{avx2, avx512};
+            if max >= 16 && avx512::available() && avx2::available() {
+                return Some(Width(Isa::Avx512));
+            }
+            if max >= 8 && avx2::available() {
+                return Some(Width(Isa::Avx2));
+            }
+        }
+        let _ = max;
+        None
+    }
+
+    /// The number of f32 lanes.
+    pub fn lanes(self) -> usize {
+        match self.0 {
+            Isa::Avx2 => 8,
+            Isa::Avx512 => 16,
+        }
+    }
+}
+
+/// Phong fragments of any triangles of one object waiting to be shaded together:
+/// where each goes, and its interpolated eye-space position and (not yet normalized)
+/// normal, one lane each. All of them are front-lit or all back-lit
+/// ([`Fragments::set_back_lit`] flushes when that changes).
+pub struct Fragments {
+    width: Width,
+    len: usize,
+    back_lit: bool,
+    /// Pixel offsets into the color buffer (in pixels).
+    at: [u32; MAX_LANES],
+    pos: [[f32; MAX_LANES]; 3],
+    normal: [[f32; MAX_LANES]; 3],
+}
+
+impl Fragments {
+    pub fn new(width: Width) -> Fragments {
+        Fragments {
+            width,
+            len: 0,
+            back_lit: false,
+            at: [0; MAX_LANES],
+            pos: [[0.0; MAX_LANES]; 3],
+            normal: [[0.0; MAX_LANES]; 3],
+        }
+    }
+
+    /// Adds a fragment for pixel `at` (an index into `color` in pixels, below 2^32);
+    /// flushes (shades and writes the batch) when that fills it.
+    #[inline]
+    pub fn push(
+        &mut self,
+        at: usize,
+        pos: glam::Vec3,
+        normal: glam::Vec3,
+        object: &Object,
+        lighting: &Lighting,
+        color: &mut [u8],
+    ) {
+        let k = self.len;
+        self.at[k] = at as u32;
+        for (c, (p, n)) in pos
+            .to_array()
+            .into_iter()
+            .zip(normal.to_array())
+            .enumerate()
+        {
+            self.pos[c][k] = p;
+            self.normal[c][k] = n;
+        }
+        self.len = k + 1;
+        if self.len == self.width.lanes() {
+            self.flush(object, lighting, color);
+        }
+    }
+
+    /// Makes the following fragments front-lit (`false`) or back-lit, flushing the
+    /// waiting ones if that changes.
+    #[inline]
+    pub fn set_back_lit(
+        &mut self,
+        back_lit: bool,
+        object: &Object,
+        lighting: &Lighting,
+        color: &mut [u8],
+    ) {
+        if back_lit != self.back_lit {
+            self.flush(object, lighting, color);
+            self.back_lit = back_lit;
+        }
+    }
+
+    /// Shades the waiting fragments and writes their colors, in the order they came
+    /// (so of two fragments of one pixel the later stays, as when drawn one by one).
+    pub fn flush(&mut self, object: &Object, lighting: &Lighting, color: &mut [u8]) {
+        if self.len == 0 {
+            return;
+        }
+        match self.width.0 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2.
+            Isa::Avx2 => unsafe { flush_phong_avx2(self, object, lighting, color) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F.
+            Isa::Avx512 => unsafe { flush_phong_avx512(self, object, lighting, color) },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("no SIMD width is detected off x86-64"),
+        }
+        self.len = 0;
+    }
+}
+
+/// The Phong fragment shader over `L`'s lanes: normalize, negate for back-lit,
+/// [`shade_lanes`], clamp and quantize, as `fragment_color` and `to_rgba8` do one
+/// fragment at a time. Unused lanes repeat the last fragment and are not written.
+#[inline(always)]
+fn shade_fragments<L: crate::lanes::Lanes>(
+    f: &mut Fragments,
     object: &Object,
     lighting: &Lighting,
-    vary: &[&[f32]; 3],
-    back_lit: bool,
     color: &mut [u8],
 ) {
-    use crate::lanes::avx2::F32x8;
-    use crate::lanes::{Real, V3};
-    let len = batch.len;
-    if len == 0 {
-        return;
+    use crate::lanes::V3;
+    let len = f.len;
+    debug_assert!(len >= 1 && len <= L::N);
+    for lane in f.pos.iter_mut().chain(f.normal.iter_mut()) {
+        let last = lane[len - 1];
+        lane[len..L::N].fill(last);
     }
-    let w = batch.lane_weights();
-    let corner = |v: usize, at: usize| {
-        V3::<F32x8>::new(
-            F32x8::splat(vary[v][at]),
-            F32x8::splat(vary[v][at + 1]),
-            F32x8::splat(vary[v][at + 2]),
+    let load = |v: &[[f32; MAX_LANES]; 3]| {
+        V3::new(
+            L::load_lanes(&v[0]),
+            L::load_lanes(&v[1]),
+            L::load_lanes(&v[2]),
         )
     };
-    let interp = |at: usize| {
-        corner(0, at)
-            .scale(w[0])
-            .add(corner(1, at).scale(w[1]))
-            .add(corner(2, at).scale(w[2]))
-    };
-    let pos_eye = interp(POS_EYE);
-    let mut normal = interp(NORMAL_EYE).normalize_or_zero();
-    let material: &Material = if back_lit {
+    let pos_eye = load(&f.pos);
+    let mut normal = load(&f.normal).normalize_or_zero();
+    let material: &Material = if f.back_lit {
         normal = normal.neg();
         &object.back_material
     } else {
         &object.material
     };
-    let s = shade_lanes::<F32x8>(material, lighting, pos_eye, normal);
+    let s = shade_lanes::<L>(material, lighting, pos_eye, normal);
     let c = s.primary.add(s.secondary).clamp01();
-    let q = |x: F32x8| {
-        let mut out = [0.0f32; 8];
-        (x * F32x8::splat(255.0)).round().store(&mut out);
-        out
-    };
-    let (r, g, b) = (q(c.x), q(c.y), q(c.z));
-    let a = (s.alpha * 255.0).round_ties_even() as u8; // alpha is already in [0, 1]
-    for k in 0..len {
-        let c = batch.at[k] * 4;
-        color[c..c + 4].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8, a]);
+    let q = |x: L| (x * L::splat(255.0)).round();
+    // alpha is already in [0, 1]
+    let a = L::splat((s.alpha * 255.0).round_ties_even());
+    let mut px = [0u32; MAX_LANES];
+    L::pack_rgba8(q(c.x), q(c.y), q(c.z), a, &mut px);
+    for (&at, px) in f.at[..len].iter().zip(px) {
+        let at = at as usize * 4;
+        color[at..at + 4].copy_from_slice(&px.to_le_bytes());
     }
-    batch.len = 0;
+}
+
+/// [`shade_fragments`] with eight AVX2 lanes.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn flush_phong_avx2(
+    f: &mut Fragments,
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) {
+    shade_fragments::<crate::lanes::avx2::F32x8>(f, object, lighting, color)
+}
+
+/// [`shade_fragments`] with sixteen AVX-512 lanes.
+///
+/// # Safety
+/// The CPU must support AVX-512F ([`crate::lanes::avx512::available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn flush_phong_avx512(
+    f: &mut Fragments,
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) {
+    shade_fragments::<crate::lanes::avx512::F32x16>(f, object, lighting, color)
 }
 
 /// Gouraud's vertex lighting for eight vertices: front (and back under two-sided

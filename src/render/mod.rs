@@ -152,6 +152,11 @@ pub struct RenderOptions {
     /// Use the scalar reference code everywhere, even where a SIMD path exists
     /// (the bytes are the same either way; this is the oracle for tests).
     pub scalar_only: bool,
+    /// The most f32 lanes a SIMD path may use: `None` for the widest this CPU has
+    /// (16 with AVX-512, else 8 with AVX2); `Some(8)` keeps to AVX2, and fewer than 8
+    /// is [`RenderOptions::scalar_only`]. The bytes are the same at every width
+    /// (tests use this to check each path on one machine).
+    pub max_lanes: Option<usize>,
 }
 
 impl RenderOptions {
@@ -311,7 +316,12 @@ fn draw_scene(
         &view.as_mat4(),
         scene.specular,
     );
-    let simd = !options.scalar_only && fast::available();
+    // the widest SIMD here, if any: `simd` (AVX2 at least) for the vertex, flat and
+    // Gouraud paths, all of `width` for the Phong fragments
+    let width = (!options.scalar_only)
+        .then(|| fast::Width::detect(options.max_lanes))
+        .flatten();
+    let simd = width.is_some();
     for object in &scene.objects {
         let buffers = (
             std::mem::take(&mut scratch.0),
@@ -323,7 +333,7 @@ fn draw_scene(
             stats.dropped_nonfinite += c.stats.dropped_nonfinite;
             stats.culled += c.stats.culled;
         }
-        stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, simd);
+        stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, width);
         *scratch = (prepared.verts.v, prepared.chunks);
     }
     stats
@@ -977,12 +987,13 @@ fn draw_prepared(
     lighting: &Lighting,
     frame: &mut Frame,
     threads: usize,
-    simd: bool,
+    width: Option<fast::Width>,
 ) -> u64 {
     use rayon::prelude::*;
-    // the SIMD path covers GL lighting; optics take the scalar path
-    let batched = simd && object.shading == Shading::Phong && prepared.surface.is_none();
-    let batched_gouraud = simd && object.shading == Shading::Gouraud && prepared.surface.is_none();
+    // the SIMD paths cover GL lighting; optics take the scalar path
+    let gl = prepared.surface.is_none();
+    let phong_width = width.filter(|_| object.shading == Shading::Phong && gl);
+    let batched_gouraud = width.is_some() && object.shading == Shading::Gouraud && gl;
     let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
@@ -996,6 +1007,8 @@ fn draw_prepared(
         let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
         let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
         let mut shaded = 0;
+        // Phong fragments of this band's triangles, shaded a batch at a time
+        let mut phong = phong_width.map(fast::Fragments::new);
         for (chunk, &t) in prepared
             .chunks
             .iter()
@@ -1039,30 +1052,19 @@ fn draw_prepared(
                 }
                 pass
             };
-            #[cfg(target_arch = "x86_64")]
-            if batched {
-                let mut batch = fast::Batch::new();
+            if let Some(batch) = phong.as_mut() {
+                batch.set_back_lit(tri.back_lit, object, lighting, color);
+                let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
+                let (p, n) = (corners(POS_EYE), corners(NORMAL_EYE));
                 raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-                    batch.push(color_at(f.x, f.y), &f.weights);
+                    // interpolated as `fragment_color` does (normalized in the batch)
+                    let w = &f.weights;
+                    let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
+                    let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
+                    let at = color_at(f.x, f.y);
+                    batch.push(at, pos_eye, normal, object, lighting, color);
                     shaded += 1;
-                    if batch.is_full() {
-                        // SAFETY: `batched` implies fast::available() (AVX2).
-                        unsafe {
-                            fast::flush_phong(
-                                &mut batch,
-                                object,
-                                lighting,
-                                &vary,
-                                tri.back_lit,
-                                color,
-                            )
-                        };
-                    }
                 });
-                // SAFETY: as above.
-                unsafe {
-                    fast::flush_phong(&mut batch, object, lighting, &vary, tri.back_lit, color)
-                };
                 continue;
             }
             #[cfg(target_arch = "x86_64")]
@@ -1094,6 +1096,9 @@ fn draw_prepared(
                 color[c..c + 4].copy_from_slice(&rgba);
                 shaded += 1;
             });
+        }
+        if let Some(batch) = phong.as_mut() {
+            batch.flush(object, lighting, color);
         }
         shaded
     };
