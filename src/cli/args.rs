@@ -253,8 +253,9 @@ pub struct BenchArgs {
     /// Time the scalar reference code instead of the SIMD paths.
     #[arg(long)]
     pub scalar: bool,
-    /// The most f32 lanes the SIMD paths may use (8: AVX2 even where AVX-512 is
-    /// there; default: the widest this CPU has). The pixels are the same.
+    /// The most f32 lanes a vector register of the SIMD paths may have (8: AVX2
+    /// even where AVX-512 is there; default: the widest this CPU has). The pixels
+    /// are the same.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub lanes: Option<u32>,
 }

@@ -1,14 +1,11 @@
-//! The SIMD fragment stage: per-pixel Phong shading 16 fragments at a time with
-//! AVX-512 or 8 with AVX2, through the same [`crate::lighting::shade_lanes`] code as
-//! the scalar reference, so the bytes are the same (tests say so).
+//! The SIMD fragment stage: per-pixel Phong shading up to 64 fragments at a time
+//! with AVX-512 (four chains of 16 lanes) or 32 with AVX2 (four of 8), through the
+//! same [`crate::lighting::shade_lanes`] code as the scalar reference, so the bytes
+//! are the same (tests say so); and Gouraud's vertex lighting and fragments with AVX2.
 //!
 //! Phong fragments are gathered across triangles ([`Fragments`]): their eye-space
 //! position and normal are interpolated when they are pushed, in the scalar
 //! reference's arithmetic, so a batch is full however small the triangles are.
-//!
-//! Measured on the 1080p grid with four point lights (`polyshade bench
-//! grid_phong_4point_1080p.json --threads 1`): the scalar fragment stage is
-//! dominated by the lighting; eight lanes divide that part by about six.
 
 use crate::lighting::{shade_lanes, Lighting, Material};
 use crate::scene::Object;
@@ -77,8 +74,16 @@ pub fn available() -> bool {
     }
 }
 
-/// The most lanes a fragment path uses (AVX-512's sixteen).
-pub const MAX_LANES: usize = 16;
+/// Independent chains a Phong batch is shaded in: the lighting is one long chain of
+/// dependent operations per light (sqrt, divide, log2, exp2), so the core is kept
+/// busy by shading several register-wide groups of fragments side by side
+/// ([`crate::lanes::X2`]). Measured on the 1080p grid with four point lights, one
+/// thread: 1, 2 and 4 chains of AVX-512 took about 74, 62 and 56 ms a frame; of
+/// AVX2 about 103, 78 and 66 ms.
+pub const CHAINS: usize = 4;
+
+/// The most fragments in a batch (four chains of AVX-512's sixteen lanes).
+pub const MAX_LANES: usize = CHAINS * 16;
 
 /// A SIMD width whose instructions this CPU has been checked to run. Only
 /// [`Width::detect`] makes one, so holding one is the proof that the functions
@@ -89,15 +94,15 @@ pub struct Width(Isa);
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 enum Isa {
-    /// 8 lanes (AVX2).
+    /// 8 lanes a register (AVX2).
     Avx2,
-    /// 16 lanes (AVX-512F; AVX2 too, for the paths that have no 16-lane form).
+    /// 16 lanes a register (AVX-512F, and AVX2 for the paths without a 16-lane form).
     Avx512,
 }
 
 impl Width {
-    /// The widest SIMD this CPU runs with at most `max_lanes` lanes (`None`: no
-    /// limit); `None` where that is fewer than AVX2's eight.
+    /// The widest SIMD this CPU runs with at most `max_lanes` f32 lanes a register
+    /// (`None`: no limit); `None` where that is fewer than AVX2's eight.
     pub fn detect(max_lanes: Option<usize>) -> Option<Width> {
         let max = max_lanes.unwrap_or(usize::MAX);
         #[cfg(target_arch = "x86_64")]
@@ -114,12 +119,17 @@ impl Width {
         None
     }
 
-    /// The number of f32 lanes.
+    /// The number of f32 lanes a register.
     pub fn lanes(self) -> usize {
         match self.0 {
             Isa::Avx2 => 8,
             Isa::Avx512 => 16,
         }
+    }
+
+    /// The most fragments a Phong batch holds: [`CHAINS`] registers' worth.
+    pub fn batch(self) -> usize {
+        CHAINS * self.lanes()
     }
 }
 
@@ -173,7 +183,7 @@ impl Fragments {
             self.normal[c][k] = n;
         }
         self.len = k + 1;
-        if self.len == self.width.lanes() {
+        if self.len == self.width.batch() {
             self.flush(object, lighting, color);
         }
     }
@@ -259,7 +269,8 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     }
 }
 
-/// [`shade_fragments`] with eight AVX2 lanes.
+/// [`shade_fragments`] with AVX2: one, two or four chains of eight lanes, the
+/// fewest that hold the batch (a partial batch costs no more than it needs).
 ///
 /// # Safety
 /// The CPU must support AVX2 ([`available`]).
@@ -271,10 +282,16 @@ unsafe fn flush_phong_avx2(
     lighting: &Lighting,
     color: &mut [u8],
 ) {
-    shade_fragments::<crate::lanes::avx2::F32x8>(f, object, lighting, color)
+    use crate::lanes::{avx2::F32x8, X2};
+    match f.len {
+        0..=8 => shade_fragments::<F32x8>(f, object, lighting, color),
+        9..=16 => shade_fragments::<X2<F32x8>>(f, object, lighting, color),
+        _ => shade_fragments::<X2<X2<F32x8>>>(f, object, lighting, color),
+    }
 }
 
-/// [`shade_fragments`] with sixteen AVX-512 lanes.
+/// [`shade_fragments`] with AVX-512: one, two or four chains of sixteen lanes, the
+/// fewest that hold the batch.
 ///
 /// # Safety
 /// The CPU must support AVX-512F ([`crate::lanes::avx512::available`]).
@@ -286,7 +303,12 @@ unsafe fn flush_phong_avx512(
     lighting: &Lighting,
     color: &mut [u8],
 ) {
-    shade_fragments::<crate::lanes::avx512::F32x16>(f, object, lighting, color)
+    use crate::lanes::{avx512::F32x16, X2};
+    match f.len {
+        0..=16 => shade_fragments::<F32x16>(f, object, lighting, color),
+        17..=32 => shade_fragments::<X2<F32x16>>(f, object, lighting, color),
+        _ => shade_fragments::<X2<X2<F32x16>>>(f, object, lighting, color),
+    }
 }
 
 /// Gouraud's vertex lighting for eight vertices: front (and back under two-sided
@@ -394,4 +416,98 @@ pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, co
         color[p..p + 4].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8, a[k] as u8]);
     }
     batch.len = 0;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lighting::{shade, Light, LightModel, Specular};
+    use glam::{Vec3, Vec4};
+
+    /// Every batch length of every width here (so each of the one-, two- and
+    /// four-chain kernels) against the scalar fragment shader, front and back lit.
+    #[test]
+    fn every_batch_length_gives_the_scalar_bytes() {
+        let mut seed = 0x1234_5678u32;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let mut v3 = |s: f32| Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * s;
+        let lights: Vec<Light> = (0..3)
+            .map(|k| Light {
+                position: if k == 0 {
+                    v3(2.0).extend(0.0)
+                } else {
+                    v3(4.0).extend(1.0)
+                },
+                ambient: Vec4::new(0.1, 0.05, 0.0, 1.0),
+                specular: Vec4::ONE,
+                spot_cutoff: if k == 2 { 60.0 } else { 180.0 },
+                spot_exponent: 4.0,
+                attenuation: [0.5, 0.3, 0.2],
+                ..Light::point(Vec3::ZERO, Vec3::new(0.9, 0.7, 0.5))
+            })
+            .collect();
+        let model = LightModel {
+            local_viewer: true,
+            two_side: true,
+            ..LightModel::default()
+        };
+        let lighting = Lighting::new(&model, &lights, &glam::Mat4::IDENTITY, Specular::BlinnPhong);
+        let material = Material {
+            specular: Vec4::new(0.8, 0.6, 0.4, 1.0),
+            shininess: 37.0,
+            ..Material::default()
+        };
+        let mut object = Object::new(
+            std::sync::Arc::new(crate::Mesh::default()),
+            material,
+            crate::scene::Shading::Phong,
+        );
+        object.back_material = Material {
+            diffuse: Vec4::new(0.2, 0.9, 0.3, 0.5),
+            shininess: 3.0,
+            ..material
+        };
+        let widths: Vec<Width> = [Some(8), None]
+            .into_iter()
+            .filter_map(Width::detect)
+            .collect();
+        for width in widths {
+            for len in 1..=width.batch() {
+                for back_lit in [false, true] {
+                    let frags: Vec<(Vec3, Vec3)> = (0..len)
+                        .map(|k| {
+                            let n = if k % 11 == 5 { Vec3::ZERO } else { v3(3.0) };
+                            (v3(4.0) - Vec3::Z * 2.0, n)
+                        })
+                        .collect();
+                    let mut color = vec![0u8; 4 * len];
+                    let mut batch = Fragments::new(width);
+                    batch.set_back_lit(back_lit, &object, &lighting, &mut color);
+                    for (k, &(p, n)) in frags.iter().enumerate() {
+                        batch.push(k, p, n, &object, &lighting, &mut color);
+                    }
+                    batch.flush(&object, &lighting, &mut color);
+                    for (k, &(p, n)) in frags.iter().enumerate() {
+                        let n = n.normalize_or_zero();
+                        let s = if back_lit {
+                            shade(&object.back_material, &lighting, p, -n)
+                        } else {
+                            shade(&object.material, &lighting, p, n)
+                        };
+                        let want = super::super::to_rgba8(s.color());
+                        assert_eq!(
+                            color[4 * k..4 * k + 4],
+                            want,
+                            "{width:?}, {len} fragments, back {back_lit}, fragment {k}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

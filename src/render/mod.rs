@@ -152,10 +152,10 @@ pub struct RenderOptions {
     /// Use the scalar reference code everywhere, even where a SIMD path exists
     /// (the bytes are the same either way; this is the oracle for tests).
     pub scalar_only: bool,
-    /// The most f32 lanes a SIMD path may use: `None` for the widest this CPU has
-    /// (16 with AVX-512, else 8 with AVX2); `Some(8)` keeps to AVX2, and fewer than 8
-    /// is [`RenderOptions::scalar_only`]. The bytes are the same at every width
-    /// (tests use this to check each path on one machine).
+    /// The most f32 lanes a vector register of the SIMD paths may have: `None` for
+    /// the widest this CPU has (16 with AVX-512, else 8 with AVX2); `Some(8)` keeps
+    /// to AVX2, and fewer than 8 is [`RenderOptions::scalar_only`]. The bytes are the
+    /// same at every width (tests use this to check each path on one machine).
     pub max_lanes: Option<usize>,
 }
 
