@@ -400,7 +400,9 @@ fn simd_and_threads_give_the_scalar_bytes() {
 /// batch holds fragments of several; triangles stacked towards the camera, so one
 /// batch holds the same pixel twice (the later must stay); both facings under
 /// two-sided lighting with different back materials, so batches switch between
-/// materials; and one to four lights of every kind.
+/// materials; triangles behind them far bigger than the image (rows whose edge
+/// values outgrow the SIMD rows' i32, shaded a pixel at a time); and one to four
+/// lights of every kind.
 #[test]
 fn phong_batches_across_triangles_give_the_scalar_bytes() {
     use polyshade::render::{render_with, RenderOptions};
@@ -473,6 +475,15 @@ fn phong_batches_across_triangles_give_the_scalar_bytes() {
                 let n = [0; 3].map(|_| rand_unit(&mut r));
                 add(&mut mesh, p.map(|q| q + lift), n);
             }
+        }
+        // and behind them, triangles far bigger than the image (their edge functions
+        // outgrow i32, so their rows go a pixel at a time) and some as big as it
+        let big = [60.0, 3.0][trial % 2];
+        for k in 0..2 {
+            let c = Vec3::new(0.0, 0.0, -1.5 - 0.2 * k as f32);
+            let p = [0; 3].map(|_| c + rand_unit(&mut r) * big);
+            let n = [0; 3].map(|_| rand_unit(&mut r));
+            add(&mut mesh, p, n);
         }
         let lights = (0..1 + trial % 4).map(|_| random_light(&mut r)).collect();
         let model = LightModel {

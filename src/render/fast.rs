@@ -7,8 +7,10 @@
 //! position and normal are interpolated when they are pushed, in the scalar
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
+use super::raster::{self, Run, Setup};
 use crate::lighting::{shade_lanes, Lighting, Material};
 use crate::scene::Object;
+use glam::Vec3;
 
 /// Fragments waiting to be shaded together: where they go and their weights.
 pub struct Batch {
@@ -85,6 +87,11 @@ pub const CHAINS: usize = 4;
 /// The most fragments in a batch (four chains of AVX-512's sixteen lanes).
 pub const MAX_LANES: usize = CHAINS * 16;
 
+/// Room for a batch and one register of fragments past it: a row of pixels is
+/// appended a register at a time ([`Fragments::push_run`]), and what goes beyond
+/// the batch waits for the next.
+const SLOTS: usize = MAX_LANES + 16;
+
 /// A SIMD width whose instructions this CPU has been checked to run. Only
 /// [`Width::detect`] makes one, so holding one is the proof that the functions
 /// compiled for its target features may be called.
@@ -142,9 +149,24 @@ pub struct Fragments {
     len: usize,
     back_lit: bool,
     /// Pixel offsets into the color buffer (in pixels).
-    at: [u32; MAX_LANES],
-    pos: [[f32; MAX_LANES]; 3],
-    normal: [[f32; MAX_LANES]; 3],
+    at: [u32; SLOTS],
+    pos: [[f32; SLOTS]; 3],
+    normal: [[f32; SLOTS]; 3],
+}
+
+/// The shortest row run [`Fragments::push_run`] is used for (shorter ones go a
+/// pixel at a time).
+pub const MIN_SIMD_RUN: u32 = 2;
+
+/// What [`Fragments::push_run`] needs of a Phong triangle.
+pub struct PhongTriangle<'a> {
+    pub setup: &'a Setup,
+    /// [`raster::inv_area`] of the setup.
+    pub inv_area: f32,
+    /// The eye-space positions and normals of vertices 0, 1 and 2 (the triangle's
+    /// own order, which the fragments' weights follow).
+    pub pos: [Vec3; 3],
+    pub normal: [Vec3; 3],
 }
 
 impl Fragments {
@@ -153,9 +175,9 @@ impl Fragments {
             width,
             len: 0,
             back_lit: false,
-            at: [0; MAX_LANES],
-            pos: [[0.0; MAX_LANES]; 3],
-            normal: [[0.0; MAX_LANES]; 3],
+            at: [0; SLOTS],
+            pos: [[0.0; SLOTS]; 3],
+            normal: [[0.0; SLOTS]; 3],
         }
     }
 
@@ -165,8 +187,8 @@ impl Fragments {
     pub fn push(
         &mut self,
         at: usize,
-        pos: glam::Vec3,
-        normal: glam::Vec3,
+        pos: Vec3,
+        normal: Vec3,
         object: &Object,
         lighting: &Lighting,
         color: &mut [u8],
@@ -183,8 +205,78 @@ impl Fragments {
             self.normal[c][k] = n;
         }
         self.len = k + 1;
-        if self.len == self.width.batch() {
+        if self.len >= self.width.batch() {
             self.flush(object, lighting, color);
+        }
+    }
+
+    /// The fragments of a row run of `t` ([`raster::scan_run`]'s, with the depth
+    /// test against `depth_row`, the row's depth buffer indexed by x), a register of
+    /// pixels at a time; `color_row` is the color buffer index (in pixels) of the
+    /// row's x = 0. Flushes as batches fill. Returns how many fragments passed, or
+    /// `None` (having done nothing) where the run's edge values do not all fit in
+    /// i32: the caller scans it one pixel at a time then.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn push_run(
+        &mut self,
+        t: &PhongTriangle,
+        run: &Run,
+        depth_row: &mut [u32],
+        color_row: usize,
+        object: &Object,
+        lighting: &Lighting,
+        color: &mut [u8],
+    ) -> Option<u64> {
+        // the edge functions are linear along the row: both ends in range means
+        // every pixel of it is
+        let last = (run.hi - 1 - run.lo) as i64;
+        let fits = |v: i64| (i32::MIN as i64..=i32::MAX as i64).contains(&v);
+        let ok = (0..3).all(|k| fits(run.e[k]) && fits(run.e[k] + last * run.step_x[k]));
+        if !ok
+            || run.hi as usize > depth_row.len()
+            || color_row + (run.hi as usize) > u32::MAX as usize
+        {
+            return None;
+        }
+        let passed = match self.width.0 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2; the run
+            // lies in `depth_row` (checked above).
+            Isa::Avx2 => unsafe {
+                push_run_avx2(self, t, run, depth_row, color_row, object, lighting, color)
+            },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F; the
+            // run lies in `depth_row` (checked above).
+            Isa::Avx512 => unsafe {
+                push_run_avx512(self, t, run, depth_row, color_row, object, lighting, color)
+            },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("no SIMD width is detected off x86-64"),
+        };
+        Some(passed)
+    }
+
+    /// After appending a register of fragments: shades a full batch, and moves what
+    /// is past it to the front.
+    #[inline(always)]
+    fn after_append(&mut self, object: &Object, lighting: &Lighting, color: &mut [u8]) {
+        let cap = self.width.batch();
+        if self.len >= cap {
+            self.shade_first(cap, object, lighting, color);
+            // A fixed-size copy of the sixteen slots past the batch, inlined: with
+            // `copy_within` the call to the C library's memmove (its AVX-512 version
+            // on this machine) made the AVX2 kernel after it about 25% slower.
+            fn front<T: Copy + Default>(lane: &mut [T; SLOTS], cap: usize) {
+                let tail: [T; 16] = std::array::from_fn(|i| lane[cap + i]);
+                lane[..16].copy_from_slice(&tail);
+            }
+            for lane in self.pos.iter_mut().chain(self.normal.iter_mut()) {
+                front(lane, cap);
+            }
+            front(&mut self.at, cap);
+            self.len -= cap;
         }
     }
 
@@ -207,41 +299,50 @@ impl Fragments {
     /// Shades the waiting fragments and writes their colors, in the order they came
     /// (so of two fragments of one pixel the later stays, as when drawn one by one).
     pub fn flush(&mut self, object: &Object, lighting: &Lighting, color: &mut [u8]) {
-        if self.len == 0 {
-            return;
+        // (never more than a batch waits, so this shades at most one)
+        self.after_append(object, lighting, color);
+        if self.len > 0 {
+            self.shade_first(self.len, object, lighting, color);
+            self.len = 0;
         }
+    }
+
+    /// Shades the first `n` waiting fragments (`1..=` a batch) and writes them.
+    fn shade_first(&mut self, n: usize, object: &Object, lighting: &Lighting, color: &mut [u8]) {
+        debug_assert!(n >= 1 && n <= self.width.batch() && n <= self.len);
         match self.width.0 {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2.
-            Isa::Avx2 => unsafe { flush_phong_avx2(self, object, lighting, color) },
+            Isa::Avx2 => unsafe { flush_phong_avx2(self, n, object, lighting, color) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F.
-            Isa::Avx512 => unsafe { flush_phong_avx512(self, object, lighting, color) },
+            Isa::Avx512 => unsafe { flush_phong_avx512(self, n, object, lighting, color) },
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD width is detected off x86-64"),
         }
-        self.len = 0;
     }
 }
 
 /// The Phong fragment shader over `L`'s lanes: normalize, negate for back-lit,
 /// [`shade_lanes`], clamp and quantize, as `fragment_color` and `to_rgba8` do one
-/// fragment at a time. Unused lanes repeat the last fragment and are not written.
+/// fragment at a time, for the first `len` waiting fragments. Unused lanes repeat
+/// the last fragment and are not written (when `len < L::N` nothing waits past
+/// `len`, so that overwrites nothing).
 #[inline(always)]
 fn shade_fragments<L: crate::lanes::Lanes>(
     f: &mut Fragments,
+    len: usize,
     object: &Object,
     lighting: &Lighting,
     color: &mut [u8],
 ) {
     use crate::lanes::V3;
-    let len = f.len;
-    debug_assert!(len >= 1 && len <= L::N);
+    debug_assert!(len >= 1 && len <= L::N && (len == L::N || len == f.len));
     for lane in f.pos.iter_mut().chain(f.normal.iter_mut()) {
         let last = lane[len - 1];
         lane[len..L::N].fill(last);
     }
-    let load = |v: &[[f32; MAX_LANES]; 3]| {
+    let load = |v: &[[f32; SLOTS]; 3]| {
         V3::new(
             L::load_lanes(&v[0]),
             L::load_lanes(&v[1]),
@@ -278,15 +379,16 @@ fn shade_fragments<L: crate::lanes::Lanes>(
 #[target_feature(enable = "avx2")]
 unsafe fn flush_phong_avx2(
     f: &mut Fragments,
+    n: usize,
     object: &Object,
     lighting: &Lighting,
     color: &mut [u8],
 ) {
     use crate::lanes::{avx2::F32x8, X2};
-    match f.len {
-        0..=8 => shade_fragments::<F32x8>(f, object, lighting, color),
-        9..=16 => shade_fragments::<X2<F32x8>>(f, object, lighting, color),
-        _ => shade_fragments::<X2<X2<F32x8>>>(f, object, lighting, color),
+    match n {
+        0..=8 => shade_fragments::<F32x8>(f, n, object, lighting, color),
+        9..=16 => shade_fragments::<X2<F32x8>>(f, n, object, lighting, color),
+        _ => shade_fragments::<X2<X2<F32x8>>>(f, n, object, lighting, color),
     }
 }
 
@@ -299,16 +401,285 @@ unsafe fn flush_phong_avx2(
 #[target_feature(enable = "avx512f")]
 unsafe fn flush_phong_avx512(
     f: &mut Fragments,
+    n: usize,
     object: &Object,
     lighting: &Lighting,
     color: &mut [u8],
 ) {
     use crate::lanes::{avx512::F32x16, X2};
-    match f.len {
-        0..=16 => shade_fragments::<F32x16>(f, object, lighting, color),
-        17..=32 => shade_fragments::<X2<F32x16>>(f, object, lighting, color),
-        _ => shade_fragments::<X2<X2<F32x16>>>(f, object, lighting, color),
+    match n {
+        0..=16 => shade_fragments::<F32x16>(f, n, object, lighting, color),
+        17..=32 => shade_fragments::<X2<F32x16>>(f, n, object, lighting, color),
+        _ => shade_fragments::<X2<X2<F32x16>>>(f, n, object, lighting, color),
     }
+}
+
+/// [`Fragments::push_run`] with AVX-512F, sixteen pixels at a time: coverage, depth,
+/// the depth test and the perspective weights as [`raster::scan_run`] computes them
+/// (the same IEEE operations lane by lane; edge values in i32, which the caller
+/// checked they fit), the position and normal interpolated as `fragment_color`
+/// does, and the passing lanes packed onto the batch in pixel order.
+///
+/// # Safety
+/// The CPU must support AVX-512F; `run.hi <= depth_row.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn push_run_avx512(
+    f: &mut Fragments,
+    t: &PhongTriangle,
+    run: &Run,
+    depth_row: &mut [u32],
+    color_row: usize,
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) -> u64 {
+    use std::arch::x86_64::*;
+    let s = t.setup;
+    let n = (run.hi - run.lo) as usize;
+    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    let ps = _mm512_set1_ps;
+    // covered where e + bias >= 0, that is e >= -bias
+    let threshold = run.bias.map(|b| _mm512_set1_epi32((-b) as i32));
+    // i32 arithmetic wraps, so e0 + k * step is right wherever the value fits
+    let step = run.step_x.map(|v| _mm512_set1_epi32(v as i32));
+    let mut passed = 0;
+    let mut x0 = 0;
+    while x0 < n {
+        let valid: __mmask16 = if n - x0 >= 16 {
+            0xffff
+        } else {
+            ((1u32 << (n - x0)) - 1) as u16
+        };
+        let e: [__m512i; 3] = std::array::from_fn(|k| {
+            let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
+            _mm512_add_epi32(_mm512_set1_epi32(at), _mm512_mullo_epi32(lane, step[k]))
+        });
+        let covered = valid
+            & _mm512_cmpge_epi32_mask(e[0], threshold[0])
+            & _mm512_cmpge_epi32_mask(e[1], threshold[1])
+            & _mm512_cmpge_epi32_mask(e[2], threshold[2]);
+        if covered == 0 {
+            x0 += 16;
+            continue;
+        }
+        // raster::screen_weights
+        let b = e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), ps(t.inv_area)));
+        let z = _mm512_add_ps(
+            _mm512_add_ps(
+                _mm512_mul_ps(b[0], ps(s.z[0])),
+                _mm512_mul_ps(b[1], ps(s.z[1])),
+            ),
+            _mm512_mul_ps(b[2], ps(s.z[2])),
+        );
+        // raster::quantize_depth: f32::clamp (NaN stays NaN), scale, to f64, + 0.5,
+        // truncate (NaN to 0)
+        let z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, ps(0.0)), z, ps(0.0));
+        let z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_GT_OQ>(z, ps(1.0)), z, ps(1.0));
+        let v = _mm512_mul_ps(z, ps(raster::DEPTH_MAX as f32));
+        let half = _mm512_set1_pd(0.5);
+        let lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+        let hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
+            _mm512_castps_pd(v),
+        )));
+        let depth = _mm512_inserti64x4::<1>(
+            _mm512_castsi256_si512(_mm512_cvttpd_epu32(_mm512_add_pd(lo, half))),
+            _mm512_cvttpd_epu32(_mm512_add_pd(hi, half)),
+        );
+        let depth = _mm512_maskz_mov_epi32(_mm512_cmp_ps_mask::<_CMP_ORD_Q>(v, v), depth);
+        // the depth test, LESS, and the depth write where it passes
+        // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`; lanes
+        // past the run are masked off, and masked lanes are not accessed.
+        let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
+        let old = _mm512_maskz_loadu_epi32(covered, at.cast());
+        let pass = _mm512_mask_cmplt_epu32_mask(covered, depth, old);
+        _mm512_mask_storeu_epi32(at.cast(), pass, depth);
+        if pass != 0 {
+            // raster::perspective_weights
+            let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], ps(s.inv_w[k])));
+            let inv_sum = _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
+            let mut w = [inv_sum; 3];
+            for k in 0..3 {
+                w[s.order[k] as usize] = _mm512_mul_ps(p[k], inv_sum);
+            }
+            // a * w0 + b * w1 + c * w2, per component
+            let interp = |c: &[Vec3; 3], i: usize| {
+                _mm512_add_ps(
+                    _mm512_add_ps(
+                        _mm512_mul_ps(ps(c[0][i]), w[0]),
+                        _mm512_mul_ps(ps(c[1][i]), w[1]),
+                    ),
+                    _mm512_mul_ps(ps(c[2][i]), w[2]),
+                )
+            };
+            let k = f.len;
+            // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
+            debug_assert!(k + 16 <= SLOTS);
+            for i in 0..3 {
+                let put = |dst: &mut [f32; SLOTS], v: __m512| {
+                    _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_maskz_compress_ps(pass, v))
+                };
+                put(&mut f.pos[i], interp(&t.pos, i));
+                put(&mut f.normal[i], interp(&t.normal, i));
+            }
+            let pixel = _mm512_add_epi32(
+                _mm512_set1_epi32((color_row + run.lo as usize + x0) as i32),
+                lane,
+            );
+            _mm512_storeu_si512(
+                f.at.as_mut_ptr().add(k).cast(),
+                _mm512_maskz_compress_epi32(pass, pixel),
+            );
+            let count = pass.count_ones() as usize;
+            f.len = k + count;
+            passed += count as u64;
+            f.after_append(object, lighting, color);
+        }
+        x0 += 16;
+    }
+    passed
+}
+
+/// For AVX2's left-packing: for each 8-bit mask, the indices of its set bits in
+/// order (a byte each, low byte first).
+#[cfg(target_arch = "x86_64")]
+const PACK8: [u64; 256] = {
+    let mut table = [0u64; 256];
+    let mut m = 0;
+    while m < 256 {
+        let (mut v, mut at, mut i) = (0u64, 0, 0);
+        while i < 8 {
+            if m & (1 << i) != 0 {
+                v |= (i as u64) << (8 * at);
+                at += 1;
+            }
+            i += 1;
+        }
+        table[m] = v;
+        m += 1;
+    }
+    table
+};
+
+/// [`push_run_avx512`] with AVX2, eight pixels at a time.
+///
+/// # Safety
+/// The CPU must support AVX2; `run.hi <= depth_row.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn push_run_avx2(
+    f: &mut Fragments,
+    t: &PhongTriangle,
+    run: &Run,
+    depth_row: &mut [u32],
+    color_row: usize,
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) -> u64 {
+    use std::arch::x86_64::*;
+    let s = t.setup;
+    let n = (run.hi - run.lo) as usize;
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let ps = _mm256_set1_ps;
+    // covered where e + bias >= 0, that is e > -bias - 1
+    let threshold = run.bias.map(|b| _mm256_set1_epi32((-b - 1) as i32));
+    let step = run.step_x.map(|v| _mm256_set1_epi32(v as i32));
+    let sign = _mm256_set1_epi32(i32::MIN);
+    let mut passed = 0;
+    let mut x0 = 0;
+    while x0 < n {
+        let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((n - x0).min(8) as i32), lane);
+        let e: [__m256i; 3] = std::array::from_fn(|k| {
+            let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
+            _mm256_add_epi32(_mm256_set1_epi32(at), _mm256_mullo_epi32(lane, step[k]))
+        });
+        let covered = _mm256_and_si256(
+            _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
+            _mm256_and_si256(
+                _mm256_cmpgt_epi32(e[1], threshold[1]),
+                _mm256_cmpgt_epi32(e[2], threshold[2]),
+            ),
+        );
+        if _mm256_testz_si256(covered, covered) != 0 {
+            x0 += 8;
+            continue;
+        }
+        let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), ps(t.inv_area)));
+        let z = _mm256_add_ps(
+            _mm256_add_ps(
+                _mm256_mul_ps(b[0], ps(s.z[0])),
+                _mm256_mul_ps(b[1], ps(s.z[1])),
+            ),
+            _mm256_mul_ps(b[2], ps(s.z[2])),
+        );
+        let z = _mm256_blendv_ps(z, ps(0.0), _mm256_cmp_ps::<_CMP_LT_OQ>(z, ps(0.0)));
+        let z = _mm256_blendv_ps(z, ps(1.0), _mm256_cmp_ps::<_CMP_GT_OQ>(z, ps(1.0)));
+        let v = _mm256_mul_ps(z, ps(raster::DEPTH_MAX as f32));
+        let half = _mm256_set1_pd(0.5);
+        let lo = _mm256_cvttpd_epi32(_mm256_add_pd(
+            _mm256_cvtps_pd(_mm256_castps256_ps128(v)),
+            half,
+        ));
+        let hi = _mm256_cvttpd_epi32(_mm256_add_pd(
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v)),
+            half,
+        ));
+        let ordered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_ORD_Q>(v, v));
+        let depth = _mm256_and_si256(_mm256_set_m128i(hi, lo), ordered);
+        // SAFETY (of the pointer): as in push_run_avx512; masked lanes are not accessed.
+        let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
+        let old = _mm256_maskload_epi32(at.cast(), covered);
+        // unsigned depth < old
+        let less = _mm256_cmpgt_epi32(_mm256_xor_si256(old, sign), _mm256_xor_si256(depth, sign));
+        let pass = _mm256_and_si256(covered, less);
+        _mm256_maskstore_epi32(at.cast(), pass, depth);
+        let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as usize;
+        if bits != 0 {
+            let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], ps(s.inv_w[k])));
+            let inv_sum = _mm256_div_ps(ps(1.0), _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]));
+            let mut w = [inv_sum; 3];
+            for k in 0..3 {
+                w[s.order[k] as usize] = _mm256_mul_ps(p[k], inv_sum);
+            }
+            let interp = |c: &[Vec3; 3], i: usize| {
+                _mm256_add_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(ps(c[0][i]), w[0]),
+                        _mm256_mul_ps(ps(c[1][i]), w[1]),
+                    ),
+                    _mm256_mul_ps(ps(c[2][i]), w[2]),
+                )
+            };
+            let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[bits] as i64));
+            let k = f.len;
+            // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so eight floats fit.
+            debug_assert!(k + 8 <= SLOTS);
+            for i in 0..3 {
+                let put = |dst: &mut [f32; SLOTS], v: __m256| {
+                    _mm256_storeu_ps(dst.as_mut_ptr().add(k), _mm256_permutevar8x32_ps(v, pack))
+                };
+                put(&mut f.pos[i], interp(&t.pos, i));
+                put(&mut f.normal[i], interp(&t.normal, i));
+            }
+            let pixel = _mm256_add_epi32(
+                _mm256_set1_epi32((color_row + run.lo as usize + x0) as i32),
+                lane,
+            );
+            _mm256_storeu_si256(
+                f.at.as_mut_ptr().add(k).cast(),
+                _mm256_permutevar8x32_epi32(pixel, pack),
+            );
+            let count = bits.count_ones() as usize;
+            f.len = k + count;
+            passed += count as u64;
+            f.after_append(object, lighting, color);
+        }
+        x0 += 8;
+    }
+    passed
 }
 
 /// Gouraud's vertex lighting for eight vertices: front (and back under two-sided

@@ -1044,6 +1044,49 @@ fn draw_prepared(
                     [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
                 }
             };
+            if let Some(batch) = phong.as_mut() {
+                batch.set_back_lit(tri.back_lit, object, lighting, color);
+                let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
+                let t = fast::PhongTriangle {
+                    setup: &tri.setup,
+                    inv_area: raster::inv_area(&tri.setup),
+                    pos: corners(POS_EYE),
+                    normal: corners(NORMAL_EYE),
+                };
+                raster::scan_runs(&tri.setup, rect, |run| {
+                    let row = (run.y - y0) as usize * width;
+                    let depth_row = &mut depth[row..row + width];
+                    let color_row = color_at(0, run.y);
+                    // a row a register at a time where it is long enough
+                    if run.hi - run.lo >= fast::MIN_SIMD_RUN {
+                        if let Some(n) =
+                            batch.push_run(&t, run, depth_row, color_row, object, lighting, color)
+                        {
+                            shaded += n;
+                            return;
+                        }
+                    }
+                    let (p, n) = (&t.pos, &t.normal);
+                    let test = |x: u32, _: u32, z: u32| {
+                        let d = &mut depth_row[x as usize];
+                        let pass = z < *d;
+                        if pass {
+                            *d = z;
+                        }
+                        pass
+                    };
+                    raster::scan_run(&tri.setup, t.inv_area, run, test, |f| {
+                        // interpolated as `fragment_color` does (normalized in the batch)
+                        let w = &f.weights;
+                        let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
+                        let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
+                        let at = color_row + f.x as usize;
+                        batch.push(at, pos_eye, normal, object, lighting, color);
+                        shaded += 1;
+                    });
+                });
+                continue;
+            }
             let mut test = |x: u32, y: u32, z: u32| {
                 let d = &mut depth[depth_at(x, y)];
                 let pass = z < *d;
@@ -1052,21 +1095,6 @@ fn draw_prepared(
                 }
                 pass
             };
-            if let Some(batch) = phong.as_mut() {
-                batch.set_back_lit(tri.back_lit, object, lighting, color);
-                let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
-                let (p, n) = (corners(POS_EYE), corners(NORMAL_EYE));
-                raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-                    // interpolated as `fragment_color` does (normalized in the batch)
-                    let w = &f.weights;
-                    let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
-                    let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
-                    let at = color_at(f.x, f.y);
-                    batch.push(at, pos_eye, normal, object, lighting, color);
-                    shaded += 1;
-                });
-                continue;
-            }
             #[cfg(target_arch = "x86_64")]
             if batched_gouraud {
                 let at = if tri.back_lit { BACK } else { PRIMARY };

@@ -217,6 +217,93 @@ pub fn scan_tested(
     mut test: impl FnMut(u32, u32, u32) -> bool,
     mut frag: impl FnMut(&Fragment),
 ) {
+    let inv_area = inv_area(s);
+    scan_runs(s, rect, |run| {
+        scan_run(s, inv_area, run, &mut test, &mut frag)
+    });
+}
+
+/// The pixels of one row that may be covered, `[lo, hi)` on row `y`, with the
+/// three edge functions there: each pixel is still tested against them.
+#[derive(Clone, Copy, Debug)]
+pub struct Run {
+    pub y: u32,
+    pub lo: u32,
+    pub hi: u32,
+    /// The edge functions at pixel `lo`'s center (edge k is opposite vertex k).
+    pub e: [i64; 3],
+    /// Their change per pixel in x.
+    pub step_x: [i64; 3],
+    /// The fill rule: pixel covered where `e + bias >= 0` for all three.
+    pub bias: [i64; 3],
+}
+
+/// `1 / area2` in f32, as the weights of [`scan_run`] use it.
+pub fn inv_area(s: &Setup) -> f32 {
+    1.0 / s.area2 as f32
+}
+
+/// The screen-space weights (before the perspective correction) and the quantized
+/// depth of a pixel whose edge functions are `e`.
+#[inline(always)]
+pub fn screen_weights(s: &Setup, inv_area: f32, e: [i64; 3]) -> ([f32; 3], u32) {
+    let b = [
+        e[0] as f32 * inv_area,
+        e[1] as f32 * inv_area,
+        e[2] as f32 * inv_area,
+    ];
+    let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
+    (b, quantize_depth(z))
+}
+
+/// The perspective-correct weights of the original vertices from the screen-space
+/// weights `b` (in the setup's vertex order).
+#[inline(always)]
+pub fn perspective_weights(s: &Setup, b: [f32; 3]) -> [f32; 3] {
+    let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
+    let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
+    let mut weights = [0.0; 3];
+    for k in 0..3 {
+        weights[s.order[k] as usize] = p[k] * inv_sum;
+    }
+    weights
+}
+
+/// The covered pixels of one run through the depth test `test` and, where it
+/// passes, with their weights, to `frag` ([`scan_tested`] for one row).
+#[inline(always)]
+pub fn scan_run(
+    s: &Setup,
+    inv_area: f32,
+    run: &Run,
+    mut test: impl FnMut(u32, u32, u32) -> bool,
+    mut frag: impl FnMut(&Fragment),
+) {
+    let (bias, step) = (run.bias, run.step_x);
+    let mut e = run.e;
+    for i in run.lo..run.hi {
+        if e[0] + bias[0] >= 0 && e[1] + bias[1] >= 0 && e[2] + bias[2] >= 0 {
+            let (b, depth) = screen_weights(s, inv_area, e);
+            if test(i, run.y, depth) {
+                frag(&Fragment {
+                    x: i,
+                    y: run.y,
+                    depth,
+                    weights: perspective_weights(s, b),
+                });
+            }
+        }
+        for k in 0..3 {
+            e[k] += step[k];
+        }
+    }
+}
+
+/// The rows of `s` inside the rectangle `[x0, x1) x [y0, y1)` (GL window pixels),
+/// bottom to top, each as the run of pixels its edges may cover (rows without one
+/// are skipped).
+#[inline(always)]
+pub fn scan_runs(s: &Setup, rect: [u32; 4], mut each: impl FnMut(&Run)) {
     let [rx0, ry0, rx1, ry1] = rect;
     let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
     let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
@@ -240,11 +327,10 @@ pub fn scan_tested(
         Edge::new(x[2], y[2], x[0], y[0], px, py),
         Edge::new(x[0], y[0], x[1], y[1], px, py),
     ];
-    let inv_area = 1.0 / s.area2 as f32;
     for j in y_start..y_end {
         // The pixels of this row inside all three edges form one run [lo, hi): find
         // it from the edge values instead of testing every pixel of the bounding box
-        // (each pixel is still tested below, so this only skips work).
+        // (each pixel is still tested, so this only skips work).
         let (mut lo, mut hi) = (x_start, x_end);
         for edge in &edges {
             // covered where row + k * step_x + bias >= 0, k = i - x_start
@@ -261,44 +347,15 @@ pub fn scan_tested(
                 hi = lo; // this edge excludes the whole row
             }
         }
-        if lo >= hi {
-            for edge in &mut edges {
-                edge.row += edge.step_y;
-            }
-            continue;
-        }
-        let mut e = edges.map(|e| e.row + (lo - x_start) * e.step_x);
-        for i in lo..hi {
-            if e[0] + edges[0].bias >= 0 && e[1] + edges[1].bias >= 0 && e[2] + edges[2].bias >= 0 {
-                let b = [
-                    e[0] as f32 * inv_area,
-                    e[1] as f32 * inv_area,
-                    e[2] as f32 * inv_area,
-                ];
-                let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
-                let depth = quantize_depth(z);
-                if !test(i as u32, j as u32, depth) {
-                    for k in 0..3 {
-                        e[k] += edges[k].step_x;
-                    }
-                    continue;
-                }
-                let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
-                let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
-                let mut weights = [0.0; 3];
-                for k in 0..3 {
-                    weights[s.order[k] as usize] = p[k] * inv_sum;
-                }
-                frag(&Fragment {
-                    x: i as u32,
-                    y: j as u32,
-                    depth,
-                    weights,
-                });
-            }
-            for k in 0..3 {
-                e[k] += edges[k].step_x;
-            }
+        if lo < hi {
+            each(&Run {
+                y: j as u32,
+                lo: lo as u32,
+                hi: hi as u32,
+                e: edges.map(|e| e.row + (lo - x_start) * e.step_x),
+                step_x: edges.map(|e| e.step_x),
+                bias: edges.map(|e| e.bias),
+            });
         }
         for edge in &mut edges {
             edge.row += edge.step_y;
