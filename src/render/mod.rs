@@ -1009,11 +1009,12 @@ fn draw_prepared(
         let mut shaded = 0;
         // Phong fragments of this band's triangles, shaded a batch at a time
         let mut phong = phong_width.map(fast::Fragments::new);
-        for (chunk, &t) in prepared
+        for (chunk, (i, &t)) in prepared
             .chunks
             .iter()
-            .flat_map(|c| c.bins[b].iter().map(move |t| (c, t)))
+            .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
         {
+            prefetch_ahead(prepared, chunk, &chunk.bins[b], i);
             let tri = &chunk.triangles[t as usize];
             if flat {
                 // one color: write it in the depth test, no weights needed
@@ -1139,6 +1140,42 @@ fn draw_prepared(
         bands.map(band).sum()
     } else {
         bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
+    }
+}
+
+/// Asks the cache for what the band loop will read soon: the triangle 8 places on
+/// in the band's bin, and the corner varyings of the one 4 places on (whose
+/// `Prepared` was asked for 4 triangles ago). Small triangles scattered over a big
+/// mesh (the bunny) otherwise wait on memory for every one.
+#[inline(always)]
+fn prefetch_ahead(prepared: &PreparedObject, chunk: &Chunk, bin: &[u32], i: usize) {
+    #[inline(always)]
+    fn prefetch<T: ?Sized>(p: &T) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a prefetch is a hint: it reads nothing into the program, cannot
+        // fault, and `p` is a valid reference anyway.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            _mm_prefetch::<_MM_HINT_T0>((p as *const T).cast());
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = p;
+    }
+    if let Some(&t) = bin.get(i + 8) {
+        prefetch(&chunk.triangles[t as usize]);
+    }
+    if prepared.n_varyings == 0 {
+        return;
+    }
+    if let Some(&t) = bin.get(i + 4) {
+        match chunk.triangles[t as usize].corners {
+            Corners::Vertices(ids) => {
+                for id in ids {
+                    prefetch(&prepared.verts.v[id as usize].clip.varyings);
+                }
+            }
+            Corners::Clipped(at) => prefetch(&chunk.varyings[at as usize..]),
+        }
     }
 }
 
