@@ -291,10 +291,12 @@ pub mod avx2 {
     impl F32x8 {
         #[inline(always)]
         pub fn load(a: &[f32; 8]) -> Self {
+            // SAFETY: `a` is eight readable floats; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_loadu_ps(a.as_ptr())) }
         }
         #[inline(always)]
         pub fn store(self, a: &mut [f32; 8]) {
+            // SAFETY: `a` is eight writable floats; AVX2 per the module's rule.
             unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) }
         }
     }
@@ -305,6 +307,7 @@ pub mod avx2 {
                 type Output = F32x8;
                 #[inline(always)]
                 fn $f(self, o: F32x8) -> F32x8 {
+                    // SAFETY: register operations only; AVX2 per the module's rule.
                     unsafe { F32x8($intr(self.0, o.0)) }
                 }
             }
@@ -319,6 +322,7 @@ pub mod avx2 {
         type Output = F32x8;
         #[inline(always)]
         fn neg(self) -> F32x8 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_xor_ps(self.0, _mm256_set1_ps(-0.0))) }
         }
     }
@@ -327,59 +331,73 @@ pub mod avx2 {
         type Mask = __m256;
         #[inline(always)]
         fn splat(v: f32) -> Self {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_set1_ps(v)) }
         }
         #[inline(always)]
         fn sqrt(self) -> Self {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_sqrt_ps(self.0)) }
         }
         #[inline(always)]
         fn max(self, o: Self) -> Self {
             // _mm256_max_ps(a, b) is `a > b ? a : b`
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_max_ps(self.0, o.0)) }
         }
         #[inline(always)]
         fn min(self, o: Self) -> Self {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_min_ps(self.0, o.0)) }
         }
         #[inline(always)]
         fn gt(self, o: Self) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0) }
         }
         #[inline(always)]
         fn le(self, o: Self) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_cmp_ps::<_CMP_LE_OQ>(self.0, o.0) }
         }
         #[inline(always)]
         fn eq(self, o: Self) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_cmp_ps::<_CMP_EQ_OQ>(self.0, o.0) }
         }
         #[inline(always)]
         fn and(a: __m256, b: __m256) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_and_ps(a, b) }
         }
         #[inline(always)]
         fn or(a: __m256, b: __m256) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_or_ps(a, b) }
         }
         #[inline(always)]
         fn not(a: __m256) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1))) }
         }
         #[inline(always)]
         fn select(mask: __m256, a: Self, b: Self) -> Self {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_blendv_ps(b.0, a.0, mask)) }
         }
         #[inline(always)]
         fn all(mask: __m256) -> bool {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_movemask_ps(mask) == 0xff }
         }
         #[inline(always)]
         fn any(mask: __m256) -> bool {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { _mm256_movemask_ps(mask) != 0 }
         }
         #[inline(always)]
         fn round(self) -> Self {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe {
                 F32x8(_mm256_round_ps::<
                     { _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC },
@@ -388,6 +406,7 @@ pub mod avx2 {
         }
         #[inline(always)]
         fn exp2_int(n: Self) -> Self {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe {
                 let i = _mm256_cvttps_epi32(n.0);
                 let bits = _mm256_slli_epi32::<23>(_mm256_add_epi32(i, _mm256_set1_epi32(127)));
@@ -396,6 +415,7 @@ pub mod avx2 {
         }
         #[inline(always)]
         fn frexp(self) -> (Self, Self) {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe {
                 let bits = _mm256_castps_si256(self.0);
                 let e = _mm256_sub_epi32(
@@ -411,6 +431,7 @@ pub mod avx2 {
         }
         #[inline(always)]
         fn is_finite(self) -> __m256 {
+            // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe {
                 let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0);
                 _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY))
@@ -853,6 +874,7 @@ mod tests {
         for _ in 0..20000 {
             let xs: [f32; 8] = std::array::from_fn(|_| next() * 1.5);
             let es: [f32; 8] = std::array::from_fn(|_| (next() * 128.0).round());
+            // SAFETY: AVX2 was detected above.
             let simd = unsafe { check(&xs, &es) };
             for k in 0..8 {
                 let (x, e) = (xs[k], es[k]);

@@ -12,7 +12,8 @@ use crate::lighting::{shade_lanes, Lighting, Material};
 use crate::scene::Object;
 use glam::Vec3;
 
-/// Fragments waiting to be shaded together: where they go and their weights.
+/// Gouraud fragments of one triangle waiting to be shaded together: where they go
+/// and their weights.
 pub struct Batch {
     pub len: usize,
     pub at: [usize; 8],

@@ -316,8 +316,9 @@ fn draw_scene(
         &view.as_mat4(),
         scene.specular,
     );
-    // the widest SIMD here, if any: `simd` (AVX2 at least) for the vertex, flat and
-    // Gouraud paths, all of `width` for the Phong fragments
+    // the widest SIMD here, if any: all of `width` for the Phong fragments, and
+    // `simd` for the AVX2 vertex, flat and Gouraud paths (every `Width` has AVX2,
+    // so `simd` implies fast::available())
     let width = (!options.scalar_only)
         .then(|| fast::Width::detect(options.max_lanes))
         .flatten();
