@@ -7,7 +7,7 @@
 //! position and normal are interpolated when they are pushed, in the scalar
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
-use super::raster::{self, Run, Setup};
+use super::raster::{Run, Setup};
 use crate::lighting::{shade_lanes, Lighting, Material};
 use crate::scene::Object;
 use glam::Vec3;
@@ -162,7 +162,7 @@ pub const MIN_SIMD_RUN: u32 = 2;
 /// What [`Fragments::push_run`] needs of a Phong triangle.
 pub struct PhongTriangle<'a> {
     pub setup: &'a Setup,
-    /// [`raster::inv_area`] of the setup.
+    /// [`super::raster::inv_area`] of the setup.
     pub inv_area: f32,
     /// The eye-space positions and normals of vertices 0, 1 and 2 (the triangle's
     /// own order, which the fragments' weights follow).
@@ -211,7 +211,7 @@ impl Fragments {
         }
     }
 
-    /// The fragments of a row run of `t` ([`raster::scan_run`]'s, with the depth
+    /// The fragments of a row run of `t` ([`super::raster::scan_run`]'s, with the depth
     /// test against `depth_row`, the row's depth buffer indexed by x), a register of
     /// pixels at a time; `color_row` is the color buffer index (in pixels) of the
     /// row's x = 0. Flushes as batches fill. Returns how many fragments passed, or
@@ -416,7 +416,7 @@ unsafe fn flush_phong_avx512(
 }
 
 /// [`Fragments::push_run`] with AVX-512F, sixteen pixels at a time: coverage, depth,
-/// the depth test and the perspective weights as [`raster::scan_run`] computes them
+/// the depth test and the perspective weights as [`super::raster::scan_run`] computes them
 /// (the same IEEE operations lane by lane; edge values in i32, which the caller
 /// checked they fit), the position and normal interpolated as `fragment_color`
 /// does, and the passing lanes packed onto the batch in pixel order.
@@ -478,7 +478,7 @@ unsafe fn push_run_avx512(
         // truncate (NaN to 0)
         let z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, ps(0.0)), z, ps(0.0));
         let z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_GT_OQ>(z, ps(1.0)), z, ps(1.0));
-        let v = _mm512_mul_ps(z, ps(raster::DEPTH_MAX as f32));
+        let v = _mm512_mul_ps(z, ps(super::raster::DEPTH_MAX as f32));
         let half = _mm512_set1_pd(0.5);
         let lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
         let hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
@@ -618,7 +618,7 @@ unsafe fn push_run_avx2(
         );
         let z = _mm256_blendv_ps(z, ps(0.0), _mm256_cmp_ps::<_CMP_LT_OQ>(z, ps(0.0)));
         let z = _mm256_blendv_ps(z, ps(1.0), _mm256_cmp_ps::<_CMP_GT_OQ>(z, ps(1.0)));
-        let v = _mm256_mul_ps(z, ps(raster::DEPTH_MAX as f32));
+        let v = _mm256_mul_ps(z, ps(super::raster::DEPTH_MAX as f32));
         let half = _mm256_set1_pd(0.5);
         let lo = _mm256_cvttpd_epi32(_mm256_add_pd(
             _mm256_cvtps_pd(_mm256_castps256_ps128(v)),
