@@ -160,6 +160,11 @@ pub struct RenderOptions {
     /// Use the scalar reference code everywhere, even where a SIMD path exists
     /// (the bytes are the same either way; this is the oracle for tests).
     pub scalar_only: bool,
+    /// The most f32 lanes a vector register of the SIMD paths may have: `None` for
+    /// the widest this CPU has (16 with AVX-512, else 8 with AVX2); `Some(8)` keeps
+    /// to AVX2, and fewer than 8 is [`RenderOptions::scalar_only`]. The bytes are the
+    /// same at every width (tests use this to check each path on one machine).
+    pub max_lanes: Option<usize>,
 }
 
 impl RenderOptions {
@@ -360,7 +365,13 @@ fn draw_scene(
         &view.as_mat4(),
         scene.specular,
     );
-    let simd = !options.scalar_only && fast::available();
+    // the widest SIMD here, if any: all of `width` for the Phong fragments, and
+    // `simd` for the AVX2 vertex, flat and Gouraud paths (every `Width` has AVX2,
+    // so `simd` implies fast::available())
+    let width = (!options.scalar_only)
+        .then(|| fast::Width::detect(options.max_lanes))
+        .flatten();
+    let simd = width.is_some();
     for object in &scene.objects {
         let prepared = prepare_object(
             scene,
@@ -378,7 +389,7 @@ fn draw_scene(
             stats.culled += c.stats.culled;
         }
         let start = std::time::Instant::now();
-        stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, simd);
+        stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, width);
         times.raster += start.elapsed();
         *scratch = Scratch {
             vertices: prepared.verts.v,
@@ -1166,12 +1177,13 @@ fn draw_prepared(
     lighting: &Lighting,
     frame: &mut Frame,
     threads: usize,
-    simd: bool,
+    width: Option<fast::Width>,
 ) -> u64 {
     use rayon::prelude::*;
-    // the SIMD path covers GL lighting; optics take the scalar path
-    let batched = simd && object.shading == Shading::Phong && prepared.surface.is_none();
-    let batched_gouraud = simd && object.shading == Shading::Gouraud && prepared.surface.is_none();
+    // the SIMD paths cover GL lighting; optics take the scalar path
+    let gl = prepared.surface.is_none();
+    let phong_width = width.filter(|_| object.shading == Shading::Phong && gl);
+    let batched_gouraud = width.is_some() && object.shading == Shading::Gouraud && gl;
     let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
@@ -1185,27 +1197,14 @@ fn draw_prepared(
         let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
         let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
         let mut shaded = 0;
-        for (chunk, k, &t) in prepared
+        // Phong fragments of this band's triangles, shaded a batch at a time
+        let mut phong = phong_width.map(fast::Fragments::new);
+        for (chunk, (i, &t)) in prepared
             .chunks
             .iter()
-            .flat_map(|c| c.bins[b].iter().enumerate().map(move |(k, t)| (c, k, t)))
+            .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
         {
-            // The triangles were written by the primitive stage long ago (out of
-            // cache); fetch a few ahead, and the varyings of the nearer ones.
-            let bin = &chunk.bins[b];
-            if let Some(&ahead) = bin.get(k + 8) {
-                prefetch(&chunk.triangles[ahead as usize]);
-            }
-            if let Some(&ahead) = bin.get(k + 3) {
-                if let Corners::Vertices(ids) = chunk.triangles[ahead as usize].corners {
-                    for i in ids {
-                        let at = i as usize * prepared.n_varyings;
-                        if let Some(v) = prepared.verts.varyings.get(at) {
-                            prefetch(v);
-                        }
-                    }
-                }
-            }
+            prefetch_ahead(prepared, chunk, &chunk.bins[b], i);
             let tri = &chunk.triangles[t as usize];
             if flat {
                 // one color: write it in the depth test, no weights needed
@@ -1234,6 +1233,49 @@ fn draw_prepared(
                     [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
                 }
             };
+            if let Some(batch) = phong.as_mut() {
+                batch.set_back_lit(tri.back_lit, object, lighting, color);
+                let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
+                let t = fast::PhongTriangle {
+                    setup: &tri.setup,
+                    inv_area: raster::inv_area(&tri.setup),
+                    pos: corners(POS_EYE),
+                    normal: corners(NORMAL_EYE),
+                };
+                raster::scan_runs(&tri.setup, rect, |run| {
+                    let row = (run.y - y0) as usize * width;
+                    let depth_row = &mut depth[row..row + width];
+                    let color_row = color_at(0, run.y);
+                    // a row a register at a time where it is long enough
+                    if run.hi - run.lo >= fast::MIN_SIMD_RUN {
+                        if let Some(n) =
+                            batch.push_run(&t, run, depth_row, color_row, object, lighting, color)
+                        {
+                            shaded += n;
+                            return;
+                        }
+                    }
+                    let (p, n) = (&t.pos, &t.normal);
+                    let test = |x: u32, _: u32, z: u32| {
+                        let d = &mut depth_row[x as usize];
+                        let pass = z < *d;
+                        if pass {
+                            *d = z;
+                        }
+                        pass
+                    };
+                    raster::scan_run(&tri.setup, t.inv_area, run, test, |f| {
+                        // interpolated as `fragment_color` does (normalized in the batch)
+                        let w = &f.weights;
+                        let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
+                        let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
+                        let at = color_row + f.x as usize;
+                        batch.push(at, pos_eye, normal, object, lighting, color);
+                        shaded += 1;
+                    });
+                });
+                continue;
+            }
             let mut test = |x: u32, y: u32, z: u32| {
                 let d = &mut depth[depth_at(x, y)];
                 let pass = z < *d;
@@ -1243,34 +1285,8 @@ fn draw_prepared(
                 pass
             };
             #[cfg(target_arch = "x86_64")]
-            if batched {
-                let mut batch = fast::Batch::new();
-                raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-                    batch.push(color_at(f.x, f.y), &f.weights);
-                    shaded += 1;
-                    if batch.is_full() {
-                        // SAFETY: `batched` implies fast::available() (AVX2).
-                        unsafe {
-                            fast::flush_phong(
-                                &mut batch,
-                                object,
-                                lighting,
-                                &vary,
-                                tri.back_lit,
-                                color,
-                            )
-                        };
-                    }
-                });
-                // SAFETY: as above.
-                unsafe {
-                    fast::flush_phong(&mut batch, object, lighting, &vary, tri.back_lit, color)
-                };
-                continue;
-            }
             // Triangles of a few pixels take the one-at-a-time path: a batch's setup
             // and eight lanes cost more than the two or three fragments they shade.
-            #[cfg(target_arch = "x86_64")]
             if batched_gouraud && tri.setup.area2 >= GOURAUD_BATCH_AREA2 {
                 let at = if tri.back_lit { BACK } else { PRIMARY };
                 let mut batch = fast::Batch::new();
@@ -1300,6 +1316,9 @@ fn draw_prepared(
                 shaded += 1;
             });
         }
+        if let Some(batch) = phong.as_mut() {
+            batch.flush(object, lighting, color);
+        }
         shaded
     };
     let bands = frame
@@ -1318,18 +1337,43 @@ fn draw_prepared(
 /// Gouraud fragments are shaded in SIMD batches.
 const GOURAUD_BATCH_AREA2: i64 = 2 * 16 * raster::ONE * raster::ONE;
 
-/// A hint to bring `r`'s cache line in; no effect on results.
+/// Asks the cache for what the band loop will read soon: the triangle 8 places on
+/// in the band's bin, and the corner varyings of the one 4 places on (whose
+/// `Prepared` was asked for 4 triangles ago). Small triangles scattered over a big
+/// mesh (the bunny) otherwise wait on memory for every one.
 #[inline(always)]
-fn prefetch<T>(r: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults and changes no memory; SSE is baseline on x86-64.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-            (r as *const T).cast::<i8>(),
-        )
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = r;
+fn prefetch_ahead(prepared: &PreparedObject, chunk: &Chunk, bin: &[u32], i: usize) {
+    #[inline(always)]
+    fn prefetch<T: ?Sized>(p: &T) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a prefetch is a hint: it reads nothing into the program, cannot
+        // fault, and `p` is a valid reference anyway.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            _mm_prefetch::<_MM_HINT_T0>((p as *const T).cast());
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = p;
+    }
+    if let Some(&t) = bin.get(i + 8) {
+        prefetch(&chunk.triangles[t as usize]);
+    }
+    if prepared.n_varyings == 0 {
+        return;
+    }
+    if let Some(&t) = bin.get(i + 4) {
+        match chunk.triangles[t as usize].corners {
+            Corners::Vertices(ids) => {
+                for id in ids {
+                    let at = id as usize * prepared.n_varyings;
+                    if let Some(v) = prepared.verts.varyings.get(at) {
+                        prefetch(v);
+                    }
+                }
+            }
+            Corners::Clipped(at) => prefetch(&chunk.varyings[at as usize..]),
+        }
+    }
 }
 
 /// The fragment stage: the color of one covered pixel.

@@ -218,7 +218,8 @@ pub fn scan(s: &Setup, rect: [u32; 4], frag: impl FnMut(&Fragment)) {
 }
 
 /// Bounding boxes at most this many pixels wide are tested pixel by pixel, without
-/// computing each row's covered run first (at most 64: the row's tests are bits).
+/// computing each row's covered run first, and runs this short have their pixels
+/// tested as a bitmask (at most 64).
 const NARROW_BOX: i64 = 12;
 
 /// [`scan`] with an early test: `test(x, y, depth)` runs for every covered pixel
@@ -230,6 +231,122 @@ pub fn scan_tested(
     mut test: impl FnMut(u32, u32, u32) -> bool,
     mut frag: impl FnMut(&Fragment),
 ) {
+    let inv_area = inv_area(s);
+    scan_runs(s, rect, |run| {
+        scan_run(s, inv_area, run, &mut test, &mut frag)
+    });
+}
+
+/// The pixels of one row that may be covered, `[lo, hi)` on row `y`, with the
+/// three edge functions there: each pixel is still tested against them.
+#[derive(Clone, Copy, Debug)]
+pub struct Run {
+    pub y: u32,
+    pub lo: u32,
+    pub hi: u32,
+    /// The edge functions at pixel `lo`'s center (edge k is opposite vertex k).
+    pub e: [i64; 3],
+    /// Their change per pixel in x.
+    pub step_x: [i64; 3],
+    /// The fill rule: pixel covered where `e + bias >= 0` for all three.
+    pub bias: [i64; 3],
+}
+
+/// `1 / area2` in f32, as the weights of [`scan_run`] use it.
+pub fn inv_area(s: &Setup) -> f32 {
+    1.0 / s.area2 as f32
+}
+
+/// The screen-space weights (before the perspective correction) and the quantized
+/// depth of a pixel whose edge functions are `e`.
+#[inline(always)]
+pub fn screen_weights(s: &Setup, inv_area: f32, e: [i64; 3]) -> ([f32; 3], u32) {
+    let b = [
+        e[0] as f32 * inv_area,
+        e[1] as f32 * inv_area,
+        e[2] as f32 * inv_area,
+    ];
+    let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
+    (b, quantize_depth(z))
+}
+
+/// The perspective-correct weights of the original vertices from the screen-space
+/// weights `b` (in the setup's vertex order).
+#[inline(always)]
+pub fn perspective_weights(s: &Setup, b: [f32; 3]) -> [f32; 3] {
+    let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
+    let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
+    let mut weights = [0.0; 3];
+    for k in 0..3 {
+        weights[s.order[k] as usize] = p[k] * inv_sum;
+    }
+    weights
+}
+
+/// The covered pixels of one run through the depth test `test` and, where it
+/// passes, with their weights, to `frag` ([`scan_tested`] for one row).
+#[inline(always)]
+pub fn scan_run(
+    s: &Setup,
+    inv_area: f32,
+    run: &Run,
+    mut test: impl FnMut(u32, u32, u32) -> bool,
+    mut frag: impl FnMut(&Fragment),
+) {
+    let (bias, step) = (run.bias, run.step_x);
+    if run.hi - run.lo <= NARROW_BOX as u32 {
+        // Each pixel's test as a bit, without branches (a tiny triangle's coverage
+        // is unpredictable), then the covered pixels in order.
+        let mut e = [0, 1, 2].map(|k| run.e[k] + bias[k]);
+        let mut mask = 0u64;
+        for k in 0..run.hi - run.lo {
+            let outside = (e[0] | e[1] | e[2]) < 0;
+            mask |= ((!outside) as u64) << k;
+            for (v, s) in e.iter_mut().zip(&step) {
+                *v += s;
+            }
+        }
+        while mask != 0 {
+            let k = mask.trailing_zeros();
+            mask &= mask - 1;
+            let e = [0, 1, 2].map(|c| run.e[c] + k as i64 * step[c]);
+            let (b, depth) = screen_weights(s, inv_area, e);
+            let i = run.lo + k;
+            if test(i, run.y, depth) {
+                frag(&Fragment {
+                    x: i,
+                    y: run.y,
+                    depth,
+                    weights: perspective_weights(s, b),
+                });
+            }
+        }
+        return;
+    }
+    let mut e = run.e;
+    for i in run.lo..run.hi {
+        if e[0] + bias[0] >= 0 && e[1] + bias[1] >= 0 && e[2] + bias[2] >= 0 {
+            let (b, depth) = screen_weights(s, inv_area, e);
+            if test(i, run.y, depth) {
+                frag(&Fragment {
+                    x: i,
+                    y: run.y,
+                    depth,
+                    weights: perspective_weights(s, b),
+                });
+            }
+        }
+        for k in 0..3 {
+            e[k] += step[k];
+        }
+    }
+}
+
+/// The rows of `s` inside the rectangle `[x0, x1) x [y0, y1)` (GL window pixels),
+/// bottom to top, each as the run of pixels its edges may cover (rows without one
+/// are skipped).
+#[inline(always)]
+pub fn scan_runs(s: &Setup, rect: [u32; 4], mut each: impl FnMut(&Run)) {
     let [rx0, ry0, rx1, ry1] = rect;
     let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
     let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
@@ -253,10 +370,10 @@ pub fn scan_tested(
         Edge::new(x[2], y[2], x[0], y[0], px, py),
         Edge::new(x[0], y[0], x[1], y[1], px, py),
     ];
-    let inv_area = 1.0 / s.area2 as f32;
     for j in y_start..y_end {
         // The pixels of this row inside all three edges form one run [lo, hi): find
-        // it from the edge values instead of testing every pixel of the bounding box.
+        // it from the edge values instead of testing every pixel of the bounding box
+        // (each pixel is still tested, so this only skips work).
         let (mut lo, mut hi) = (x_start, x_end);
         // Narrow boxes skip it: testing a few pixels is cheaper than the divisions.
         let narrow = x_end - x_start <= NARROW_BOX;
@@ -275,64 +392,15 @@ pub fn scan_tested(
                 hi = lo; // this edge excludes the whole row
             }
         }
-        if lo >= hi {
-            for edge in &mut edges {
-                edge.row += edge.step_y;
-            }
-            continue;
-        }
-        // a covered pixel: the depth test, then the weights for the ones that pass
-        let mut covered = |i: i64, e: [i64; 3]| {
-            let b = [
-                e[0] as f32 * inv_area,
-                e[1] as f32 * inv_area,
-                e[2] as f32 * inv_area,
-            ];
-            let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
-            let depth = quantize_depth(z);
-            if !test(i as u32, j as u32, depth) {
-                return;
-            }
-            let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
-            let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
-            let mut weights = [0.0; 3];
-            for k in 0..3 {
-                weights[s.order[k] as usize] = p[k] * inv_sum;
-            }
-            frag(&Fragment {
-                x: i as u32,
+        if lo < hi {
+            each(&Run {
                 y: j as u32,
-                depth,
-                weights,
+                lo: lo as u32,
+                hi: hi as u32,
+                e: edges.map(|e| e.row + (lo - x_start) * e.step_x),
+                step_x: edges.map(|e| e.step_x),
+                bias: edges.map(|e| e.bias),
             });
-        };
-        if narrow {
-            // Each pixel's test as a bit, without branches (a tiny triangle's
-            // coverage is unpredictable), then the covered pixels in order.
-            let mut e = edges.map(|e| e.row + e.bias);
-            let mut mask = 0u64;
-            for k in 0..(hi - lo) {
-                let outside = (e[0] | e[1] | e[2]) < 0;
-                mask |= ((!outside) as u64) << k;
-                for (v, edge) in e.iter_mut().zip(&edges) {
-                    *v += edge.step_x;
-                }
-            }
-            while mask != 0 {
-                let k = mask.trailing_zeros() as i64;
-                mask &= mask - 1;
-                covered(lo + k, edges.map(|e| e.row + k * e.step_x));
-            }
-        } else {
-            // the run [lo, hi) is exactly the covered pixels of the row
-            let mut e = edges.map(|e| e.row + (lo - x_start) * e.step_x);
-            for i in lo..hi {
-                debug_assert!((0..3).all(|k| e[k] + edges[k].bias >= 0));
-                covered(i, e);
-                for k in 0..3 {
-                    e[k] += edges[k].step_x;
-                }
-            }
         }
         for edge in &mut edges {
             edge.row += edge.step_y;
