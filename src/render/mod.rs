@@ -485,7 +485,7 @@ fn get_shade(v: &[f32], at: usize) -> Shade {
 }
 
 /// Rows per band of the parallel raster stage.
-const BAND_ROWS: u32 = 16;
+const BAND_ROWS: u32 = 32;
 
 /// Triangles per chunk of the parallel primitive stage.
 const CHUNK_TRIANGLES: usize = 16384;
@@ -1188,7 +1188,7 @@ fn draw_prepared(
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
-    // Band b holds GL rows [16 b, 16 b + rows): depth in GL order, color in image
+    // Band b holds GL rows [32 b, 32 b + rows): depth in GL order, color in image
     // order (so the band's color rows run from GL row y0 + rows - 1 down to y0).
     let band = |(b, (color, depth)): (usize, (&mut [u8], &mut [u32]))| -> u64 {
         let y0 = b as u32 * BAND_ROWS;
