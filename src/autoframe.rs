@@ -47,30 +47,39 @@ pub fn bounding_sphere(objects: &[Object]) -> Option<(DVec3, f64)> {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     let world = |o: &Object, p: Vec3| (o.model * p.as_dvec3().extend(1.0)).truncate();
-    for o in objects {
-        for t in &o.mesh.triangles {
-            for &i in t {
-                if let Some(p) = o.mesh.positions.get(i as usize).filter(|p| p.is_finite()) {
-                    let w = world(o, *p);
-                    lo = lo.min(w);
-                    hi = hi.max(w);
-                }
+    // the finite positions that some triangle uses, each once (a vertex is the
+    // corner of about six triangles)
+    let used = |o: &Object| {
+        let mut used = vec![false; o.mesh.positions.len()];
+        for &i in o.mesh.triangles.iter().flatten() {
+            if let Some(u) = used.get_mut(i as usize) {
+                *u = true;
             }
         }
+        used
+    };
+    let used: Vec<Vec<bool>> = objects.iter().map(used).collect();
+    let points = || {
+        objects.iter().zip(&used).flat_map(|(o, used)| {
+            o.mesh
+                .positions
+                .iter()
+                .zip(used)
+                .filter(|(p, u)| **u && p.is_finite())
+                .map(move |(p, _)| world(o, *p))
+        })
+    };
+    for w in points() {
+        lo = lo.min(w);
+        hi = hi.max(w);
     }
     if !lo.is_finite() || !hi.is_finite() {
         return None;
     }
     let center = (lo + hi) * 0.5;
     let mut radius: f64 = 0.0;
-    for o in objects {
-        for t in &o.mesh.triangles {
-            for &i in t {
-                if let Some(p) = o.mesh.positions.get(i as usize).filter(|p| p.is_finite()) {
-                    radius = radius.max((world(o, *p) - center).length());
-                }
-            }
-        }
+    for w in points() {
+        radius = radius.max((w - center).length());
     }
     let radius = if radius > 0.0 && radius.is_finite() {
         radius
