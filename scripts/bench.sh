@@ -51,7 +51,7 @@ echo "## Frame time against triangle count (uv sphere, gouraud, 1080p)"
 echo
 echo "| triangles | polyshade ms | llvmpipe ms |"
 echo "| --- | --- | --- |"
-for s in 72:36 228:114 724:362 1448:724; do
+for s in 100:51 316:159 1000:501 2048:1025; do
   sl=${s%:*}; st=${s#*:}
   mkdir -p "$tmp/tri/cases"
   v="$tmp/tri/cases/s$sl.json"
