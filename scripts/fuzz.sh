@@ -24,6 +24,8 @@
 #                   budget, e.g. FUZZ_RUNS=10000000 for the 10-million-run campaign
 #                   (give SECONDS large enough, e.g. 86400).
 #   FUZZ_JOBS       run this many libFuzzer processes in parallel (-fork=N).
+#   FUZZ_LOG_DIR    where the logs go (default fuzz/logs), so that two campaigns of
+#                   one target can run side by side.
 #
 # The working corpus is fuzz/corpus/TARGET (ignored by git; the committed seeds in
 # fuzz/seeds/TARGET are read as a second corpus). Findings land in
@@ -68,15 +70,16 @@ command -v cargo-fuzz >/dev/null || {
     exit 2
 }
 
-mkdir -p fuzz/logs
+LOGS="${FUZZ_LOG_DIR:-fuzz/logs}"
+mkdir -p "$LOGS"
 toolchain=()
 [ -n "${CARGO_FUZZ_TOOLCHAIN:-}" ] && toolchain=("+$CARGO_FUZZ_TOOLCHAIN")
 
 echo "building ${run[*]} (sanitizer $SAN)..."
 for t in "${run[@]}"; do
-    cargo "${toolchain[@]}" fuzz build -s "$SAN" "$t" >fuzz/logs/build-"$t".log 2>&1 || {
-        echo "build of $t failed; see fuzz/logs/build-$t.log" >&2
-        tail -20 fuzz/logs/build-"$t".log >&2
+    cargo "${toolchain[@]}" fuzz build -s "$SAN" "$t" >"$LOGS/build-$t.log" 2>&1 || {
+        echo "build of $t failed; see $LOGS/build-$t.log" >&2
+        tail -20 "$LOGS/build-$t.log" >&2
         exit 1
     }
 done
@@ -90,7 +93,7 @@ for t in "${run[@]}"; do
     [ -n "${FUZZ_RUNS:-}" ] && args+=(-runs="$FUZZ_RUNS")
     [ -n "${FUZZ_JOBS:-}" ] && args+=(-fork="$FUZZ_JOBS" -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
     echo "fuzzing $t for ${seconds}s..."
-    log="fuzz/logs/$t.log"
+    log="$LOGS/$t.log"
     cargo "${toolchain[@]}" fuzz run -s "$SAN" "$t" "fuzz/corpus/$t" "fuzz/seeds/$t" -- \
         "${args[@]}" "$@" >"$log" 2>&1
     rc=$?
