@@ -306,6 +306,8 @@ pub fn scan_run(
                 *v += s;
             }
         }
+        // (the covered-pixel code is written out here and below: one closure for
+        // both made the tiny-triangle bench about 17% slower)
         while mask != 0 {
             let k = mask.trailing_zeros();
             mask &= mask - 1;
