@@ -91,6 +91,10 @@ for t in "${run[@]}"; do
     args=(-max_total_time="$seconds" -rss_limit_mb="$RSS" -timeout="$TIMEOUT"
         -print_final_stats=1 -artifact_prefix="fuzz/artifacts/$t/")
     [ -n "${FUZZ_RUNS:-}" ] && args+=(-runs="$FUZZ_RUNS")
+    # The renderer starts a thread pool per frame; LeakSanitizer takes glibc's
+    # per-thread destructor lists of workers still exiting (64 bytes, allocated in
+    # __cxa_thread_atexit_impl) for leaks. Memory errors are still caught.
+    [ "$t" = render ] && [ "$SAN" = address ] && args+=(-detect_leaks=0)
     [ -n "${FUZZ_JOBS:-}" ] && args+=(-fork="$FUZZ_JOBS" -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
     echo "fuzzing $t for ${seconds}s..."
     log="$LOGS/$t.log"
