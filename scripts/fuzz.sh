@@ -91,14 +91,20 @@ for t in "${run[@]}"; do
     args=(-max_total_time="$seconds" -rss_limit_mb="$RSS" -timeout="$TIMEOUT"
         -print_final_stats=1 -artifact_prefix="fuzz/artifacts/$t/")
     [ -n "${FUZZ_RUNS:-}" ] && args+=(-runs="$FUZZ_RUNS")
-    # The renderer starts a thread pool per frame; LeakSanitizer takes glibc's
-    # per-thread destructor lists of workers still exiting (64 bytes, allocated in
-    # __cxa_thread_atexit_impl) for leaks. Memory errors are still caught.
-    [ "$t" = render ] && [ "$SAN" = address ] && args+=(-detect_leaks=0)
+    # The renderer starts a thread pool per frame; LeakSanitizer takes what rayon
+    # workers still exiting hold (glibc's per-thread destructor lists, their Thread
+    # handles: 64 to 112 bytes) for leaks, per input and at exit. Memory errors are
+    # still caught.
+    asan_options="${ASAN_OPTIONS:-}"
+    if [ "$t" = render ] && [ "$SAN" = address ]; then
+        args+=(-detect_leaks=0)
+        asan_options="detect_leaks=0${asan_options:+:$asan_options}"
+    fi
     [ -n "${FUZZ_JOBS:-}" ] && args+=(-fork="$FUZZ_JOBS" -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
     echo "fuzzing $t for ${seconds}s..."
     log="$LOGS/$t.log"
-    cargo "${toolchain[@]}" fuzz run -s "$SAN" "$t" "fuzz/corpus/$t" "fuzz/seeds/$t" -- \
+    ASAN_OPTIONS="$asan_options" \
+        cargo "${toolchain[@]}" fuzz run -s "$SAN" "$t" "fuzz/corpus/$t" "fuzz/seeds/$t" -- \
         "${args[@]}" "$@" >"$log" 2>&1
     rc=$?
     runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' | tail -1)
