@@ -698,8 +698,7 @@ unsafe fn push_run_avx2(
 
 /// Gouraud's vertex lighting for eight vertices at their (eye position, normal):
 /// front (and back under two-sided lighting) colors into their varyings (`stride`
-/// floats a vertex), as
-/// `render::light_vertices` does one at a time.
+/// floats a vertex), as `render::light_vertices` does one at a time.
 ///
 /// # Safety
 /// The CPU must support AVX2 ([`available`]).
