@@ -65,18 +65,6 @@ impl Default for Batch {
     }
 }
 
-/// True when the AVX2 fragment path can run here.
-pub fn available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        crate::lanes::avx2::available()
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 /// Eight lanes from `f(0..8)` (the closure is inlined: no indirect calls).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -388,7 +376,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
 /// fewest that hold the batch (a partial batch costs no more than it needs).
 ///
 /// # Safety
-/// The CPU must support AVX2 ([`available`]).
+/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn flush_phong_avx2(
@@ -701,7 +689,7 @@ unsafe fn push_run_avx2(
 /// floats a vertex), as `render::light_vertices` does one at a time.
 ///
 /// # Safety
-/// The CPU must support AVX2 ([`available`]).
+/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub(crate) unsafe fn light_8_vertices(
@@ -730,7 +718,7 @@ pub(crate) unsafe fn light_8_vertices(
 /// [`crate::lighting::shade`] at eight points at once.
 ///
 /// # Safety
-/// The CPU must support AVX2 ([`available`]).
+/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub(crate) unsafe fn shade_8(
@@ -761,7 +749,7 @@ pub(crate) unsafe fn shade_8(
 /// time. `at` is the offset of the colors in the varyings (front or back).
 ///
 /// # Safety
-/// The CPU must support AVX2 ([`available`]).
+/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, color: &mut [u8]) {

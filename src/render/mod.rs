@@ -367,7 +367,7 @@ fn draw_scene(
     );
     // the widest SIMD here, if any: all of `width` for the Phong fragments, and
     // `simd` for the AVX2 vertex, flat and Gouraud paths (every `Width` has AVX2,
-    // so `simd` implies fast::available())
+    // so `simd` implies AVX2)
     let width = (!options.scalar_only)
         .then(|| fast::Width::detect(options.max_lanes))
         .flatten();
@@ -754,7 +754,7 @@ fn light_vertices(
     #[cfg(target_arch = "x86_64")]
     if simd {
         while start + 8 <= eye.len() {
-            // SAFETY: `simd` is only set when fast::available() (AVX2).
+            // SAFETY: `simd` is only set when a `fast::Width` was detected (AVX2).
             unsafe {
                 fast::light_8_vertices(
                     object,
@@ -1108,7 +1108,7 @@ fn flat_colors_simd(
         let inputs: [(Vec3, Vec3); 8] = std::array::from_fn(|k| input(&g[k]));
         let pos: [Vec3; 8] = std::array::from_fn(|k| inputs[k].0);
         let n: [Vec3; 8] = std::array::from_fn(|k| inputs[k].1);
-        // SAFETY: only called when fast::available() (AVX2).
+        // SAFETY: only called when a `fast::Width` was detected (AVX2).
         let front = unsafe { fast::shade_8(&object.material, lighting, &pos, &n) };
         let back = if two_side {
             let neg: [Vec3; 8] = std::array::from_fn(|k| -n[k]);
@@ -1294,7 +1294,7 @@ fn draw_prepared(
                     batch.push(color_at(f.x, f.y), &f.weights);
                     shaded += 1;
                     if batch.is_full() {
-                        // SAFETY: `batched_gouraud` implies fast::available() (AVX2).
+                        // SAFETY: `batched_gouraud` implies a detected `fast::Width` (AVX2).
                         unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
                     }
                 });
