@@ -753,13 +753,36 @@ pub(crate) unsafe fn shade_8(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, color: &mut [u8]) {
-    use crate::lanes::avx2::F32x8;
-    use crate::lanes::{Real, V3};
+    use std::arch::x86_64::*;
     let len = batch.len;
     if len == 0 {
         return;
     }
     let w = batch.lane_weights();
+    let mut rgba = [0u32; 8];
+    _mm256_storeu_si256(rgba.as_mut_ptr().cast(), gouraud_rgba(w, vary, at));
+    for (&at, rgba) in batch.at[..len].iter().zip(rgba) {
+        color[at * 4..at * 4 + 4].copy_from_slice(&rgba.to_ne_bytes());
+    }
+    batch.len = 0;
+}
+
+/// Gouraud's color at eight fragments with weights `w` (of the original vertices):
+/// RGBA8 in memory order, as `to_rgba8(Shade::weighted(..).color())`.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`Width`] has it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub unsafe fn gouraud_rgba(
+    w: [crate::lanes::avx2::F32x8; 3],
+    vary: &[&[f32]; 3],
+    at: usize,
+) -> std::arch::x86_64::__m256i {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::{Real, V3};
+    use std::arch::x86_64::*;
     let interp = |i: usize| {
         F32x8::splat(vary[0][at + i]) * w[0]
             + F32x8::splat(vary[1][at + i]) * w[1]
@@ -770,18 +793,13 @@ pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, co
     let secondary = V3::new(interp(4), interp(5), interp(6));
     let c = primary.add(secondary).clamp01();
     let q = |x: F32x8| {
-        let mut out = [0.0f32; 8];
-        (x.max(F32x8::splat(0.0)).min(F32x8::splat(1.0)) * F32x8::splat(255.0))
-            .round()
-            .store(&mut out);
-        out
+        let v = (x.max(F32x8::splat(0.0)).min(F32x8::splat(1.0)) * F32x8::splat(255.0)).round();
+        _mm256_cvttps_epi32(v.0)
     };
     let (r, g, b, a) = (q(c.x), q(c.y), q(c.z), q(alpha));
-    for k in 0..len {
-        let p = batch.at[k] * 4;
-        color[p..p + 4].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8, a[k] as u8]);
-    }
-    batch.len = 0;
+    let rg = _mm256_or_si256(r, _mm256_slli_epi32::<8>(g));
+    let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(b), _mm256_slli_epi32::<24>(a));
+    _mm256_or_si256(rg, ba)
 }
 
 #[cfg(test)]

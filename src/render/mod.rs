@@ -15,6 +15,7 @@
 pub mod clip;
 pub mod fast;
 pub mod raster;
+pub mod small;
 pub mod surface;
 
 use crate::image::Image;
@@ -477,7 +478,7 @@ pub(crate) fn put_shade(v: &mut [f32], at: usize, s: &Shade) {
     v[at + 4..at + 7].copy_from_slice(&s.secondary.to_array());
 }
 
-fn get_shade(v: &[f32], at: usize) -> Shade {
+pub(crate) fn get_shade(v: &[f32], at: usize) -> Shade {
     Shade {
         primary: Vec4::from_slice(&v[at..at + 4]),
         secondary: Vec3::from_slice(&v[at + 4..at + 7]),
@@ -1185,6 +1186,9 @@ fn draw_prepared(
     let phong_width = width.filter(|_| object.shading == Shading::Phong && gl);
     let batched_gouraud = width.is_some() && object.shading == Shading::Gouraud && gl;
     let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
+    // small flat and Gouraud triangles a row of eight pixels at a time
+    let small_simd = width.is_some() && gl;
+    let gouraud_simd = batched_gouraud;
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
@@ -1206,6 +1210,29 @@ fn draw_prepared(
         {
             prefetch_ahead(prepared, chunk, &chunk.bins[b], i);
             let tri = &chunk.triangles[t as usize];
+            #[cfg(target_arch = "x86_64")]
+            if small_simd && (flat || gouraud_simd) {
+                let paint = if flat {
+                    small::Paint::Flat(tri.flat_rgba)
+                } else {
+                    small::Paint::Gouraud {
+                        vary: corner_varyings(prepared, chunk, tri),
+                        at: if tri.back_lit { BACK } else { PRIMARY },
+                    }
+                };
+                let mut target = small::Band {
+                    depth: &mut *depth,
+                    color: &mut *color,
+                    width: width as u32,
+                    y0,
+                    rows,
+                };
+                // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2).
+                if let Some(n) = unsafe { small::draw(&tri.setup, &mut target, paint) } {
+                    shaded += n;
+                    continue;
+                }
+            }
             if flat {
                 // one color: write it in the depth test, no weights needed
                 raster::scan_tested(
@@ -1225,14 +1252,7 @@ fn draw_prepared(
                 );
                 continue;
             }
-            let n = prepared.n_varyings;
-            let vary: [&[f32]; 3] = match tri.corners {
-                Corners::Vertices(ids) => ids.map(|i| prepared.verts.varyings(i as usize)),
-                Corners::Clipped(at) => {
-                    let at = at as usize;
-                    [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
-                }
-            };
+            let vary = corner_varyings(prepared, chunk, tri);
             if let Some(batch) = phong.as_mut() {
                 batch.set_back_lit(tri.back_lit, object, lighting, color);
                 let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
@@ -1330,6 +1350,23 @@ fn draw_prepared(
         bands.map(band).sum()
     } else {
         bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
+    }
+}
+
+/// The varyings of a prepared triangle's three corners (original vertex order).
+#[inline]
+fn corner_varyings<'a>(
+    prepared: &'a PreparedObject,
+    chunk: &'a Chunk,
+    tri: &Prepared,
+) -> [&'a [f32]; 3] {
+    let n = prepared.n_varyings;
+    match tri.corners {
+        Corners::Vertices(ids) => ids.map(|i| prepared.verts.varyings(i as usize)),
+        Corners::Clipped(at) => {
+            let at = at as usize;
+            [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
+        }
     }
 }
 

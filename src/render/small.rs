@@ -1,0 +1,310 @@
+//! Small triangles, a row of up to eight pixels at a time with AVX2: coverage,
+//! depth, the depth test and the color of flat and Gouraud triangles whose
+//! bounding box is at most [`MAX_WIDTH`] pixels wide (most of a dense mesh's
+//! triangles: the 1M-triangle bench sphere's cover one or two pixels each).
+//!
+//! It computes what [`super::raster::scan_tested`] and the scalar fragment code
+//! compute, in the same arithmetic, so the bytes are the same (tests say so):
+//!
+//! - the edge functions are exact integers; here they are 32-bit, which holds them
+//!   when the triangle spans at most [`MAX_SPAN`] fixed-point units a side (checked);
+//! - the screen-space weights `e * (1 / area2)` and the depth `b0 z0 + b1 z1 + b2 z2`
+//!   are the same multiplies and adds, in the same order (no fused multiply-add);
+//! - depth is quantized as [`super::raster::quantize_depth`] does, by truncating and
+//!   rounding the fraction up from one half, which is exact below 2^24;
+//! - Gouraud colors go through [`super::fast::gouraud_rgba`], as the batched path.
+//!
+//! A triangle this path does not take (too wide, too tall, or touching the band's
+//! last pixels, where an eight-lane load would pass the end of the buffer) makes
+//! [`draw`] return `None`, and the caller scans it the scalar way.
+
+#![cfg(target_arch = "x86_64")]
+
+use super::raster::{Setup, DEPTH_MAX, ONE};
+use std::arch::x86_64::*;
+
+/// The widest bounding box (in pixel centers) this path takes: one AVX2 register.
+pub const MAX_WIDTH: i64 = 8;
+
+/// The largest extent of a triangle, in fixed-point units, for which its edge
+/// functions fit in 32 bits: 16 pixels. Products of two such differences are below
+/// 2^25, their sums below 2^26.
+const MAX_SPAN: i32 = 16 * ONE as i32;
+
+/// How the covered pixels that pass the depth test are colored.
+#[derive(Clone, Copy)]
+pub enum Paint<'a> {
+    /// One color for the whole triangle (the flat modes), RGBA8 in memory order.
+    Flat([u8; 4]),
+    /// Gouraud: the three vertices' varyings (original vertex order) and the offset
+    /// of the colors in them (front or back).
+    Gouraud { vary: [&'a [f32]; 3], at: usize },
+}
+
+/// A band of the frame, as the band loop of `draw_prepared` holds it.
+pub struct Band<'a> {
+    /// Depth, GL row order: row `y` at `(y - y0) * width`.
+    pub depth: &'a mut [u32],
+    /// Color, image row order: row `y` at `(y0 + rows - 1 - y) * width`, 4 bytes a pixel.
+    pub color: &'a mut [u8],
+    pub width: u32,
+    pub y0: u32,
+    pub rows: u32,
+}
+
+/// Draws `s` into the band if it is small enough for this path: returns the number
+/// of pixels written, or `None` (nothing touched) for the caller's scalar path.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+#[target_feature(enable = "avx2")]
+pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
+    let (x, y) = (s.fx, s.fy);
+    let (min_x, max_x) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
+    let (min_y, max_y) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
+    if max_x - min_x > MAX_SPAN || max_y - min_y > MAX_SPAN {
+        return None;
+    }
+    // the pixel centers of the box, inside the band (as `raster::scan_runs`)
+    let first = |m: i32| (m as i64 - ONE / 2 + ONE - 1).div_euclid(ONE);
+    let last = |m: i32| (m as i64 - ONE / 2).div_euclid(ONE);
+    let x_start = first(min_x).max(0);
+    let x_end = (last(max_x) + 1).min(band.width as i64);
+    let y_start = first(min_y).max(band.y0 as i64);
+    let y_end = (last(max_y) + 1).min((band.y0 + band.rows) as i64);
+    if x_start >= x_end || y_start >= y_end {
+        return Some(0);
+    }
+    if x_end - x_start > MAX_WIDTH {
+        return None;
+    }
+    let width = band.width as usize;
+    // eight lanes from x_start must stay inside both buffers on every row touched
+    let depth_last = (y_end - 1 - band.y0 as i64) as usize * width + x_start as usize + 8;
+    let color_last =
+        (band.y0 + band.rows - y_start as u32) as usize * width - width + x_start as usize + 8;
+    if depth_last > band.depth.len() || color_last * 4 > band.color.len() {
+        return None;
+    }
+    // Edge k is opposite vertex k; its value is vertex k's screen-space weight. In
+    // 32 bits: every difference below is at most MAX_SPAN (the pixel centers lie in
+    // the box).
+    let px = (x_start * ONE + ONE / 2) as i32;
+    let py = (y_start * ONE + ONE / 2) as i32;
+    let one = ONE as i32;
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let mut e = [_mm256_setzero_si256(); 3];
+    let mut biased = [_mm256_setzero_si256(); 3];
+    let mut step_y = [0i32; 3];
+    for (k, (a, b)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
+        let inclusive = dy < 0 || (dy == 0 && dx > 0);
+        let row = dx * (py - y[a]) - dy * (px - x[a]);
+        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(-dy * one));
+        e[k] = _mm256_add_epi32(_mm256_set1_epi32(row), along);
+        let bias = _mm256_set1_epi32(if inclusive { 0 } else { -1 });
+        biased[k] = _mm256_add_epi32(e[k], bias);
+        step_y[k] = dx * one;
+    }
+    let in_box = _mm256_cmpgt_epi32(_mm256_set1_epi32((x_end - x_start) as i32), lane);
+    let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
+    let z = s.z.map(|z| _mm256_set1_ps(z));
+    let mut shaded = 0;
+    for j in y_start..y_end {
+        // covered where all three biased edge values are >= 0: no sign bit in their or
+        let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
+        let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
+        if _mm256_testz_si256(covered, covered) == 0 {
+            let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
+            let zw = _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
+                _mm256_mul_ps(b[2], z[2]),
+            );
+            let q = quantize_depth(zw);
+            let at = (j - band.y0 as i64) as usize * width + x_start as usize;
+            // SAFETY: `at + 8 <= depth.len()` (checked above for the last row).
+            let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
+            let old = _mm256_maskload_epi32(dp, covered);
+            // depths are below 2^24: the signed compare is the unsigned one
+            let pass = _mm256_and_si256(covered, _mm256_cmpgt_epi32(old, q));
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
+            if bits != 0 {
+                _mm256_maskstore_epi32(dp, pass, q);
+                let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
+                // SAFETY: `(row + x_start + 8) * 4 <= color.len()` (checked above
+                // for the first row, the last in memory).
+                let cp = band.color.as_mut_ptr().add((row + x_start as usize) * 4) as *mut i32;
+                let rgba = match paint {
+                    Paint::Flat(c) => _mm256_set1_epi32(i32::from_ne_bytes(c)),
+                    Paint::Gouraud { vary, at } => {
+                        let w = weights(s, b);
+                        super::fast::gouraud_rgba(w, &vary, at)
+                    }
+                };
+                _mm256_maskstore_epi32(cp, pass, rgba);
+                shaded += bits.count_ones() as u64;
+            }
+        }
+        for k in 0..3 {
+            let dy = _mm256_set1_epi32(step_y[k]);
+            e[k] = _mm256_add_epi32(e[k], dy);
+            biased[k] = _mm256_add_epi32(biased[k], dy);
+        }
+    }
+    Some(shaded)
+}
+
+/// [`super::raster::quantize_depth`] in eight lanes: `round(clamp(z, 0, 1) * (2^24 -
+/// 1))`, halves away from zero. The scalar code adds one half in f64 and truncates;
+/// here the value (below 2^24, so its integer part and fraction are exact in f32)
+/// is truncated and one added where the fraction is at least one half.
+#[inline(always)]
+unsafe fn quantize_depth(z: __m256) -> __m256i {
+    // clamp as f32::clamp: max then min (the weights are finite, so no NaN here)
+    let c = _mm256_min_ps(_mm256_max_ps(z, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
+    let v = _mm256_mul_ps(c, _mm256_set1_ps(DEPTH_MAX as f32));
+    let t = _mm256_cvttps_epi32(v);
+    let frac = _mm256_sub_ps(v, _mm256_cvtepi32_ps(t));
+    let up = _mm256_cmp_ps::<_CMP_GE_OQ>(frac, _mm256_set1_ps(0.5));
+    // the compare's all-ones lanes are -1
+    _mm256_sub_epi32(t, _mm256_castps_si256(up))
+}
+
+/// The perspective-correct weights of the original vertices 0, 1, 2 from the
+/// screen-space weights `b` (setup order), as [`super::raster::perspective_weights`].
+#[inline(always)]
+unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
+    use crate::lanes::avx2::F32x8;
+    let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], _mm256_set1_ps(s.inv_w[k])));
+    let inv_sum = _mm256_div_ps(
+        _mm256_set1_ps(1.0),
+        _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]),
+    );
+    let mut w = [F32x8(_mm256_setzero_ps()); 3];
+    for k in 0..3 {
+        w[s.order[k] as usize] = F32x8(_mm256_mul_ps(p[k], inv_sum));
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lighting::Shade;
+    use crate::render::raster::{quantize_depth, scan_tested, setup, WindowVertex};
+    use crate::render::{get_shade, to_rgba8};
+
+    /// The scalar reference: `raster::scan_tested` with the band loop's depth test
+    /// and the scalar colors.
+    fn reference(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
+        let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
+        let rect = [0, y0, band.width, y0 + rows];
+        let mut shaded = 0;
+        let depth = &mut *band.depth;
+        let color = &mut *band.color;
+        scan_tested(
+            s,
+            rect,
+            |x, y, z| {
+                let d = &mut depth[(y - y0) as usize * width + x as usize];
+                let pass = z < *d;
+                if pass {
+                    *d = z;
+                }
+                pass
+            },
+            |f| {
+                let rgba = match paint {
+                    Paint::Flat(c) => c,
+                    Paint::Gouraud { vary, at } => {
+                        let [a, b, c] = vary.map(|v| get_shade(v, at));
+                        let w = f.weights;
+                        to_rgba8(Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color())
+                    }
+                };
+                let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
+                color[at..at + 4].copy_from_slice(&rgba);
+                shaded += 1;
+            },
+        );
+        shaded
+    }
+
+    /// Random small and not so small triangles, everywhere in a band and across its
+    /// edges (the right column, the first and last rows), over random depths: the
+    /// same depth, colors and count as the scalar path, or `None` and nothing touched.
+    #[test]
+    fn small_triangles_give_the_scalar_bytes() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut unit = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
+        let (width, rows, y0) = (40u32, 32u32, 64u32);
+        let n = (width * rows) as usize;
+        let (mut taken, mut declined) = (0, 0);
+        for trial in 0..20000 {
+            let size = [1.5, 4.0, 9.0, 20.0][trial % 4];
+            let (cx, cy) = (unit() * 48.0 - 4.0, y0 as f32 + unit() * 40.0 - 4.0);
+            let v = [0; 3].map(|_| {
+                let mut p = [cx + unit() * size, cy + unit() * size];
+                if trial % 5 == 0 {
+                    // on the half-pixel grid: edges through pixel centers
+                    p = p.map(|c| (c * 2.0).round() / 2.0);
+                }
+                WindowVertex::new(p[0], p[1], unit(), 0.5 + unit())
+            });
+            let Some(s) = setup(&v) else { continue };
+            let depth0: Vec<u32> = (0..n)
+                .map(|i| match i % 3 {
+                    0 => crate::render::raster::DEPTH_MAX,
+                    _ => quantize_depth(unit()),
+                })
+                .collect();
+            let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
+            let shades: Vec<Vec<f32>> = (0..3)
+                .map(|_| (0..14).map(|_| unit() * 1.2 - 0.1).collect())
+                .collect();
+            let paint = match trial % 2 {
+                0 => Paint::Flat([1, 2, 3, 4]),
+                _ => Paint::Gouraud {
+                    vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
+                    at: [0, 7][trial / 2 % 2],
+                },
+            };
+            let (mut d1, mut c1) = (depth0.clone(), color0.clone());
+            let (mut d2, mut c2) = (depth0.clone(), color0.clone());
+            let band = |depth, color| Band {
+                depth,
+                color,
+                width,
+                y0,
+                rows,
+            };
+            let want = reference(&s, &mut band(&mut d1, &mut c1), paint);
+            // SAFETY: AVX2 checked above.
+            match unsafe { draw(&s, &mut band(&mut d2, &mut c2), paint) } {
+                Some(got) => {
+                    taken += 1;
+                    assert_eq!(got, want, "trial {trial}: count");
+                    assert!(d1 == d2, "trial {trial}: depth");
+                    assert!(c1 == c2, "trial {trial}: color");
+                }
+                None => {
+                    declined += 1;
+                    assert!(d2 == depth0 && c2 == color0, "trial {trial}: touched");
+                }
+            }
+        }
+        assert!(
+            taken > 8000 && declined > 1000,
+            "{taken} taken, {declined} declined"
+        );
+    }
+}
