@@ -946,7 +946,7 @@ fn prepare_chunk(
         };
         let unclipped = idx.iter().all(|&i| verts.v[i].inside);
         let emit =
-            |sub: Result<[u32; 3], [&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
+            |clipped: Option<[&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
                 if !win.iter().all(|v| v.inv_w > 0.0) {
                     return;
                 }
@@ -974,9 +974,12 @@ fn prepare_chunk(
                 for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
                     out.bins[band as usize].push(index);
                 }
-                let corners = match sub {
-                    Ok(ids) => Corners::Vertices(ids),
-                    Err(clipped) => {
+                // (the corners are read from the mesh here, not passed in: a [u32; 3]
+                // argument went through the stack and stalled the load reading it
+                // back, a quarter of this stage on the 1M-triangle sphere)
+                let corners = match clipped {
+                    None => Corners::Vertices(*tri),
+                    Some(clipped) => {
                         let at = out.varyings.len() as u32;
                         for v in clipped {
                             out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
@@ -994,7 +997,7 @@ fn prepare_chunk(
                 });
             };
         if unclipped {
-            emit(Ok(*tri), idx.map(|i| verts.v[i].window()), out);
+            emit(None, idx.map(|i| verts.v[i].window()), out);
             continue;
         }
         let input =
@@ -1003,7 +1006,7 @@ fn prepare_chunk(
         for k in 1..poly.len().saturating_sub(1) {
             let sub = [&poly[0], &poly[k], &poly[k + 1]];
             let win = sub.map(|v| window_vertex(v.pos_clip, t.half_w, t.half_h, h));
-            emit(Err(sub), win, out);
+            emit(Some(sub), win, out);
         }
     }
 }
