@@ -502,6 +502,7 @@ enum Corners {
 }
 
 /// A clipped, snapped, visible triangle with what its fragments need.
+#[derive(Clone, Copy)]
 struct Prepared {
     setup: raster::Setup,
     corners: Corners,
@@ -512,14 +513,57 @@ struct Prepared {
 }
 
 /// The visible triangles of a run of consecutive input triangles.
+///
+/// A bin entry names an unclipped triangle by its index among the chunk's input
+/// triangles (the raster stage sets it up again from its three vertices: cheaper
+/// than writing and reading back an 88-byte [`Prepared`] for each of a dense mesh's
+/// million triangles), or, with [`CLIPPED`] set, a triangle cut by clipping by its
+/// index in [`Chunk::clipped`].
 #[derive(Default)]
 struct Chunk {
-    triangles: Vec<Prepared>,
+    /// The index of the chunk's first triangle in the mesh.
+    first: usize,
+    /// The pieces of clipped triangles.
+    clipped: Vec<Prepared>,
     /// The varyings of clipped triangles' new vertices.
     varyings: Vec<f32>,
+    /// The flat modes: the color of each input triangle (of the face it shows).
+    flat: Vec<[u8; 4]>,
     /// For each band of rows, the chunk's triangles that touch it, in order.
     bins: Vec<Vec<u32>>,
     stats: Stats,
+}
+
+/// The bin entry flag of a clipped triangle (see [`Chunk`]).
+const CLIPPED: u32 = 1 << 31;
+
+impl Chunk {
+    /// The triangle a bin entry names, set up as the primitive stage set it up (the
+    /// same function of the same vertices); `None` never happens for an entry the
+    /// primitive stage wrote, but costs nothing to handle.
+    #[inline(always)]
+    fn triangle(
+        &self,
+        entry: u32,
+        object: &Object,
+        verts: &Vertices,
+        two_side: bool,
+    ) -> Option<Prepared> {
+        if entry & CLIPPED != 0 {
+            return self.clipped.get((entry & !CLIPPED) as usize).copied();
+        }
+        let k = entry as usize;
+        let ids = *object.mesh.triangles.get(self.first + k)?;
+        let win = ids.map(|i| verts.v[i as usize].window());
+        let setup = setup(&win)?;
+        Some(Prepared {
+            setup,
+            corners: Corners::Vertices(ids),
+            flat_rgba: self.flat.get(k).copied().unwrap_or([0; 4]),
+            // `setup` swaps corners 1 and 2 of a clockwise (back-facing) triangle
+            back_lit: two_side && setup.order[1] == 2,
+        })
+    }
 }
 
 /// An object after the vertex and primitive stages: chunks in submission order.
@@ -527,6 +571,8 @@ struct PreparedObject {
     chunks: Vec<Chunk>,
     verts: Vertices,
     n_varyings: usize,
+    /// Two-sided lighting (back faces lit with the back material).
+    two_side: bool,
     /// The object's optics (beyond OpenGL), `None` for plain GL lighting.
     surface: Option<SurfaceShader>,
 }
@@ -853,7 +899,9 @@ fn prepare_object(
     chunks
         .par_iter_mut()
         .zip(mesh.triangles.par_chunks(CHUNK_TRIANGLES))
-        .for_each(|(chunk, tris)| {
+        .enumerate()
+        .for_each(|(c, (chunk, tris))| {
+            chunk.first = c * CHUNK_TRIANGLES;
             prepare_chunk(
                 chunk,
                 tris,
@@ -872,6 +920,7 @@ fn prepare_object(
         chunks,
         verts,
         n_varyings,
+        two_side,
         surface,
     }
 }
@@ -893,8 +942,9 @@ fn prepare_chunk(
 ) {
     let h = t.height;
     // reuse the chunk's arrays from the last frame
-    out.triangles.clear();
+    out.clipped.clear();
     out.varyings.clear();
+    out.flat.clear();
     let n_bands = h.div_ceil(BAND_ROWS) as usize;
     out.bins.truncate(n_bands);
     out.bins.resize_with(n_bands, Vec::new);
@@ -945,57 +995,58 @@ fn prepare_chunk(
             ),
         };
         let unclipped = idx.iter().all(|&i| verts.v[i].inside);
-        let emit =
-            |clipped: Option<[&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
-                if !win.iter().all(|v| v.inv_w > 0.0) {
-                    return;
-                }
-                let Some(front_facing) = facing(&win) else {
-                    return;
-                };
-                let culled = match object.cull {
-                    Cull::None => false,
-                    Cull::Back => !front_facing,
-                    Cull::Front => front_facing,
-                };
-                if culled {
-                    out.stats.culled += 1;
-                    return;
-                }
-                let Some(s) = setup(&win) else { return };
-                let Some((y0, y1)) = raster::row_span(&s, h) else {
-                    return;
-                };
-                if !raster::spans_a_column(&s, t.width) {
-                    return;
-                }
-                let back_lit = two_side && !front_facing;
-                let index = out.triangles.len() as u32;
-                for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-                    out.bins[band as usize].push(index);
-                }
-                // (the corners are read from the mesh here, not passed in: a [u32; 3]
-                // argument went through the stack and stalled the load reading it
-                // back, a quarter of this stage on the 1M-triangle sphere)
-                let corners = match clipped {
-                    None => Corners::Vertices(*tri),
-                    Some(clipped) => {
-                        let at = out.varyings.len() as u32;
-                        for v in clipped {
-                            out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
-                        }
-                        Corners::Clipped(at)
-                    }
-                };
-                out.triangles.push(Prepared {
-                    setup: s,
-                    corners,
-                    flat_rgba: flat
-                        .map(|(f, b)| to_rgba8(if back_lit { b } else { f }.color()))
-                        .unwrap_or([0; 4]),
-                    back_lit,
-                });
+        let emit = |clipped: Option<[&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
+            if !win.iter().all(|v| v.inv_w > 0.0) {
+                return;
+            }
+            let Some(front_facing) = facing(&win) else {
+                return;
             };
+            let culled = match object.cull {
+                Cull::None => false,
+                Cull::Back => !front_facing,
+                Cull::Front => front_facing,
+            };
+            if culled {
+                out.stats.culled += 1;
+                return;
+            }
+            let Some(s) = setup(&win) else { return };
+            let Some((y0, y1)) = raster::row_span(&s, h) else {
+                return;
+            };
+            if !raster::spans_a_column(&s, t.width) {
+                return;
+            }
+            let back_lit = two_side && !front_facing;
+            let flat_rgba = flat
+                .map(|(f, b)| to_rgba8(if back_lit { b } else { f }.color()))
+                .unwrap_or([0; 4]);
+            let entry = match clipped {
+                None => k as u32,
+                Some(_) => CLIPPED | out.clipped.len() as u32,
+            };
+            for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
+                out.bins[band as usize].push(entry);
+            }
+            let Some(clipped) = clipped else {
+                if flat.is_some() {
+                    out.flat.resize(k, [0; 4]);
+                    out.flat.push(flat_rgba);
+                }
+                return;
+            };
+            let at = out.varyings.len() as u32;
+            for v in clipped {
+                out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
+            }
+            out.clipped.push(Prepared {
+                setup: s,
+                corners: Corners::Clipped(at),
+                flat_rgba,
+                back_lit,
+            });
+        };
         if unclipped {
             emit(None, idx.map(|i| verts.v[i].window()), out);
             continue;
@@ -1206,13 +1257,17 @@ fn draw_prepared(
         let mut shaded = 0;
         // Phong fragments of this band's triangles, shaded a batch at a time
         let mut phong = phong_width.map(fast::Fragments::new);
-        for (chunk, (i, &t)) in prepared
+        for (chunk, (i, &entry)) in prepared
             .chunks
             .iter()
             .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
         {
-            prefetch_ahead(prepared, chunk, &chunk.bins[b], i);
-            let tri = &chunk.triangles[t as usize];
+            prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
+            let Some(tri) = chunk.triangle(entry, object, &prepared.verts, prepared.two_side)
+            else {
+                continue;
+            };
+            let tri = &tri;
             #[cfg(target_arch = "x86_64")]
             if small_simd && (flat || gouraud_simd) {
                 let paint = if flat {
@@ -1377,12 +1432,19 @@ fn corner_varyings<'a>(
 /// Gouraud fragments are shaded in SIMD batches.
 const GOURAUD_BATCH_AREA2: i64 = 2 * 16 * raster::ONE * raster::ONE;
 
-/// Asks the cache for what the band loop will read soon: the triangle 8 places on
-/// in the band's bin, and the corner varyings of the one 4 places on (whose
-/// `Prepared` was asked for 4 triangles ago). Small triangles scattered over a big
-/// mesh (the bunny) otherwise wait on memory for every one.
+/// Asks the cache for what the band loop will read soon: the corners of the
+/// triangle 8 places on in the band's bin, and the vertices and corner varyings of
+/// the one 4 places on (whose corners were asked for 4 triangles ago). Small
+/// triangles scattered over a big mesh (the bunny) otherwise wait on memory for
+/// every one.
 #[inline(always)]
-fn prefetch_ahead(prepared: &PreparedObject, chunk: &Chunk, bin: &[u32], i: usize) {
+fn prefetch_ahead(
+    prepared: &PreparedObject,
+    object: &Object,
+    chunk: &Chunk,
+    bin: &[u32],
+    i: usize,
+) {
     #[inline(always)]
     fn prefetch<T: ?Sized>(p: &T) {
         #[cfg(target_arch = "x86_64")]
@@ -1395,23 +1457,52 @@ fn prefetch_ahead(prepared: &PreparedObject, chunk: &Chunk, bin: &[u32], i: usiz
         #[cfg(not(target_arch = "x86_64"))]
         let _ = p;
     }
-    if let Some(&t) = bin.get(i + 8) {
-        prefetch(&chunk.triangles[t as usize]);
+    let triangles = &object.mesh.triangles;
+    let corners = |entry: u32| match entry & CLIPPED {
+        0 => triangles.get(chunk.first + entry as usize),
+        _ => None,
+    };
+    match bin.get(i + 8) {
+        Some(&e) if e & CLIPPED != 0 => {
+            if let Some(p) = chunk.clipped.get((e & !CLIPPED) as usize) {
+                prefetch(p);
+            }
+        }
+        Some(&e) => {
+            if let Some(c) = corners(e) {
+                prefetch(c);
+            }
+        }
+        None => {}
     }
-    if prepared.n_varyings == 0 {
-        return;
-    }
-    if let Some(&t) = bin.get(i + 4) {
-        match chunk.triangles[t as usize].corners {
-            Corners::Vertices(ids) => {
-                for id in ids {
-                    let at = id as usize * prepared.n_varyings;
-                    if let Some(v) = prepared.verts.varyings.get(at) {
-                        prefetch(v);
-                    }
+    let Some(&e) = bin.get(i + 4) else { return };
+    match corners(e) {
+        Some(ids) => {
+            for &id in ids {
+                if let Some(v) = prepared.verts.v.get(id as usize) {
+                    prefetch(v);
+                }
+                let at = id as usize * prepared.n_varyings;
+                if let Some(v) = prepared
+                    .verts
+                    .varyings
+                    .get(at)
+                    .filter(|_| prepared.n_varyings > 0)
+                {
+                    prefetch(v);
                 }
             }
-            Corners::Clipped(at) => prefetch(&chunk.varyings[at as usize..]),
+        }
+        None => {
+            if let Some(Corners::Clipped(at)) = chunk
+                .clipped
+                .get((e & !CLIPPED) as usize)
+                .map(|p| p.corners)
+            {
+                if let Some(v) = chunk.varyings.get(at as usize) {
+                    prefetch(v);
+                }
+            }
         }
     }
 }
