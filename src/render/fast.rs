@@ -744,6 +744,55 @@ pub(crate) unsafe fn shade_8(
     })
 }
 
+/// [`shade_8`] as RGBA8: `to_rgba8(shade(..).color())` at eight points.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`Width`] has it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn shade_8_rgba(
+    material: &Material,
+    lighting: &Lighting,
+    pos: &[glam::Vec3; 8],
+    normal: &[glam::Vec3; 8],
+) -> [[u8; 4]; 8] {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::Real;
+    use std::arch::x86_64::*;
+    let p = lanes_v3(|k| pos[k]);
+    let n = lanes_v3(|k| normal[k]);
+    let s = shade_lanes::<F32x8>(material, lighting, p, n);
+    // Shade::color: the sum clamped; alpha is the primary's
+    let c = s.primary.add(s.secondary).clamp01();
+    let rgba = pack_rgba(c.x, c.y, c.z, F32x8::splat(s.alpha));
+    let mut out = [0u32; 8];
+    _mm256_storeu_si256(out.as_mut_ptr().cast(), rgba);
+    out.map(u32::to_ne_bytes)
+}
+
+/// Four channels to RGBA8 in memory order, each as `to_rgba8` quantizes: clamped
+/// (NaN to 0), times 255, rounded to nearest even.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn pack_rgba(
+    r: crate::lanes::avx2::F32x8,
+    g: crate::lanes::avx2::F32x8,
+    b: crate::lanes::avx2::F32x8,
+    a: crate::lanes::avx2::F32x8,
+) -> std::arch::x86_64::__m256i {
+    use crate::lanes::avx2::F32x8;
+    use crate::lanes::Real;
+    use std::arch::x86_64::*;
+    let q = |x: F32x8| {
+        let v = (x.max(F32x8::splat(0.0)).min(F32x8::splat(1.0)) * F32x8::splat(255.0)).round();
+        _mm256_cvttps_epi32(v.0)
+    };
+    let rg = _mm256_or_si256(q(r), _mm256_slli_epi32::<8>(q(g)));
+    let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(q(b)), _mm256_slli_epi32::<24>(q(a)));
+    _mm256_or_si256(rg, ba)
+}
+
 /// Gouraud fragments eight at a time: the interpolated primary and secondary colors,
 /// summed and clamped, as `Shade::weighted(..).color()` and `to_rgba8` do one at a
 /// time. `at` is the offset of the colors in the varyings (front or back).
@@ -782,7 +831,6 @@ pub unsafe fn gouraud_rgba(
 ) -> std::arch::x86_64::__m256i {
     use crate::lanes::avx2::F32x8;
     use crate::lanes::{Real, V3};
-    use std::arch::x86_64::*;
     let interp = |i: usize| {
         F32x8::splat(vary[0][at + i]) * w[0]
             + F32x8::splat(vary[1][at + i]) * w[1]
@@ -792,14 +840,7 @@ pub unsafe fn gouraud_rgba(
     let alpha = interp(3);
     let secondary = V3::new(interp(4), interp(5), interp(6));
     let c = primary.add(secondary).clamp01();
-    let q = |x: F32x8| {
-        let v = (x.max(F32x8::splat(0.0)).min(F32x8::splat(1.0)) * F32x8::splat(255.0)).round();
-        _mm256_cvttps_epi32(v.0)
-    };
-    let (r, g, b, a) = (q(c.x), q(c.y), q(c.z), q(alpha));
-    let rg = _mm256_or_si256(r, _mm256_slli_epi32::<8>(g));
-    let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(b), _mm256_slli_epi32::<24>(a));
-    _mm256_or_si256(rg, ba)
+    pack_rgba(c.x, c.y, c.z, alpha)
 }
 
 #[cfg(test)]

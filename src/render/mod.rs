@@ -983,7 +983,7 @@ fn prepare_chunk(
         }
         let flat = match flat_simd {
             true => Some(flat_block[k % FLAT_BLOCK]),
-            false => flat_colors(
+            false => flat_rgba(
                 object,
                 &object.mesh,
                 &idx,
@@ -994,7 +994,50 @@ fn prepare_chunk(
                 surface,
             ),
         };
-        let unclipped = idx.iter().all(|&i| verts.v[i].inside);
+        let corner = idx.map(|i| &verts.v[i]);
+        if corner.iter().all(|v| v.inside) {
+            // What `emit` does with an unclipped triangle, on its integer corners
+            // (no setup: the raster stage makes it): the same tests in the same
+            // order, so the same triangles are binned.
+            let [a, b, c] = corner;
+            if !(a.inv_w > 0.0 && b.inv_w > 0.0 && c.inv_w > 0.0) {
+                continue;
+            }
+            let area = (b.fx as i64 - a.fx as i64) * (c.fy as i64 - a.fy as i64)
+                - (c.fx as i64 - a.fx as i64) * (b.fy as i64 - a.fy as i64);
+            if area == 0 {
+                continue;
+            }
+            let front_facing = area > 0;
+            let culled = match object.cull {
+                Cull::None => false,
+                Cull::Back => !front_facing,
+                Cull::Front => front_facing,
+            };
+            if culled {
+                out.stats.culled += 1;
+                continue;
+            }
+            // raster::row_span and raster::spans_a_column
+            let span = |p: i32, q: i32, r: i32, size: u32| {
+                let lo = raster::first_center(p.min(q).min(r) as i64).max(0);
+                let hi = (raster::last_center(p.max(q).max(r) as i64) + 1).min(size as i64);
+                (lo as u32, hi as u32, lo < hi)
+            };
+            let (y0, y1, rows) = span(a.fy, b.fy, c.fy, h);
+            let (_, _, columns) = span(a.fx, b.fx, c.fx, t.width);
+            if !(rows && columns) {
+                continue;
+            }
+            if let Some((f, b)) = flat {
+                out.flat.resize(k, [0; 4]);
+                out.flat.push(if two_side && !front_facing { b } else { f });
+            }
+            for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
+                out.bins[band as usize].push(k as u32);
+            }
+            continue;
+        }
         let emit = |clipped: Option<[&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
             if !win.iter().all(|v| v.inv_w > 0.0) {
                 return;
@@ -1020,7 +1063,7 @@ fn prepare_chunk(
             }
             let back_lit = two_side && !front_facing;
             let flat_rgba = flat
-                .map(|(f, b)| to_rgba8(if back_lit { b } else { f }.color()))
+                .map(|(f, b)| if back_lit { b } else { f })
                 .unwrap_or([0; 4]);
             let entry = match clipped {
                 None => k as u32,
@@ -1047,10 +1090,6 @@ fn prepare_chunk(
                 back_lit,
             });
         };
-        if unclipped {
-            emit(None, idx.map(|i| verts.v[i].window()), out);
-            continue;
-        }
         let input =
             idx.map(|i| verts.clip_vertex(i, clip_position(&t.mvp, object.mesh.positions[i])));
         clip_triangle(&input, t.guard, n_varyings, &mut poly);
@@ -1151,7 +1190,7 @@ fn flat_colors_simd(
     normal_matrix: &Mat3,
     lighting: &Lighting,
     two_side: bool,
-    out: &mut Vec<(Shade, Shade)>,
+    out: &mut Vec<([u8; 4], [u8; 4])>,
 ) {
     let input = |t: &[u32; 3]| {
         let idx = t.map(|i| i as usize);
@@ -1164,11 +1203,11 @@ fn flat_colors_simd(
         let pos: [Vec3; 8] = std::array::from_fn(|k| inputs[k].0);
         let n: [Vec3; 8] = std::array::from_fn(|k| inputs[k].1);
         // SAFETY: only called when a `fast::Width` was detected (AVX2).
-        let front = unsafe { fast::shade_8(&object.material, lighting, &pos, &n) };
+        let front = unsafe { fast::shade_8_rgba(&object.material, lighting, &pos, &n) };
         let back = if two_side {
             let neg: [Vec3; 8] = std::array::from_fn(|k| -n[k]);
             // SAFETY: as above.
-            unsafe { fast::shade_8(&object.back_material, lighting, &pos, &neg) }
+            unsafe { fast::shade_8_rgba(&object.back_material, lighting, &pos, &neg) }
         } else {
             front
         };
@@ -1181,8 +1220,34 @@ fn flat_colors_simd(
         } else {
             front
         };
-        out.push((front, back));
+        out.push((to_rgba8(front.color()), to_rgba8(back.color())));
     }
+}
+
+/// [`flat_colors`] as RGBA8.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn flat_rgba(
+    object: &Object,
+    mesh: &crate::mesh::Mesh,
+    idx: &[usize; 3],
+    verts: &Vertices,
+    normal_matrix: &Mat3,
+    lighting: &Lighting,
+    two_side: bool,
+    surface: Option<&SurfaceShader>,
+) -> Option<([u8; 4], [u8; 4])> {
+    let (f, b) = flat_colors(
+        object,
+        mesh,
+        idx,
+        verts,
+        normal_matrix,
+        lighting,
+        two_side,
+        surface,
+    )?;
+    Some((to_rgba8(f.color()), to_rgba8(b.color())))
 }
 
 /// One color per polygon for the flat modes: (front, back).

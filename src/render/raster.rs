@@ -200,13 +200,13 @@ pub fn spans_a_column(s: &Setup, width: u32) -> bool {
 
 /// The first pixel whose center is at or after the fixed-point coordinate `m`.
 #[inline]
-fn first_center(m: i64) -> i64 {
+pub(crate) fn first_center(m: i64) -> i64 {
     (m - ONE / 2 + ONE - 1).div_euclid(ONE)
 }
 
 /// The last pixel whose center is at or before `m`.
 #[inline]
-fn last_center(m: i64) -> i64 {
+pub(crate) fn last_center(m: i64) -> i64 {
     (m - ONE / 2).div_euclid(ONE)
 }
 
