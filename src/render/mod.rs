@@ -554,8 +554,7 @@ impl Chunk {
         }
         let k = entry as usize;
         let ids = *object.mesh.triangles.get(self.first + k)?;
-        let win = ids.map(|i| verts.v[i as usize].window());
-        let setup = setup(&win)?;
+        let setup = setup_corners(ids.map(|i| &verts.v[i as usize]))?;
         Some(Prepared {
             setup,
             corners: Corners::Vertices(ids),
@@ -596,6 +595,7 @@ pub(crate) struct VertexOut {
 }
 
 impl VertexOut {
+    #[cfg(test)]
     fn window(&self) -> WindowVertex {
         WindowVertex {
             fx: self.fx as i64,
@@ -604,6 +604,28 @@ impl VertexOut {
             inv_w: self.inv_w,
         }
     }
+}
+
+/// `raster::setup` of three unclipped vertices, on their 32-bit corners: the same
+/// Setup without widening them to a [`WindowVertex`] and narrowing them back.
+#[inline(always)]
+fn setup_corners([a, b, c]: [&VertexOut; 3]) -> Option<raster::Setup> {
+    let area = (b.fx as i64 - a.fx as i64) * (c.fy as i64 - a.fy as i64)
+        - (c.fx as i64 - a.fx as i64) * (b.fy as i64 - a.fy as i64);
+    // clockwise: corners 1 and 2 swapped, as `raster::setup` does
+    let (b, c, order) = match area.cmp(&0) {
+        std::cmp::Ordering::Equal => return None,
+        std::cmp::Ordering::Greater => (b, c, [0, 1, 2]),
+        std::cmp::Ordering::Less => (c, b, [0, 2, 1]),
+    };
+    Some(raster::Setup {
+        fx: [a.fx, b.fx, c.fx],
+        fy: [a.fy, b.fy, c.fy],
+        area2: area.abs(),
+        z: [a.z, b.z, c.z],
+        inv_w: [a.inv_w, b.inv_w, c.inv_w],
+        order,
+    })
 }
 
 /// A vertex's clip-space position (the vertex stage's and the clipper's, the same
@@ -1633,6 +1655,40 @@ fn fragment_color(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn setup_corners_is_raster_setup() {
+        let mut seed = 0x51ed_270b_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for trial in 0..20000 {
+            // small, huge and degenerate triangles (a shared coordinate now and then)
+            let range = [1 << 10, 1 << 30][trial % 2];
+            let mut coord = || (next() % range) as i32 - (range / 2) as i32;
+            let mut v: [VertexOut; 3] = std::array::from_fn(|k| VertexOut {
+                fx: coord(),
+                fy: coord(),
+                z: k as f32 * 0.25,
+                inv_w: 1.0 + k as f32,
+                finite: true,
+                inside: true,
+            });
+            if trial % 7 == 0 {
+                v[2].fx = v[0].fx;
+                v[2].fy = v[1].fy;
+            }
+            if trial % 11 == 0 {
+                v[1] = v[0];
+            }
+            let want = raster::setup(&v.map(|v| v.window()));
+            let got = setup_corners([&v[0], &v[1], &v[2]]);
+            assert_eq!(format!("{got:?}"), format!("{want:?}"), "trial {trial}");
+        }
+    }
 
     #[test]
     fn the_fma_viewport_map_gives_the_library_bits() {

@@ -114,37 +114,39 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         // covered where all three biased edge values are >= 0: no sign bit in their or
         let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
         let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
-        if _mm256_testz_si256(covered, covered) == 0 {
-            let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
-            let zw = _mm256_add_ps(
-                _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
-                _mm256_mul_ps(b[2], z[2]),
-            );
-            let q = quantize_depth(zw);
-            let at = (j - band.y0 as i64) as usize * width + x_start as usize;
-            // SAFETY: `at + 8 <= depth.len()` (checked above for the last row).
-            let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
-            let old = _mm256_maskload_epi32(dp, covered);
-            // depths are below 2^24: the signed compare is the unsigned one
-            let pass = _mm256_and_si256(covered, _mm256_cmpgt_epi32(old, q));
-            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
-            if bits != 0 {
-                _mm256_maskstore_epi32(dp, pass, q);
-                let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
-                // SAFETY: `(row + x_start + 8) * 4 <= color.len()` (checked above
-                // for the first row, the last in memory).
-                let cp = band.color.as_mut_ptr().add((row + x_start as usize) * 4) as *mut i32;
-                let rgba = match paint {
-                    Paint::Flat(c) => _mm256_set1_epi32(i32::from_ne_bytes(c)),
-                    Paint::Gouraud { vary, at } => {
-                        let w = weights(s, b);
-                        super::fast::gouraud_rgba(w, &vary, at)
-                    }
-                };
-                _mm256_maskstore_epi32(cp, pass, rgba);
-                shaded += bits.count_ones() as u64;
+        // No branch on the coverage or the depth test: for triangles of a pixel or
+        // two they are coin flips, and a mispredicted branch costs more than the
+        // masked loads and stores it would skip.
+        let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
+        let zw = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
+            _mm256_mul_ps(b[2], z[2]),
+        );
+        let q = quantize_depth(zw);
+        let at = (j - band.y0 as i64) as usize * width + x_start as usize;
+        // SAFETY: `at + 8 <= depth.len()` (checked above for the last row).
+        let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
+        let old = _mm256_maskload_epi32(dp, covered);
+        // depths are below 2^24: the signed compare is the unsigned one
+        let pass = _mm256_and_si256(covered, _mm256_cmpgt_epi32(old, q));
+        _mm256_maskstore_epi32(dp, pass, q);
+        let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
+        // SAFETY: `(row + x_start + 8) * 4 <= color.len()` (checked above for the
+        // first row, the last in memory).
+        let cp = band.color.as_mut_ptr().add((row + x_start as usize) * 4) as *mut i32;
+        let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
+        match paint {
+            Paint::Flat(c) => {
+                _mm256_maskstore_epi32(cp, pass, _mm256_set1_epi32(i32::from_ne_bytes(c)))
             }
+            // (the Gouraud color is worth a branch)
+            Paint::Gouraud { vary, at } if bits != 0 => {
+                let rgba = super::fast::gouraud_rgba(weights(s, b), &vary, at);
+                _mm256_maskstore_epi32(cp, pass, rgba);
+            }
+            Paint::Gouraud { .. } => {}
         }
+        shaded += bits.count_ones() as u64;
         for k in 0..3 {
             let dy = _mm256_set1_epi32(step_y[k]);
             e[k] = _mm256_add_epi32(e[k], dy);
