@@ -1333,158 +1333,24 @@ fn draw_prepared(
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
-    // Band b holds GL rows [32 b, 32 b + rows): depth in GL order, color in image
-    // order (so the band's color rows run from GL row y0 + rows - 1 down to y0).
+    let ctx = BandContext {
+        prepared,
+        object,
+        lighting,
+        width,
+        phong_width,
+        batched_gouraud,
+        flat,
+        small_simd,
+        gouraud_simd,
+    };
     let band = |(b, (color, depth)): (usize, (&mut [u8], &mut [u32]))| -> u64 {
-        let y0 = b as u32 * BAND_ROWS;
-        let rows = (depth.len() / width) as u32;
-        let rect = [0, y0, width as u32, y0 + rows];
-        let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
-        let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
-        let mut shaded = 0;
-        // Phong fragments of this band's triangles, shaded a batch at a time
-        let mut phong = phong_width.map(fast::Fragments::new);
-        for (chunk, (i, &entry)) in prepared
-            .chunks
-            .iter()
-            .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
-        {
-            prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
-            let Some(tri) = chunk.triangle(entry, object, &prepared.verts, prepared.two_side)
-            else {
-                continue;
-            };
-            let tri = &tri;
-            #[cfg(target_arch = "x86_64")]
-            if small_simd && (flat || gouraud_simd) {
-                let paint = if flat {
-                    small::Paint::Flat(tri.flat_rgba)
-                } else {
-                    small::Paint::Gouraud {
-                        vary: corner_varyings(prepared, chunk, tri),
-                        at: if tri.back_lit { BACK } else { PRIMARY },
-                    }
-                };
-                let mut target = small::Band {
-                    depth: &mut *depth,
-                    color: &mut *color,
-                    width: width as u32,
-                    y0,
-                    rows,
-                };
-                // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2).
-                if let Some(n) = unsafe { small::draw(&tri.setup, &mut target, paint) } {
-                    shaded += n;
-                    continue;
-                }
-            }
-            if flat {
-                // one color: write it in the depth test, no weights needed
-                raster::scan_tested(
-                    &tri.setup,
-                    rect,
-                    |x, y, z| {
-                        let d = &mut depth[depth_at(x, y)];
-                        if z < *d {
-                            *d = z;
-                            let c = color_at(x, y) * 4;
-                            color[c..c + 4].copy_from_slice(&tri.flat_rgba);
-                            shaded += 1;
-                        }
-                        false
-                    },
-                    |_| {},
-                );
-                continue;
-            }
-            let vary = corner_varyings(prepared, chunk, tri);
-            if let Some(batch) = phong.as_mut() {
-                batch.set_back_lit(tri.back_lit, object, lighting, color);
-                let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
-                let t = fast::PhongTriangle {
-                    setup: &tri.setup,
-                    inv_area: raster::inv_area(&tri.setup),
-                    pos: corners(POS_EYE),
-                    normal: corners(NORMAL_EYE),
-                };
-                raster::scan_runs(&tri.setup, rect, |run| {
-                    let row = (run.y - y0) as usize * width;
-                    let depth_row = &mut depth[row..row + width];
-                    let color_row = color_at(0, run.y);
-                    // a row a register at a time where it is long enough
-                    if run.hi - run.lo >= fast::MIN_SIMD_RUN {
-                        if let Some(n) =
-                            batch.push_run(&t, run, depth_row, color_row, object, lighting, color)
-                        {
-                            shaded += n;
-                            return;
-                        }
-                    }
-                    let (p, n) = (&t.pos, &t.normal);
-                    let test = |x: u32, _: u32, z: u32| {
-                        let d = &mut depth_row[x as usize];
-                        let pass = z < *d;
-                        if pass {
-                            *d = z;
-                        }
-                        pass
-                    };
-                    raster::scan_run(&tri.setup, t.inv_area, run, test, |f| {
-                        // interpolated as `fragment_color` does (normalized in the batch)
-                        let w = &f.weights;
-                        let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
-                        let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
-                        let at = color_row + f.x as usize;
-                        batch.push(at, pos_eye, normal, object, lighting, color);
-                        shaded += 1;
-                    });
-                });
-                continue;
-            }
-            let mut test = |x: u32, y: u32, z: u32| {
-                let d = &mut depth[depth_at(x, y)];
-                let pass = z < *d;
-                if pass {
-                    *d = z;
-                }
-                pass
-            };
-            #[cfg(target_arch = "x86_64")]
-            // Triangles of a few pixels take the one-at-a-time path: a batch's setup
-            // and eight lanes cost more than the two or three fragments they shade.
-            if batched_gouraud && tri.setup.area2 >= GOURAUD_BATCH_AREA2 {
-                let at = if tri.back_lit { BACK } else { PRIMARY };
-                let mut batch = fast::Batch::new();
-                raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-                    batch.push(color_at(f.x, f.y), &f.weights);
-                    shaded += 1;
-                    if batch.is_full() {
-                        // SAFETY: `batched_gouraud` implies a detected `fast::Width` (AVX2).
-                        unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
-                    }
-                });
-                // SAFETY: as above.
-                unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
-                continue;
-            }
-            raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-                let rgba = to_rgba8(fragment_color(
-                    object,
-                    lighting,
-                    prepared.surface.as_ref(),
-                    tri,
-                    &vary,
-                    &f.weights,
-                ));
-                let c = color_at(f.x, f.y) * 4;
-                color[c..c + 4].copy_from_slice(&rgba);
-                shaded += 1;
-            });
+        #[cfg(target_arch = "x86_64")]
+        if small_simd {
+            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2 and FMA).
+            return unsafe { draw_band_avx2(&ctx, b, color, depth) };
         }
-        if let Some(batch) = phong.as_mut() {
-            batch.flush(object, lighting, color);
-        }
-        shaded
+        draw_band(&ctx, b, color, depth)
     };
     let bands = frame
         .color
@@ -1496,6 +1362,198 @@ fn draw_prepared(
     } else {
         bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
     }
+}
+
+/// What every band of an object's draw needs (see [`draw_prepared`]).
+struct BandContext<'a> {
+    prepared: &'a PreparedObject,
+    object: &'a Object,
+    lighting: &'a Lighting,
+    width: usize,
+    phong_width: Option<fast::Width>,
+    batched_gouraud: bool,
+    flat: bool,
+    small_simd: bool,
+    gouraud_simd: bool,
+}
+
+/// [`draw_band`] compiled for AVX2 and FMA: the band loop with its scans and
+/// closures inlined and the SIMD kernels inlined into it. No result changes: Rust
+/// never fuses a multiply and an add by itself, and `mul_add` is one rounding
+/// either way.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (every [`fast::Width`] has them).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn draw_band_avx2(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -> u64 {
+    draw_band(ctx, b, color, depth)
+}
+
+/// Draws band `b` of the frame: GL rows [32 b, 32 b + rows), depth in GL order,
+/// color in image order (so the band's color rows run from GL row y0 + rows - 1
+/// down to y0). Returns the number of fragments shaded.
+#[inline(always)]
+fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -> u64 {
+    let BandContext {
+        prepared,
+        object,
+        lighting,
+        width,
+        phong_width,
+        batched_gouraud,
+        flat,
+        small_simd,
+        gouraud_simd,
+    } = *ctx;
+    let y0 = b as u32 * BAND_ROWS;
+    let rows = (depth.len() / width) as u32;
+    let rect = [0, y0, width as u32, y0 + rows];
+    let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
+    let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
+    let mut shaded = 0;
+    // Phong fragments of this band's triangles, shaded a batch at a time
+    let mut phong = phong_width.map(fast::Fragments::new);
+    for (chunk, (i, &entry)) in prepared
+        .chunks
+        .iter()
+        .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
+    {
+        prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
+        let Some(tri) = chunk.triangle(entry, object, &prepared.verts, prepared.two_side) else {
+            continue;
+        };
+        let tri = &tri;
+        #[cfg(target_arch = "x86_64")]
+        if small_simd && (flat || gouraud_simd) {
+            let paint = if flat {
+                small::Paint::Flat(tri.flat_rgba)
+            } else {
+                small::Paint::Gouraud {
+                    vary: corner_varyings(prepared, chunk, tri),
+                    at: if tri.back_lit { BACK } else { PRIMARY },
+                }
+            };
+            let mut target = small::Band {
+                depth: &mut *depth,
+                color: &mut *color,
+                width: width as u32,
+                y0,
+                rows,
+            };
+            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2).
+            if let Some(n) = unsafe { small::draw(&tri.setup, &mut target, paint) } {
+                shaded += n;
+                continue;
+            }
+        }
+        if flat {
+            // one color: write it in the depth test, no weights needed
+            raster::scan_tested(
+                &tri.setup,
+                rect,
+                |x, y, z| {
+                    let d = &mut depth[depth_at(x, y)];
+                    if z < *d {
+                        *d = z;
+                        let c = color_at(x, y) * 4;
+                        color[c..c + 4].copy_from_slice(&tri.flat_rgba);
+                        shaded += 1;
+                    }
+                    false
+                },
+                |_| {},
+            );
+            continue;
+        }
+        let vary = corner_varyings(prepared, chunk, tri);
+        if let Some(batch) = phong.as_mut() {
+            batch.set_back_lit(tri.back_lit, object, lighting, color);
+            let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
+            let t = fast::PhongTriangle {
+                setup: &tri.setup,
+                inv_area: raster::inv_area(&tri.setup),
+                pos: corners(POS_EYE),
+                normal: corners(NORMAL_EYE),
+            };
+            raster::scan_runs(&tri.setup, rect, |run| {
+                let row = (run.y - y0) as usize * width;
+                let depth_row = &mut depth[row..row + width];
+                let color_row = color_at(0, run.y);
+                // a row a register at a time where it is long enough
+                if run.hi - run.lo >= fast::MIN_SIMD_RUN {
+                    if let Some(n) =
+                        batch.push_run(&t, run, depth_row, color_row, object, lighting, color)
+                    {
+                        shaded += n;
+                        return;
+                    }
+                }
+                let (p, n) = (&t.pos, &t.normal);
+                let test = |x: u32, _: u32, z: u32| {
+                    let d = &mut depth_row[x as usize];
+                    let pass = z < *d;
+                    if pass {
+                        *d = z;
+                    }
+                    pass
+                };
+                raster::scan_run(&tri.setup, t.inv_area, run, test, |f| {
+                    // interpolated as `fragment_color` does (normalized in the batch)
+                    let w = &f.weights;
+                    let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
+                    let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
+                    let at = color_row + f.x as usize;
+                    batch.push(at, pos_eye, normal, object, lighting, color);
+                    shaded += 1;
+                });
+            });
+            continue;
+        }
+        let mut test = |x: u32, y: u32, z: u32| {
+            let d = &mut depth[depth_at(x, y)];
+            let pass = z < *d;
+            if pass {
+                *d = z;
+            }
+            pass
+        };
+        #[cfg(target_arch = "x86_64")]
+        // Triangles of a few pixels take the one-at-a-time path: a batch's setup
+        // and eight lanes cost more than the two or three fragments they shade.
+        if batched_gouraud && tri.setup.area2 >= GOURAUD_BATCH_AREA2 {
+            let at = if tri.back_lit { BACK } else { PRIMARY };
+            let mut batch = fast::Batch::new();
+            raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+                batch.push(color_at(f.x, f.y), &f.weights);
+                shaded += 1;
+                if batch.is_full() {
+                    // SAFETY: `batched_gouraud` implies a detected `fast::Width` (AVX2).
+                    unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
+                }
+            });
+            // SAFETY: as above.
+            unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
+            continue;
+        }
+        raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+            let rgba = to_rgba8(fragment_color(
+                object,
+                lighting,
+                prepared.surface.as_ref(),
+                tri,
+                &vary,
+                &f.weights,
+            ));
+            let c = color_at(f.x, f.y) * 4;
+            color[c..c + 4].copy_from_slice(&rgba);
+            shaded += 1;
+        });
+    }
+    if let Some(batch) = phong.as_mut() {
+        batch.flush(object, lighting, color);
+    }
+    shaded
 }
 
 /// The varyings of a prepared triangle's three corners (original vertex order).
