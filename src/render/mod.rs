@@ -16,6 +16,7 @@ pub mod clip;
 pub mod fast;
 pub mod raster;
 pub mod surface;
+mod vertex_fast;
 
 use crate::image::Image;
 use crate::lighting::{shade, Lighting, Material, Shade};
@@ -365,13 +366,12 @@ fn draw_scene(
         &view.as_mat4(),
         scene.specular,
     );
-    // the widest SIMD here, if any: all of `width` for the Phong fragments, and
-    // `simd` for the AVX2 vertex, flat and Gouraud paths (every `Width` has AVX2,
-    // so `simd` implies AVX2)
+    // the widest SIMD here, if any: all of `width` for the Phong fragments and the
+    // vertex stage, `width.is_some()` for the AVX2 flat and Gouraud paths (every
+    // `Width` has AVX2)
     let width = (!options.scalar_only)
         .then(|| fast::Width::detect(options.max_lanes))
         .flatten();
-    let simd = width.is_some();
     for object in &scene.objects {
         let prepared = prepare_object(
             scene,
@@ -379,7 +379,7 @@ fn draw_scene(
             &view,
             &proj,
             &lighting,
-            simd,
+            width,
             std::mem::take(scratch),
             times,
         );
@@ -535,6 +535,7 @@ struct PreparedObject {
 /// varyings are in [`Vertices::varyings`]; its clip position is computed again for
 /// the few triangles that need clipping ([`clip_position`]).
 #[derive(Clone, Copy, Default)]
+#[repr(C)] // the SIMD vertex stage writes it field by field (`vertex_fast`)
 pub(crate) struct VertexOut {
     /// The viewport-mapped, snapped position (meaningful where `inside`): the fields
     /// of a [`WindowVertex`], x and y narrowed (the guard band bounds them by 2^30).
@@ -645,12 +646,13 @@ fn vertex_stage(
     t: &Transforms,
     lighting: &Lighting,
     two_side: bool,
-    simd: bool,
+    width: Option<fast::Width>,
     surface: Option<(&SurfaceShader, Option<&[Vec3]>)>,
     stride: usize,
     scratch: (Vec<VertexOut>, Vec<f32>),
 ) -> Vertices {
     use rayon::prelude::*;
+    let simd = width.is_some();
     let mesh = &object.mesh;
     let (mut all, mut varyings) = scratch;
     // Optics (beyond OpenGL): the eye-space texture-coordinate tangents.
@@ -715,9 +717,40 @@ fn vertex_stage(
         (pos_eye, normal_eye)
     };
     let gouraud = object.shading == Shading::Gouraud && surface.is_none();
+    // The SIMD path, for plain GL objects (optics' shading and tangents stay scalar):
+    // the same bits as `one`, which does the group's last few vertices.
+    let kernel = width.filter(|_| surface.is_none()).and_then(|width| {
+        let output = match object.shading {
+            Shading::Gouraud => vertex_fast::Output::Lit { two_side },
+            Shading::Phong | Shading::Flat | Shading::FlatProvoking => {
+                vertex_fast::Output::EyeAndNormal
+            }
+        };
+        vertex_fast::Kernel::new(
+            width,
+            t,
+            object.normalize,
+            output,
+            &object.material,
+            &object.back_material,
+            lighting,
+            stride,
+        )
+    });
     vertex_groups(&mut all, &mut varyings, stride)
         .into_par_iter()
         .for_each(|(start, verts, vary)| {
+            let done = kernel.as_ref().map_or(0, |k| {
+                let end = start + verts.len();
+                k.run(
+                    &mesh.positions[start..end],
+                    &normals[start..end],
+                    verts,
+                    vary,
+                )
+            });
+            let (verts, vary) = (&mut verts[done..], &mut vary[done * stride..]);
+            let start = start + done;
             if gouraud {
                 // lit from the group's eye positions and normals, kept only here
                 let mut eye = Vec::with_capacity(verts.len());
@@ -787,11 +820,12 @@ fn prepare_object(
     view: &glam::DMat4,
     proj: &glam::DMat4,
     lighting: &Lighting,
-    simd: bool,
+    width: Option<fast::Width>,
     scratch: Scratch,
     times: &mut StageTimes,
 ) -> PreparedObject {
     use rayon::prelude::*;
+    let simd = width.is_some();
     let start = std::time::Instant::now();
     let Scratch {
         vertices,
@@ -839,7 +873,7 @@ fn prepare_object(
         &t,
         lighting,
         two_side,
-        simd,
+        width,
         surface.as_ref().map(|s| (s, tangents.as_deref())),
         n_varyings,
         (vertices, varyings),

@@ -1,0 +1,825 @@
+//! The vertex stage 16 vertices at a time with AVX-512F or 8 with AVX2 and FMA: the
+//! transform, the divide by w, the normal matrix and GL_NORMALIZE, the clip test,
+//! the viewport map and snapping, and for Gouraud the lighting
+//! ([`crate::lighting::shade_lanes`] on the same lanes), in the same IEEE operations
+//! as the scalar reference (the per-vertex closure in [`super::vertex_stage`]), so
+//! the bits are the same (the tests below compare them on edge cases).
+//!
+//! The scalar reference is bound by its divides and square root (four divides and a
+//! square root a vertex, one at a time) and by its branches; here they are a
+//! register's worth at once, and the records are written four fields at a time by
+//! 4x4 transposes.
+
+use super::fast::Width;
+use super::{Transforms, VertexOut};
+use crate::lanes::{Lanes, Real, V3};
+use crate::lighting::{Lighting, Material};
+use glam::Vec3;
+
+// The record layout the stores below write (`VertexOut` is `repr(C)`).
+const _: () = {
+    assert!(std::mem::size_of::<VertexOut>() == 20);
+    assert!(std::mem::offset_of!(VertexOut, fx) == 0);
+    assert!(std::mem::offset_of!(VertexOut, fy) == 4);
+    assert!(std::mem::offset_of!(VertexOut, z) == 8);
+    assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
+    assert!(std::mem::offset_of!(VertexOut, finite) == 16);
+    assert!(std::mem::offset_of!(VertexOut, inside) == 17);
+};
+
+/// What the SIMD vertex stage writes into the varyings besides the records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Output {
+    /// The eye-space position and normal at [`super::POS_EYE`] and
+    /// [`super::NORMAL_EYE`] (Phong and the flat modes).
+    EyeAndNormal,
+    /// Gouraud: the lit colors at [`super::PRIMARY`], and at [`super::BACK`] under
+    /// two-sided lighting.
+    Lit { two_side: bool },
+}
+
+/// The SIMD vertex stage of one object, for the vertices of a group.
+pub(super) struct Kernel<'a> {
+    width: Width,
+    t: &'a Transforms,
+    normalize: bool,
+    output: Output,
+    material: &'a Material,
+    back_material: &'a Material,
+    lighting: &'a Lighting,
+    stride: usize,
+}
+
+impl<'a> Kernel<'a> {
+    /// The kernel at `width`, or `None` where this CPU lacks FMA (every AVX-512F CPU
+    /// has it; AVX2 ones practically all) or the target is not x86-64.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        width: Width,
+        t: &'a Transforms,
+        normalize: bool,
+        output: Output,
+        material: &'a Material,
+        back_material: &'a Material,
+        lighting: &'a Lighting,
+        stride: usize,
+    ) -> Option<Kernel<'a>> {
+        let needs = match output {
+            Output::EyeAndNormal => super::NORMAL_EYE + 3,
+            Output::Lit { two_side: false } => super::PRIMARY + 7,
+            Output::Lit { two_side: true } => super::BACK + 7,
+        };
+        assert!(stride >= needs, "{stride} varyings cannot hold {output:?}");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") {
+            return Some(Kernel {
+                width,
+                t,
+                normalize,
+                output,
+                material,
+                back_material,
+                lighting,
+                stride,
+            });
+        }
+        let _ = (width, t, normalize, material, back_material, lighting);
+        None
+    }
+
+    /// Vertices `0..n` of the arrays, `n` the most lanes' multiple that all of them
+    /// hold (the caller does the rest with the scalar reference); returns `n`.
+    pub fn run(
+        &self,
+        positions: &[Vec3],
+        normals: &[Vec3],
+        out: &mut [VertexOut],
+        vary: &mut [f32],
+    ) -> usize {
+        let lanes = self.width.lanes();
+        let len = positions
+            .len()
+            .min(normals.len())
+            .min(out.len())
+            .min(vary.len() / self.stride);
+        let n = len / lanes * lanes;
+        #[cfg(target_arch = "x86_64")]
+        {
+            let (p, nrm) = (positions.as_ptr(), normals.as_ptr());
+            let (o, v) = (out.as_mut_ptr(), vary.as_mut_ptr());
+            // SAFETY: a `Width` proves AVX2 (8 lanes) or AVX-512F and AVX2 (16 lanes);
+            // `new` checked FMA. The arrays hold `n` vertices (`n * stride` floats).
+            unsafe {
+                match lanes {
+                    16 => avx512(self, p, nrm, o, v, n),
+                    _ => avx2(self, p, nrm, o, v, n),
+                }
+            }
+        }
+        n
+    }
+}
+
+/// # Safety
+/// AVX-512F, AVX2 and FMA; `n` vertices at each pointer, a multiple of 16.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn avx512(
+    k: &Kernel,
+    p: *const Vec3,
+    nrm: *const Vec3,
+    out: *mut VertexOut,
+    vary: *mut f32,
+    n: usize,
+) {
+    use crate::lanes::avx512::F32x16;
+    let mut i = 0;
+    while i < n {
+        block::<F32x16>(k, p.add(i), nrm.add(i), out.add(i), vary.add(i * k.stride));
+        i += 16;
+    }
+}
+
+/// # Safety
+/// AVX2 and FMA; `n` vertices at each pointer, a multiple of 8.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn avx2(
+    k: &Kernel,
+    p: *const Vec3,
+    nrm: *const Vec3,
+    out: *mut VertexOut,
+    vary: *mut f32,
+    n: usize,
+) {
+    use crate::lanes::avx2::F32x8;
+    let mut i = 0;
+    while i < n {
+        block::<F32x8>(k, p.add(i), nrm.add(i), out.add(i), vary.add(i * k.stride));
+        i += 8;
+    }
+}
+
+/// What the vertex stage needs of a lane type beyond [`Real`]. Only for functions
+/// compiled for the type's target features and FMA.
+#[cfg(target_arch = "x86_64")]
+trait VertexLanes: Lanes {
+    /// `N` vectors from `p` (unaligned, 12 bytes apart), one lane each.
+    ///
+    /// # Safety
+    /// `p` points at `N` readable `Vec3`.
+    unsafe fn load_vec3(p: *const Vec3) -> V3<Self>;
+    /// `self * b + c` rounded once.
+    fn mul_add(self, b: Self, c: Self) -> Self;
+    /// [`super::raster::snap`] as i32 bits: `self * 256` (exact) rounded to the
+    /// nearest integer, halves to even, for |self| < 2^22.
+    fn snap(self) -> Self;
+    /// `a - b` of the i32 bits, wrapping.
+    fn sub_i32(a: Self, b: Self) -> Self;
+    /// The lanes' booleans, lane `k` in bit `k`.
+    fn bits(m: Self::Mask) -> u32;
+    /// Lanes `8h..8h + 8`.
+    fn half(self, h: usize) -> std::arch::x86_64::__m256;
+}
+
+#[cfg(target_arch = "x86_64")]
+impl VertexLanes for crate::lanes::avx2::F32x8 {
+    #[inline(always)]
+    unsafe fn load_vec3(p: *const Vec3) -> V3<Self> {
+        use crate::lanes::avx2::F32x8;
+        use std::arch::x86_64::*;
+        // a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5,
+        // c = y5 z5 x6 y6 z6 x7 y7 z7: two blends put each component's eight
+        // values in distinct places, one permute puts them in order
+        let f = p.cast::<f32>();
+        let (a, b, c) = (
+            _mm256_loadu_ps(f),
+            _mm256_loadu_ps(f.add(8)),
+            _mm256_loadu_ps(f.add(16)),
+        );
+        let x = _mm256_blend_ps::<0x24>(_mm256_blend_ps::<0x92>(a, b), c);
+        let y = _mm256_blend_ps::<0x49>(_mm256_blend_ps::<0x24>(a, b), c);
+        let z = _mm256_blend_ps::<0x92>(_mm256_blend_ps::<0x49>(a, b), c);
+        let perm = |v: __m256, i: [i32; 8]| {
+            F32x8(_mm256_permutevar8x32_ps(
+                v,
+                _mm256_setr_epi32(i[0], i[1], i[2], i[3], i[4], i[5], i[6], i[7]),
+            ))
+        };
+        V3::new(
+            perm(x, [0, 3, 6, 1, 4, 7, 2, 5]),
+            perm(y, [1, 4, 7, 2, 5, 0, 3, 6]),
+            perm(z, [2, 5, 0, 3, 6, 1, 4, 7]),
+        )
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        // SAFETY: register operations only; AVX2 and FMA per the trait's rule.
+        unsafe { Self(std::arch::x86_64::_mm256_fmadd_ps(self.0, b.0, c.0)) }
+    }
+    #[inline(always)]
+    fn snap(self) -> Self {
+        use std::arch::x86_64::*;
+        // SAFETY: register operations only; AVX2 per the trait's rule.
+        unsafe {
+            let v = (self * Self::splat(256.0)).round();
+            Self(_mm256_castsi256_ps(_mm256_cvttps_epi32(v.0)))
+        }
+    }
+    #[inline(always)]
+    fn sub_i32(a: Self, b: Self) -> Self {
+        use std::arch::x86_64::*;
+        // SAFETY: register operations only; AVX2 per the trait's rule.
+        unsafe {
+            Self(_mm256_castsi256_ps(_mm256_sub_epi32(
+                _mm256_castps_si256(a.0),
+                _mm256_castps_si256(b.0),
+            )))
+        }
+    }
+    #[inline(always)]
+    fn bits(m: std::arch::x86_64::__m256) -> u32 {
+        // SAFETY: register operations only; AVX2 per the trait's rule.
+        unsafe { std::arch::x86_64::_mm256_movemask_ps(m) as u32 }
+    }
+    #[inline(always)]
+    fn half(self, _h: usize) -> std::arch::x86_64::__m256 {
+        self.0
+    }
+}
+
+/// For each component, where its sixteen values are among the 48 floats of three
+/// registers: the first permute takes those of the first two, the second adds those
+/// of the third.
+#[cfg(target_arch = "x86_64")]
+const fn vec3_permutes(c: usize) -> ([i32; 16], [i32; 16]) {
+    let (mut first, mut second) = ([0; 16], [0; 16]);
+    let mut k = 0;
+    while k < 16 {
+        let f = 3 * k + c;
+        if f < 32 {
+            first[k] = f as i32;
+            second[k] = k as i32;
+        } else {
+            second[k] = (16 + f - 32) as i32;
+        }
+        k += 1;
+    }
+    (first, second)
+}
+
+#[cfg(target_arch = "x86_64")]
+impl VertexLanes for crate::lanes::avx512::F32x16 {
+    #[inline(always)]
+    unsafe fn load_vec3(p: *const Vec3) -> V3<Self> {
+        use crate::lanes::avx512::F32x16;
+        use std::arch::x86_64::*;
+        let f = p.cast::<f32>();
+        let (a, b, c) = (
+            _mm512_loadu_ps(f),
+            _mm512_loadu_ps(f.add(16)),
+            _mm512_loadu_ps(f.add(32)),
+        );
+        let component = |i: usize| {
+            let (first, second) =
+                const { [vec3_permutes(0), vec3_permutes(1), vec3_permutes(2)] }[i];
+            let first = _mm512_loadu_si512(first.as_ptr().cast());
+            let second = _mm512_loadu_si512(second.as_ptr().cast());
+            F32x16(_mm512_permutex2var_ps(
+                _mm512_permutex2var_ps(a, first, b),
+                second,
+                c,
+            ))
+        };
+        V3::new(component(0), component(1), component(2))
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        // SAFETY: register operations only; AVX-512F per the trait's rule.
+        unsafe { Self(std::arch::x86_64::_mm512_fmadd_ps(self.0, b.0, c.0)) }
+    }
+    #[inline(always)]
+    fn snap(self) -> Self {
+        use std::arch::x86_64::*;
+        // SAFETY: register operations only; AVX-512F per the trait's rule.
+        unsafe {
+            let v = (self * Self::splat(256.0)).round();
+            Self(_mm512_castsi512_ps(_mm512_cvttps_epi32(v.0)))
+        }
+    }
+    #[inline(always)]
+    fn sub_i32(a: Self, b: Self) -> Self {
+        use std::arch::x86_64::*;
+        // SAFETY: register operations only; AVX-512F per the trait's rule.
+        unsafe {
+            Self(_mm512_castsi512_ps(_mm512_sub_epi32(
+                _mm512_castps_si512(a.0),
+                _mm512_castps_si512(b.0),
+            )))
+        }
+    }
+    #[inline(always)]
+    fn bits(m: std::arch::x86_64::__mmask16) -> u32 {
+        m as u32
+    }
+    #[inline(always)]
+    fn half(self, h: usize) -> std::arch::x86_64::__m256 {
+        use std::arch::x86_64::*;
+        // SAFETY: register operations only; AVX-512F per the trait's rule.
+        unsafe {
+            let d = _mm512_castps_pd(self.0);
+            _mm256_castpd_ps(match h {
+                0 => _mm512_castpd512_pd256(d),
+                _ => _mm512_extractf64x4_pd::<1>(d),
+            })
+        }
+    }
+}
+
+/// Eight rows of four floats, row `k` the lanes `k` of `a`, `b`, `c`, `d`, to
+/// `dst + k * stride`.
+///
+/// # Safety
+/// AVX2; the eight rows writable.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn store4(
+    a: std::arch::x86_64::__m256,
+    b: std::arch::x86_64::__m256,
+    c: std::arch::x86_64::__m256,
+    d: std::arch::x86_64::__m256,
+    dst: *mut f32,
+    stride: usize,
+) {
+    use std::arch::x86_64::*;
+    // a 4x4 transpose in each 128-bit half: rows k and k + 4 in register k
+    let (ab_lo, ab_hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+    let (cd_lo, cd_hi) = (_mm256_unpacklo_ps(c, d), _mm256_unpackhi_ps(c, d));
+    let rows = [
+        _mm256_shuffle_ps::<0x44>(ab_lo, cd_lo),
+        _mm256_shuffle_ps::<0xee>(ab_lo, cd_lo),
+        _mm256_shuffle_ps::<0x44>(ab_hi, cd_hi),
+        _mm256_shuffle_ps::<0xee>(ab_hi, cd_hi),
+    ];
+    for (k, r) in rows.into_iter().enumerate() {
+        _mm_storeu_ps(dst.add(k * stride), _mm256_castps256_ps128(r));
+        _mm_storeu_ps(dst.add((k + 4) * stride), _mm256_extractf128_ps::<1>(r));
+    }
+}
+
+/// Eight rows of two floats (lanes `k` of `a` and `b`) to `dst + k * stride`.
+///
+/// # Safety
+/// AVX2; the eight rows writable.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn store2(
+    a: std::arch::x86_64::__m256,
+    b: std::arch::x86_64::__m256,
+    dst: *mut f32,
+    stride: usize,
+) {
+    use std::arch::x86_64::*;
+    // rows 0 1 | 4 5 and 2 3 | 6 7
+    let pairs = [_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b)];
+    for (k, r) in pairs.into_iter().enumerate() {
+        let lo = _mm256_castpd256_pd128(_mm256_castps_pd(r));
+        let hi = _mm256_extractf128_pd::<1>(_mm256_castps_pd(r));
+        let row = |j: usize| dst.add((2 * k + j) * stride).cast::<f64>();
+        _mm_storel_pd(row(0), lo);
+        _mm_storeh_pd(row(1), lo);
+        _mm_storel_pd(row(4), hi);
+        _mm_storeh_pd(row(5), hi);
+    }
+}
+
+/// Eight rows of one float (lane `k` of `a`) to `dst + k * stride`.
+///
+/// # Safety
+/// AVX2; the eight rows writable.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn store1(a: std::arch::x86_64::__m256, dst: *mut f32, stride: usize) {
+    let mut v = [0.0f32; 8];
+    std::arch::x86_64::_mm256_storeu_ps(v.as_mut_ptr(), a);
+    for (k, v) in v.into_iter().enumerate() {
+        dst.add(k * stride).write(v);
+    }
+}
+
+/// `m * (x, y, z, 1)` for the rows `rows` of a column-major 4x4 matrix, in glam's
+/// order: `((c0 x + c1 y) + c2 z) + c3` (the `* 1.0` is exact).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn transform<R: Real>(m: &glam::Mat4, row: usize, p: V3<R>) -> R {
+    let c = |axis: glam::Vec4| R::splat(axis[row]);
+    c(m.x_axis) * p.x + c(m.y_axis) * p.y + c(m.z_axis) * p.z + c(m.w_axis)
+}
+
+/// One register of vertices: the scalar reference's operations lane by lane.
+///
+/// # Safety
+/// The target features of `R` and FMA; `R::N` vertices at `p`, `nrm`, `out` and
+/// `R::N * k.stride` floats at `vary`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn block<R: VertexLanes>(
+    k: &Kernel,
+    p: *const Vec3,
+    nrm: *const Vec3,
+    out: *mut VertexOut,
+    vary: *mut f32,
+) {
+    let t = k.t;
+    let zero = R::splat(0.0);
+    let pos = R::load_vec3(p);
+    let normal = R::load_vec3(nrm);
+
+    let clip: [R; 4] = std::array::from_fn(|j| transform(&t.mvp, j, pos));
+    let eye: [R; 4] = std::array::from_fn(|j| transform(&t.mv, j, pos));
+    let pos_eye = V3::new(eye[0] / eye[3], eye[1] / eye[3], eye[2] / eye[3]);
+    let nm = |j: usize| {
+        let c = |axis: Vec3| R::splat(axis[j]);
+        let m = &t.normal_matrix;
+        c(m.x_axis) * normal.x + c(m.y_axis) * normal.y + c(m.z_axis) * normal.z
+    };
+    let mut normal_eye = V3::new(nm(0), nm(1), nm(2));
+    if k.normalize {
+        normal_eye = normal_eye.normalize_or_zero();
+    }
+
+    // clip::inside: each plane's dot product reduces to one add or subtract (the
+    // zero and unit coefficients are exact on finite coordinates), `>= 0`
+    let all = |m: &[R::Mask]| m.iter().fold(m[0], |a, &b| R::and(a, b));
+    let finite = all(&[
+        pos.x.is_finite(),
+        pos.y.is_finite(),
+        pos.z.is_finite(),
+        normal.x.is_finite(),
+        normal.y.is_finite(),
+        normal.z.is_finite(),
+        clip[0].is_finite(),
+        clip[1].is_finite(),
+        clip[2].is_finite(),
+        clip[3].is_finite(),
+    ]);
+    let [x, y, z, w] = clip;
+    let gw = R::splat(t.guard) * w;
+    let inside = R::and(
+        finite,
+        all(&[
+            zero.le(z + w),
+            zero.le(w - z),
+            zero.le(gw - x),
+            zero.le(gw + x),
+            zero.le(gw - y),
+            zero.le(gw + y),
+        ]),
+    );
+
+    // window_vertex_body
+    let inv_w = R::splat(1.0) / w;
+    let map = |c: R, s: f32| (c * inv_w).mul_add(R::splat(s), R::splat(s));
+    let x_win = map(x, t.half_w);
+    let y_down = map(-y, t.half_h);
+    let z_win = map(z, 0.5);
+    let limit = R::splat((1u64 << 22) as f32);
+    let within = |v: R| R::and(limit.gt(v), v.gt(-limit));
+    let snapped = R::and(
+        inside,
+        all(&[within(x_win), within(y_down), inv_w.is_finite()]),
+    );
+    let fixed_height = R::splat(f32::from_bits(
+        ((t.height as i64) << super::raster::SUBPIXEL_BITS) as i32 as u32,
+    ));
+    let fx = R::select(snapped, x_win.snap(), zero);
+    let fy = R::select(snapped, R::sub_i32(fixed_height, y_down.snap()), zero);
+    let z_out = R::select(inside, z_win, zero);
+    let inv_w_out = R::select(snapped, inv_w, zero);
+    let (finite_bits, inside_bits) = (R::bits(finite), R::bits(inside));
+
+    let stride = k.stride;
+    for h in 0..R::N / 8 {
+        let rec = out.add(8 * h);
+        store4(
+            fx.half(h),
+            fy.half(h),
+            z_out.half(h),
+            inv_w_out.half(h),
+            rec.cast::<f32>(),
+            5,
+        );
+        for j in 0..8 {
+            let lane = 8 * h + j;
+            let flags = (finite_bits >> lane & 1) | (inside_bits >> lane & 1) << 8;
+            rec.add(j).cast::<u32>().add(4).write(flags);
+        }
+    }
+
+    let v = |h: usize| vary.add(8 * h * stride);
+    match k.output {
+        Output::EyeAndNormal => {
+            for h in 0..R::N / 8 {
+                let at = v(h).add(super::POS_EYE);
+                debug_assert_eq!(super::NORMAL_EYE, super::POS_EYE + 3);
+                store4(
+                    pos_eye.x.half(h),
+                    pos_eye.y.half(h),
+                    pos_eye.z.half(h),
+                    normal_eye.x.half(h),
+                    at,
+                    stride,
+                );
+                store2(
+                    normal_eye.y.half(h),
+                    normal_eye.z.half(h),
+                    at.add(4),
+                    stride,
+                );
+            }
+        }
+        Output::Lit { two_side } => {
+            lit::<R>(k, k.material, pos_eye, normal_eye, vary.add(super::PRIMARY));
+            if two_side {
+                let back = normal_eye.neg();
+                lit::<R>(k, k.back_material, pos_eye, back, vary.add(super::BACK));
+            }
+        }
+    }
+}
+
+/// Gouraud: the lighting equation at a register of vertices, the colors to `at` and
+/// on, `k.stride` floats apart (a function, not a closure, so that it is inlined
+/// into the caller's target features).
+///
+/// # Safety
+/// As [`block`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn lit<R: VertexLanes>(
+    k: &Kernel,
+    m: &Material,
+    pos_eye: V3<R>,
+    normal: V3<R>,
+    at: *mut f32,
+) {
+    let stride = k.stride;
+    let s = crate::lighting::shade_lanes::<R>(m, k.lighting, pos_eye, normal);
+    let alpha = R::splat(s.alpha);
+    for h in 0..R::N / 8 {
+        let at = at.add(8 * h * stride);
+        store4(
+            s.primary.x.half(h),
+            s.primary.y.half(h),
+            s.primary.z.half(h),
+            alpha.half(h),
+            at,
+            stride,
+        );
+        store2(
+            s.secondary.x.half(h),
+            s.secondary.y.half(h),
+            at.add(4),
+            stride,
+        );
+        store1(s.secondary.z.half(h), at.add(6), stride);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{vertex_stage, Transforms, Vertices};
+    use crate::lighting::{Light, LightModel, Lighting, Material, Specular};
+    use crate::mesh::Mesh;
+    use crate::render::fast::Width;
+    use crate::scene::{look_at, ortho, perspective, Object, Shading};
+    use glam::{DMat3, DMat4, DVec3, Vec3, Vec4};
+    use std::sync::Arc;
+
+    /// A xorshift generator of test values.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+        /// Uniform in [-s, s].
+        fn uniform(&mut self, s: f32) -> f32 {
+            ((self.next() >> 40) as f32 / (1u64 << 23) as f32 - 1.0) * s
+        }
+        /// A coordinate, now and then an edge case.
+        fn coordinate(&mut self, scale: f32) -> f32 {
+            match self.next() % 64 {
+                0 => f32::NAN,
+                1 => f32::INFINITY,
+                2 => f32::NEG_INFINITY,
+                3 => 0.0,
+                4 => -0.0,
+                5 => self.uniform(1.0) * 1e30,
+                6 => self.uniform(1.0) * f32::MAX,
+                7 => self.uniform(1.0) * 1e-30,
+                8 => f32::from_bits(self.next() as u32), // any bits at all
+                9 => (self.uniform(scale) * 1024.0).round() / 1024.0, // snapping ties
+                _ => self.uniform(scale),
+            }
+        }
+        fn vec3(&mut self, scale: f32) -> Vec3 {
+            Vec3::new(
+                self.coordinate(scale),
+                self.coordinate(scale),
+                self.coordinate(scale),
+            )
+        }
+        fn normal(&mut self) -> Vec3 {
+            match self.next() % 16 {
+                0 => Vec3::ZERO,
+                1 => Vec3::splat(1e-25), // its squared length underflows
+                2 => Vec3::splat(1e25),  // overflows
+                _ => self.vec3(1.0),
+            }
+        }
+    }
+
+    fn transforms(modelview: DMat4, proj: DMat4, w: u32, h: u32, guard: Option<f32>) -> Transforms {
+        Transforms {
+            mv: modelview.as_mat4(),
+            mvp: (proj * modelview).as_mat4(),
+            normal_matrix: DMat3::from_mat4(modelview).inverse().transpose().as_mat3(),
+            guard: guard.unwrap_or(((1u32 << 22) as f32 / w.max(h) as f32 - 1.0).max(1.0)),
+            half_w: w as f32 * 0.5,
+            half_h: h as f32 * 0.5,
+            width: w,
+            height: h,
+        }
+    }
+
+    fn lighting(local_viewer: bool, separate_specular: bool) -> Lighting {
+        let mut spot = Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.9, 0.8, 0.7));
+        spot.spot_cutoff = 40.0;
+        spot.spot_exponent = 7.5;
+        spot.spot_direction = Vec3::new(-0.2, -0.5, -1.0);
+        spot.attenuation = [1.0, 0.1, 0.02];
+        let lights = [
+            Light::directional(Vec3::new(0.3, 0.5, 1.0), Vec3::new(0.6, 0.6, 0.5)),
+            Light::point(Vec3::new(-2.0, 1.0, 0.5), Vec3::new(0.2, 0.4, 0.9)),
+            spot,
+        ];
+        let model = LightModel {
+            local_viewer,
+            separate_specular,
+            ..LightModel::default()
+        };
+        let view = look_at(DVec3::new(0.5, 1.0, 4.0), DVec3::ZERO, DVec3::Y).as_mat4();
+        Lighting::new(&model, &lights, &view, Specular::BlinnPhong)
+    }
+
+    /// The bits of `v`, every NaN alike: Rust does not fix the sign and payload of a
+    /// NaN that an operation on NaNs gives (LLVM may swap the operands of an add or
+    /// a multiply), in the scalar code either, and no pixel depends on them.
+    fn bits(v: f32) -> u32 {
+        if v.is_nan() {
+            f32::NAN.to_bits()
+        } else {
+            v.to_bits()
+        }
+    }
+
+    fn assert_same(a: &Vertices, b: &Vertices, what: &str) {
+        assert_eq!(a.v.len(), b.v.len(), "{what}");
+        for (i, (a, b)) in a.v.iter().zip(&b.v).enumerate() {
+            let fields =
+                |v: &super::VertexOut| (v.fx, v.fy, bits(v.z), bits(v.inv_w), v.finite, v.inside);
+            assert_eq!(fields(a), fields(b), "{what}: vertex {i}");
+        }
+        assert_eq!(a.varyings.len(), b.varyings.len(), "{what}");
+        for (i, (a, b)) in a.varyings.iter().zip(&b.varyings).enumerate() {
+            assert_eq!(bits(*a), bits(*b), "{what}: varying {i} ({a} vs {b})");
+        }
+    }
+
+    #[test]
+    fn the_simd_vertex_stage_gives_the_scalar_bits() {
+        let widths: Vec<Width> = [None, Some(8)]
+            .into_iter()
+            .filter_map(Width::detect)
+            .collect();
+        if widths.is_empty() {
+            eprintln!("no AVX2 here: nothing to compare");
+            return;
+        }
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let view = look_at(DVec3::new(0.5, 1.0, 4.0), DVec3::ZERO, DVec3::Y);
+        let model = DMat4::from_scale_rotation_translation(
+            DVec3::new(1.5, 0.7, 1.1),
+            glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 0.5).normalize(), 0.7),
+            DVec3::new(0.2, -0.3, 0.1),
+        );
+        let cameras = [
+            // the eye inside the vertex cloud: w <= 0 and guard-band cases
+            transforms(
+                view * model,
+                perspective(50.0, 1.6, 0.1, 100.0),
+                1920,
+                1080,
+                None,
+            ),
+            // a narrow guard band
+            transforms(view, perspective(70.0, 1.0, 0.5, 20.0), 640, 640, Some(1.0)),
+            // w = 1: window coordinates on the snapping grid's ties
+            transforms(
+                DMat4::IDENTITY,
+                ortho(-2.0, 2.0, -2.0, 2.0, -2.0, 2.0),
+                512,
+                256,
+                None,
+            ),
+            // a guard band too wide for the window limit of 2^22 pixels
+            transforms(
+                view,
+                perspective(50.0, 1.0, 0.1, 100.0),
+                800,
+                600,
+                Some(1e9),
+            ),
+            // window coordinates on both sides of the limit
+            transforms(
+                DMat4::IDENTITY,
+                ortho(-1e-4, 1e-4, -2e-4, 2e-4, -2.0, 2.0),
+                512,
+                256,
+                Some(1e30),
+            ),
+            // every clip position zero (inside every plane, 1/w infinite)
+            transforms(view * model, DMat4::ZERO, 64, 64, None),
+            // w subnormal: 1/w overflows
+            transforms(
+                view,
+                perspective(50.0, 1.0, 0.1, 100.0) * 1e-39,
+                64,
+                64,
+                Some(1e30),
+            ),
+        ];
+        let mut compared = 0;
+        for (c, t) in cameras.iter().enumerate() {
+            for n in (0..=33).chain([4096 + 45]) {
+                let positions: Vec<Vec3> = (0..n).map(|_| rng.vec3(3.0)).collect();
+                let normals: Vec<Vec3> = (0..n).map(|_| rng.normal()).collect();
+                let mesh = Arc::new(Mesh {
+                    positions,
+                    normals: normals.clone(),
+                    texcoords: Vec::new(),
+                    triangles: Vec::new(),
+                });
+                let shadings = [
+                    Shading::Flat,
+                    Shading::FlatProvoking,
+                    Shading::Phong,
+                    Shading::Gouraud,
+                ];
+                for (s, shading) in shadings.into_iter().enumerate() {
+                    let mut object = Object::new(mesh.clone(), Material::default(), shading);
+                    object.material.specular = Vec4::new(0.5, 0.6, 0.7, 1.0);
+                    object.material.shininess = 20.0 + n as f32;
+                    object.back_material.diffuse = Vec4::new(0.1, 0.9, 0.3, 0.5);
+                    for flags in 0..8 {
+                        object.normalize = flags & 1 == 0;
+                        let two_side = flags & 2 != 0;
+                        let lighting = lighting(flags & 4 != 0, (n + s) % 2 == 0);
+                        let stride = match shading {
+                            Shading::Gouraud if two_side => 14,
+                            Shading::Gouraud => 7,
+                            _ => 6,
+                        };
+                        let run = |width| {
+                            vertex_stage(
+                                &object,
+                                &normals,
+                                t,
+                                &lighting,
+                                two_side,
+                                width,
+                                None,
+                                stride,
+                                (Vec::new(), Vec::new()),
+                            )
+                        };
+                        let scalar = run(None);
+                        for &width in &widths {
+                            let what = format!(
+                                "camera {c}, {n} vertices, {shading:?}, flags {flags}, {} lanes",
+                                width.lanes()
+                            );
+                            assert_same(&scalar, &run(Some(width)), &what);
+                            compared += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(compared > 0);
+    }
+}
