@@ -7,8 +7,13 @@
 //!
 //! The scalar reference is bound by its divides and square root (four divides and a
 //! square root a vertex, one at a time) and by its branches; here they are a
-//! register's worth at once, and the records are written four fields at a time by
-//! 4x4 transposes.
+//! register's worth at once. What is left is mostly writing the 44 bytes a vertex
+//! (a 20-byte record and six floats of varyings in the flat modes): with AVX-512 the
+//! lanes are interleaved by two-table permutes into whole registers (sixteen records
+//! in five stores), with AVX2 by 4x4 transposes (16-byte stores). On the flat bench
+//! sphere (783k vertices, one thread) the permutes took the stage from 5.2 to 4.6
+//! ms; the same bytes stored without interleaving took 3.4 ms, and the stage
+//! without its stores 2.2 ms.
 
 use super::fast::Width;
 use super::{Transforms, VertexOut};
@@ -176,10 +181,12 @@ trait VertexLanes: Lanes {
     fn snap(self) -> Self;
     /// `a - b` of the i32 bits, wrapping.
     fn sub_i32(a: Self, b: Self) -> Self;
-    /// The lanes' booleans, lane `k` in bit `k`.
-    fn bits(m: Self::Mask) -> u32;
-    /// Lanes `8h..8h + 8`.
-    fn half(self, h: usize) -> std::arch::x86_64::__m256;
+    /// `N` records of `M` floats to `dst` and on: record `k` is lane `k` of each of
+    /// `fields`.
+    ///
+    /// # Safety
+    /// `N * M` floats writable at `dst`.
+    unsafe fn store_records<const M: usize>(fields: [Self; M], dst: *mut f32);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -238,13 +245,22 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
         }
     }
     #[inline(always)]
-    fn bits(m: std::arch::x86_64::__m256) -> u32 {
-        // SAFETY: register operations only; AVX2 per the trait's rule.
-        unsafe { std::arch::x86_64::_mm256_movemask_ps(m) as u32 }
-    }
-    #[inline(always)]
-    fn half(self, _h: usize) -> std::arch::x86_64::__m256 {
-        self.0
+    unsafe fn store_records<const M: usize>(fields: [Self; M], dst: *mut f32) {
+        // four fields at a time by 4x4 transposes (16-byte stores), then two, then one
+        let f = fields.map(|f| f.0);
+        let mut c = 0;
+        while c < M {
+            match M - c {
+                1 => store1(f[c], dst.add(c), M),
+                2 => store2(f[c], f[c + 1], dst.add(c), M),
+                3 => {
+                    store2(f[c], f[c + 1], dst.add(c), M);
+                    store1(f[c + 2], dst.add(c + 2), M);
+                }
+                _ => store4(f[c], f[c + 1], f[c + 2], f[c + 3], dst.add(c), M),
+            }
+            c += 4;
+        }
     }
 }
 
@@ -319,22 +335,81 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
         }
     }
     #[inline(always)]
-    fn bits(m: std::arch::x86_64::__mmask16) -> u32 {
-        m as u32
-    }
-    #[inline(always)]
-    fn half(self, h: usize) -> std::arch::x86_64::__m256 {
+    unsafe fn store_records<const M: usize>(fields: [Self; M], dst: *mut f32) {
         use std::arch::x86_64::*;
-        // SAFETY: register operations only; AVX-512F per the trait's rule.
-        unsafe {
-            let d = _mm512_castps_pd(self.0);
-            _mm256_castpd_ps(match h {
-                0 => _mm512_castpd512_pd256(d),
-                _ => _mm512_extractf64x4_pd::<1>(d),
-            })
+        // the 16 M floats as M whole registers, each put together from the fields
+        // two at a time (one two-table permute each) and blended
+        let (index, take) = const { &interleave(M) };
+        for r in 0..M {
+            let mut reg = pair::<M>(&fields, 0, &index[r][0]);
+            for c in (2..M).step_by(2) {
+                reg = _mm512_mask_blend_ps(
+                    take[r][c / 2],
+                    reg,
+                    pair::<M>(&fields, c, &index[r][c / 2]),
+                );
+            }
+            _mm512_storeu_ps(dst.add(16 * r), reg);
         }
     }
 }
+
+/// Fields `c` and `c + 1` (or `c` alone, the last of an odd number) of
+/// [`VertexLanes::store_records`] permuted by `index`.
+///
+/// # Safety
+/// AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn pair<const M: usize>(
+    fields: &[crate::lanes::avx512::F32x16; M],
+    c: usize,
+    index: &[i32; 16],
+) -> std::arch::x86_64::__m512 {
+    use std::arch::x86_64::*;
+    let i = _mm512_loadu_si512(index.as_ptr().cast());
+    match c + 1 < M {
+        true => _mm512_permutex2var_ps(fields[c].0, i, fields[c + 1].0),
+        false => _mm512_permutexvar_ps(i, fields[c].0),
+    }
+}
+
+/// For [`store_records`] of `m` fields with AVX-512 (`m` at most [`MAX_FIELDS`]): for
+/// each output register and pair of fields `2p`, `2p + 1`, the permute indices that
+/// put their floats in place, and the lanes that they fill.
+///
+/// [`store_records`]: VertexLanes::store_records
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::type_complexity)]
+const fn interleave(
+    m: usize,
+) -> (
+    [[[i32; 16]; MAX_FIELDS / 2]; MAX_FIELDS],
+    [[u16; MAX_FIELDS / 2]; MAX_FIELDS],
+) {
+    assert!(m <= MAX_FIELDS);
+    let mut index = [[[0; 16]; MAX_FIELDS / 2]; MAX_FIELDS];
+    let mut take = [[0; MAX_FIELDS / 2]; MAX_FIELDS];
+    let mut r = 0;
+    while r < m {
+        let mut i = 0;
+        while i < 16 {
+            let f = 16 * r + i;
+            let (record, field) = (f / m, f % m);
+            // field 2p from the first table, 2p + 1 from the second
+            index[r][field / 2][i] = (record + 16 * (field % 2)) as i32;
+            take[r][field / 2] |= 1 << i;
+            i += 1;
+        }
+        r += 1;
+    }
+    (index, take)
+}
+
+/// The most fields a record of [`VertexLanes::store_records`] has (Gouraud's two
+/// colors).
+#[cfg(target_arch = "x86_64")]
+const MAX_FIELDS: usize = 14;
 
 /// Eight rows of four floats, row `k` the lanes `k` of `a`, `b`, `c`, `d`, to
 /// `dst + k * stride`.
@@ -496,94 +571,59 @@ unsafe fn block<R: VertexLanes>(
     let fy = R::select(snapped, R::sub_i32(fixed_height, y_down.snap()), zero);
     let z_out = R::select(inside, z_win, zero);
     let inv_w_out = R::select(snapped, inv_w, zero);
-    let (finite_bits, inside_bits) = (R::bits(finite), R::bits(inside));
+    // the flags of the record's last word: `finite` in its first byte, `inside` in
+    // its second (inside implies finite)
+    let word = |w: u32| R::splat(f32::from_bits(w));
+    let flags = R::select(inside, word(0x101), R::select(finite, word(1), zero));
+    R::store_records([fx, fy, z_out, inv_w_out, flags], out.cast::<f32>());
 
-    let stride = k.stride;
-    for h in 0..R::N / 8 {
-        let rec = out.add(8 * h);
-        store4(
-            fx.half(h),
-            fy.half(h),
-            z_out.half(h),
-            inv_w_out.half(h),
-            rec.cast::<f32>(),
-            5,
-        );
-        for j in 0..8 {
-            let lane = 8 * h + j;
-            let flags = (finite_bits >> lane & 1) | (inside_bits >> lane & 1) << 8;
-            rec.add(j).cast::<u32>().add(4).write(flags);
-        }
-    }
-
-    let v = |h: usize| vary.add(8 * h * stride);
     match k.output {
         Output::EyeAndNormal => {
-            for h in 0..R::N / 8 {
-                let at = v(h).add(super::POS_EYE);
-                debug_assert_eq!(super::NORMAL_EYE, super::POS_EYE + 3);
-                store4(
-                    pos_eye.x.half(h),
-                    pos_eye.y.half(h),
-                    pos_eye.z.half(h),
-                    normal_eye.x.half(h),
-                    at,
-                    stride,
-                );
-                store2(
-                    normal_eye.y.half(h),
-                    normal_eye.z.half(h),
-                    at.add(4),
-                    stride,
-                );
-            }
+            debug_assert_eq!((super::POS_EYE, super::NORMAL_EYE, k.stride), (0, 3, 6));
+            let fields = [
+                pos_eye.x,
+                pos_eye.y,
+                pos_eye.z,
+                normal_eye.x,
+                normal_eye.y,
+                normal_eye.z,
+            ];
+            R::store_records(fields, vary);
         }
         Output::Lit { two_side } => {
-            lit::<R>(k, k.material, pos_eye, normal_eye, vary.add(super::PRIMARY));
+            debug_assert_eq!((super::PRIMARY, super::BACK), (0, 7));
+            let front = lit::<R>(k, k.material, pos_eye, normal_eye);
             if two_side {
-                let back = normal_eye.neg();
-                lit::<R>(k, k.back_material, pos_eye, back, vary.add(super::BACK));
+                let back = lit::<R>(k, k.back_material, pos_eye, normal_eye.neg());
+                debug_assert_eq!(k.stride, 14);
+                let [r, g, b, a, sr, sg, sb] = front;
+                let [br, bg, bb, ba, bsr, bsg, bsb] = back;
+                let both = [r, g, b, a, sr, sg, sb, br, bg, bb, ba, bsr, bsg, bsb];
+                R::store_records(both, vary);
+            } else {
+                debug_assert_eq!(k.stride, 7);
+                R::store_records(front, vary);
             }
         }
     }
 }
 
-/// Gouraud: the lighting equation at a register of vertices, the colors to `at` and
-/// on, `k.stride` floats apart (a function, not a closure, so that it is inlined
-/// into the caller's target features).
-///
-/// # Safety
-/// As [`block`].
+/// Gouraud: the lighting equation at a register of vertices, as the varyings hold
+/// it (primary rgba, secondary rgb). A function, not a closure, so that it is
+/// inlined into the caller's target features.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn lit<R: VertexLanes>(
-    k: &Kernel,
-    m: &Material,
-    pos_eye: V3<R>,
-    normal: V3<R>,
-    at: *mut f32,
-) {
-    let stride = k.stride;
+fn lit<R: VertexLanes>(k: &Kernel, m: &Material, pos_eye: V3<R>, normal: V3<R>) -> [R; 7] {
     let s = crate::lighting::shade_lanes::<R>(m, k.lighting, pos_eye, normal);
-    let alpha = R::splat(s.alpha);
-    for h in 0..R::N / 8 {
-        let at = at.add(8 * h * stride);
-        store4(
-            s.primary.x.half(h),
-            s.primary.y.half(h),
-            s.primary.z.half(h),
-            alpha.half(h),
-            at,
-            stride,
-        );
-        store2(
-            s.secondary.x.half(h),
-            s.secondary.y.half(h),
-            at.add(4),
-            stride,
-        );
-        store1(s.secondary.z.half(h), at.add(6), stride);
-    }
+    [
+        s.primary.x,
+        s.primary.y,
+        s.primary.z,
+        R::splat(s.alpha),
+        s.secondary.x,
+        s.secondary.y,
+        s.secondary.z,
+    ]
 }
 
 #[cfg(test)]
