@@ -197,7 +197,8 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
         use std::arch::x86_64::*;
         // a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5,
         // c = y5 z5 x6 y6 z6 x7 y7 z7: two blends put each component's eight
-        // values in distinct places, one permute puts them in order
+        // values in distinct places, one permute puts them in order (on the flat
+        // bench sphere 5.2 ms, against 5.5 with three gathers)
         let f = p.cast::<f32>();
         let (a, b, c) = (
             _mm256_loadu_ps(f),
@@ -264,50 +265,21 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
     }
 }
 
-/// For each component, where its sixteen values are among the 48 floats of three
-/// registers: the first permute takes those of the first two, the second adds those
-/// of the third.
-#[cfg(target_arch = "x86_64")]
-const fn vec3_permutes(c: usize) -> ([i32; 16], [i32; 16]) {
-    let (mut first, mut second) = ([0; 16], [0; 16]);
-    let mut k = 0;
-    while k < 16 {
-        let f = 3 * k + c;
-        if f < 32 {
-            first[k] = f as i32;
-            second[k] = k as i32;
-        } else {
-            second[k] = (16 + f - 32) as i32;
-        }
-        k += 1;
-    }
-    (first, second)
-}
-
 #[cfg(target_arch = "x86_64")]
 impl VertexLanes for crate::lanes::avx512::F32x16 {
     #[inline(always)]
     unsafe fn load_vec3(p: *const Vec3) -> V3<Self> {
         use crate::lanes::avx512::F32x16;
         use std::arch::x86_64::*;
+        // gathers: on the flat bench sphere 4.5 ms against 4.7 for three loads and
+        // six two-table permutes (which compete with the stores' permutes)
         let f = p.cast::<f32>();
-        let (a, b, c) = (
-            _mm512_loadu_ps(f),
-            _mm512_loadu_ps(f.add(16)),
-            _mm512_loadu_ps(f.add(32)),
-        );
-        let component = |i: usize| {
-            let (first, second) =
-                const { [vec3_permutes(0), vec3_permutes(1), vec3_permutes(2)] }[i];
-            let first = _mm512_loadu_si512(first.as_ptr().cast());
-            let second = _mm512_loadu_si512(second.as_ptr().cast());
-            F32x16(_mm512_permutex2var_ps(
-                _mm512_permutex2var_ps(a, first, b),
-                second,
-                c,
-            ))
-        };
-        V3::new(component(0), component(1), component(2))
+        let idx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 33, 36, 39, 42, 45);
+        V3::new(
+            F32x16(_mm512_i32gather_ps::<4>(idx, f.cast())),
+            F32x16(_mm512_i32gather_ps::<4>(idx, f.add(1).cast())),
+            F32x16(_mm512_i32gather_ps::<4>(idx, f.add(2).cast())),
+        )
     }
     #[inline(always)]
     fn mul_add(self, b: Self, c: Self) -> Self {
