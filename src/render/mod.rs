@@ -1394,7 +1394,14 @@ fn draw_prepared(
     if threads <= 1 || n_bands <= 1 {
         bands.map(band).sum()
     } else {
-        bands.collect::<Vec<_>>().into_par_iter().map(band).sum()
+        // one band a task: the bands of a mesh in the middle of the frame differ
+        // in cost, and halving ranges of them left one thread idle at the end
+        bands
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .with_max_len(1)
+            .map(band)
+            .sum()
     }
 }
 
