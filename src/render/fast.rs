@@ -128,6 +128,11 @@ impl Width {
         None
     }
 
+    /// True for the AVX-512 width.
+    pub fn is_avx512(self) -> bool {
+        self.0 == Isa::Avx512
+    }
+
     /// The number of f32 lanes a register.
     pub fn lanes(self) -> usize {
         match self.0 {
@@ -829,18 +834,35 @@ pub unsafe fn gouraud_rgba(
     vary: &[&[f32]; 3],
     at: usize,
 ) -> std::arch::x86_64::__m256i {
-    use crate::lanes::avx2::F32x8;
-    use crate::lanes::{Real, V3};
-    let interp = |i: usize| {
-        F32x8::splat(vary[0][at + i]) * w[0]
-            + F32x8::splat(vary[1][at + i]) * w[1]
-            + F32x8::splat(vary[2][at + i]) * w[2]
-    };
-    let primary = V3::new(interp(0), interp(1), interp(2));
-    let alpha = interp(3);
-    let secondary = V3::new(interp(4), interp(5), interp(6));
+    let [r, g, b, a] = gouraud_channels(w, vary, at);
+    pack_rgba(r, g, b, a)
+}
+
+/// Gouraud's color at a register of fragments with weights `w` (of the original
+/// vertices), each channel clamped as `Shade::color` does (alpha not clamped; the
+/// quantizer clamps everything once more, as `to_rgba8`).
+#[inline(always)]
+pub fn gouraud_channels<R: crate::lanes::Real>(w: [R; 3], vary: &[&[f32]; 3], at: usize) -> [R; 4] {
+    use crate::lanes::V3;
+    // (a function, not a closure: a closure is compiled on its own, without the
+    // caller's target features, and then calls every SIMD operation out of line)
+    #[inline(always)]
+    fn interp<R: crate::lanes::Real>(vary: &[&[f32]; 3], i: usize, w: &[R; 3]) -> R {
+        R::splat(vary[0][i]) * w[0] + R::splat(vary[1][i]) * w[1] + R::splat(vary[2][i]) * w[2]
+    }
+    let primary = V3::new(
+        interp(vary, at, &w),
+        interp(vary, at + 1, &w),
+        interp(vary, at + 2, &w),
+    );
+    let alpha = interp(vary, at + 3, &w);
+    let secondary = V3::new(
+        interp(vary, at + 4, &w),
+        interp(vary, at + 5, &w),
+        interp(vary, at + 6, &w),
+    );
     let c = primary.add(secondary).clamp01();
-    pack_rgba(c.x, c.y, c.z, alpha)
+    [c.x, c.y, c.z, alpha]
 }
 
 #[cfg(test)]

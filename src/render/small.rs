@@ -57,13 +57,30 @@ pub struct Band<'a> {
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
-#[target_feature(enable = "avx2")]
-pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
+/// What [`draw`] needs of a triangle it takes: its box of pixel centers
+/// inside the band, and its edge functions at the box's first pixel.
+struct Box {
+    x_start: i64,
+    x_end: i64,
+    y_start: i64,
+    y_end: i64,
+    /// Edge k (opposite vertex k) at pixel (x_start, y_start), with and without
+    /// the fill rule's bias, and its steps per pixel in x and y.
+    e: [i32; 3],
+    bias: [i32; 3],
+    step_x: [i32; 3],
+    step_y: [i32; 3],
+}
+
+/// The triangle's [`Box`]: `Err(None)` when this path does not take it, `Err(Some(0))`
+/// when it has no pixel center in the band.
+#[inline(always)]
+fn small_box(s: &Setup, band: &Band) -> Result<Box, Option<u64>> {
     let (x, y) = (s.fx, s.fy);
     let (min_x, max_x) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
     let (min_y, max_y) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
     if max_x - min_x > MAX_SPAN || max_y - min_y > MAX_SPAN {
-        return None;
+        return Err(None);
     }
     // the pixel centers of the box, inside the band (as `raster::scan_runs`)
     let first = |m: i32| (m as i64 - ONE / 2 + ONE - 1).div_euclid(ONE);
@@ -73,10 +90,10 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let y_start = first(min_y).max(band.y0 as i64);
     let y_end = (last(max_y) + 1).min((band.y0 + band.rows) as i64);
     if x_start >= x_end || y_start >= y_end {
-        return Some(0);
+        return Err(Some(0));
     }
     if x_end - x_start > MAX_WIDTH {
-        return None;
+        return Err(None);
     }
     let width = band.width as usize;
     // eight lanes from x_start must stay inside both buffers on every row touched
@@ -84,7 +101,7 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let color_last =
         (band.y0 + band.rows - y_start as u32) as usize * width - width + x_start as usize + 8;
     if depth_last > band.depth.len() || color_last * 4 > band.color.len() {
-        return None;
+        return Err(None);
     }
     // Edge k is opposite vertex k; its value is vertex k's screen-space weight. In
     // 32 bits: every difference below is at most MAX_SPAN (the pixel centers lie in
@@ -92,19 +109,48 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let px = (x_start * ONE + ONE / 2) as i32;
     let py = (y_start * ONE + ONE / 2) as i32;
     let one = ONE as i32;
+    let mut b = Box {
+        x_start,
+        x_end,
+        y_start,
+        y_end,
+        e: [0; 3],
+        bias: [0; 3],
+        step_x: [0; 3],
+        step_y: [0; 3],
+    };
+    for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+        let inclusive = dy < 0 || (dy == 0 && dx > 0);
+        b.e[k] = dx * (py - y[i]) - dy * (px - x[i]);
+        b.bias[k] = if inclusive { 0 } else { -1 };
+        b.step_x[k] = -dy * one;
+        b.step_y[k] = dx * one;
+    }
+    Ok(b)
+}
+
+/// Draws `s` into the band if it is small enough for this path: returns the number
+/// of pixels written, or `None` (nothing touched) for the caller's scalar path.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+#[target_feature(enable = "avx2")]
+pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
+    let bx = match small_box(s, band) {
+        Ok(b) => b,
+        Err(n) => return n,
+    };
+    let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
+    let width = band.width as usize;
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let mut e = [_mm256_setzero_si256(); 3];
     let mut biased = [_mm256_setzero_si256(); 3];
-    let mut step_y = [0i32; 3];
-    for (k, (a, b)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
-        let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
-        let inclusive = dy < 0 || (dy == 0 && dx > 0);
-        let row = dx * (py - y[a]) - dy * (px - x[a]);
-        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(-dy * one));
-        e[k] = _mm256_add_epi32(_mm256_set1_epi32(row), along);
-        let bias = _mm256_set1_epi32(if inclusive { 0 } else { -1 });
-        biased[k] = _mm256_add_epi32(e[k], bias);
-        step_y[k] = dx * one;
+    let step_y = bx.step_y;
+    for k in 0..3 {
+        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
+        e[k] = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
+        biased[k] = _mm256_add_epi32(e[k], _mm256_set1_epi32(bx.bias[k]));
     }
     let in_box = _mm256_cmpgt_epi32(_mm256_set1_epi32((x_end - x_start) as i32), lane);
     let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
@@ -281,7 +327,6 @@ mod tests {
                 },
             };
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
-            let (mut d2, mut c2) = (depth0.clone(), color0.clone());
             let band = |depth, color| Band {
                 depth,
                 color,
@@ -290,8 +335,16 @@ mod tests {
                 rows,
             };
             let want = reference(&s, &mut band(&mut d1, &mut c1), paint);
+            let (mut d2, mut c2) = (depth0.clone(), color0.clone());
+            let mut target = Band {
+                depth: &mut d2,
+                color: &mut c2,
+                width,
+                y0,
+                rows,
+            };
             // SAFETY: AVX2 checked above.
-            match unsafe { draw(&s, &mut band(&mut d2, &mut c2), paint) } {
+            match unsafe { draw(&s, &mut target, paint) } {
                 Some(got) => {
                     taken += 1;
                     assert_eq!(got, want, "trial {trial}: count");
