@@ -80,6 +80,60 @@ fn tiny_triangles(c: &mut Criterion) {
     );
 }
 
+/// The same thousand triangles through the AVX2 small-triangle kernel, flat colored
+/// (`render::small`: a row of up to eight pixels a register).
+#[cfg(target_arch = "x86_64")]
+fn tiny_triangles_simd(c: &mut Criterion) {
+    use polyshade::render::raster::DEPTH_MAX;
+    use polyshade::render::small::{draw, Band, Paint};
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return;
+    }
+    let mut seed = 12345u32;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    let tris: Vec<_> = (0..1000)
+        .filter_map(|_| {
+            let (x, y) = (next() * 60.0 + 2.0, next() * 60.0 + 2.0);
+            let mut v = || WindowVertex::new(x + next() * 2.5, y + next() * 2.5, next(), 1.0);
+            setup(&[v(), v(), v()])
+        })
+        .collect();
+    // 8 columns more than the triangles reach, so the kernel takes every one
+    let (w, h) = (72u32, 64u32);
+    let mut depth = vec![DEPTH_MAX; (w * h) as usize];
+    let mut color = vec![0u8; (w * h * 4) as usize];
+    c.bench_function(
+        "draw 1000 tiny triangles (1-3 pixels), AVX2 small-triangle kernel, flat",
+        |b| {
+            b.iter(|| {
+                depth.fill(DEPTH_MAX);
+                let mut band = Band {
+                    depth: &mut depth,
+                    color: &mut color,
+                    width: w,
+                    y0: 0,
+                    rows: h,
+                };
+                let mut n = 0u64;
+                for s in &tris {
+                    // SAFETY: AVX2 checked above.
+                    n += unsafe { draw(black_box(s), &mut band, Paint::Flat([1, 2, 3, 4])) }
+                        .expect("inside the band");
+                }
+                n
+            })
+        },
+    );
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn tiny_triangles_simd(_: &mut Criterion) {}
+
 fn shading_a_tile(c: &mut Criterion) {
     let material = Material {
         specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
@@ -130,6 +184,7 @@ criterion_group!(
     triangle_setup,
     coverage,
     tiny_triangles,
+    tiny_triangles_simd,
     shading_a_tile,
     frames
 );

@@ -2,6 +2,7 @@
 # Reproduces the tables of BENCHMARKS.md on this machine.
 #
 #   scripts/bench.sh [FRAMES]        (default 10 frames per measurement)
+#   ROUNDS=5 scripts/bench.sh 10     (bench cases: the median of 5 alternating runs)
 #
 # Needs: a release build (cargo build --release), and for the Mesa columns
 # `apt-get install -y libosmesa6 && pip install PyOpenGL numpy pillow`.
@@ -10,6 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FRAMES="${1:-10}"
+ROUNDS="${ROUNDS:-1}"
 BIN=target/release/polyshade
 SHARED=../shared
 BENCH="$SHARED/bench/cases"
@@ -22,6 +24,7 @@ python3 -c "import OpenGL, numpy, PIL" 2>/dev/null || have_mesa=0
 median() { grep -o 'median_ms: [0-9.]*' | awk '{print $2}'; }
 ours() { "$BIN" bench "$1" --frames "$FRAMES" ${2:+--threads "$2"} | median; }
 mesa() { if [ "$have_mesa" = 1 ]; then python3 "$GLREF" "$1" --bench "$FRAMES" 2>/dev/null | median; else echo "-"; fi; }
+mid() { python3 -c "import sys, statistics; v=sys.argv[1:]; print('-' if '-' in v else f'{statistics.median(map(float, v)):.2f}')" "$@"; }
 ratio() { python3 -c "import sys; a,b=sys.argv[1:]; print('-' if b=='-' else f'{float(a)/float(b):.2f}')" "$1" "$2"; }
 
 echo "## Bench cases ($FRAMES frames each, median ms per frame)"
@@ -29,8 +32,14 @@ echo
 echo "| case | polyshade | llvmpipe | ratio |"
 echo "| --- | --- | --- | --- |"
 for f in "$BENCH"/*.json; do
-  a=$(ours "$f"); b=$(mesa "$f")
+  # ROUNDS alternating runs of each; the table shows the median of their medians
+  as=(); bs=()
+  for _ in $(seq "$ROUNDS"); do
+    as+=("$(ours "$f")"); bs+=("$(mesa "$f")")
+  done
+  a=$(mid "${as[@]}"); b=$(mid "${bs[@]}")
   echo "| $(basename "$f" .json) | $a | $b | $(ratio "$a" "$b") |"
+  [ "$ROUNDS" = 1 ] || echo "  (runs: polyshade ${as[*]}; llvmpipe ${bs[*]})" >&2
 done
 echo
 
@@ -78,7 +87,11 @@ echo
 echo "| case | 1 thread | 2 threads | speed-up |"
 echo "| --- | --- | --- | --- |"
 for f in "$BENCH"/*.json; do
-  a=$(ours "$f" 1); b=$(ours "$f" 2)
+  as=(); bs=()
+  for _ in $(seq "$ROUNDS"); do
+    as+=("$(ours "$f" 1)"); bs+=("$(ours "$f" 2)")
+  done
+  a=$(mid "${as[@]}"); b=$(mid "${bs[@]}")
   echo "| $(basename "$f" .json) | $a | $b | $(python3 -c "print(f'{$a/$b:.2f}')") |"
 done
 echo

@@ -1483,7 +1483,11 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 rows,
             };
             // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2).
-            if let Some(n) = unsafe { small::draw(&tri.setup, &mut target, paint) } {
+            let drawn = unsafe {
+                small::draw(&tri.setup, &mut target, paint)
+                    .or_else(|| small::draw_wide(&tri.setup, &mut target, paint))
+            };
+            if let Some(n) = drawn {
                 shaded += n;
                 continue;
             }

@@ -1,35 +1,37 @@
-//! Small triangles, a row of up to eight pixels at a time with AVX2: coverage,
-//! depth, the depth test and the color of flat and Gouraud triangles whose
-//! bounding box is at most [`MAX_WIDTH`] pixels wide (most of a dense mesh's
-//! triangles: the 1M-triangle bench sphere's cover one or two pixels each).
+//! Small flat and Gouraud triangles, their rows eight pixels a register with AVX2:
+//! coverage, depth, the depth test and the color of triangles whose bounding box
+//! is at most [`MAX_WIDTH`] pixels wide and [`MAX_SPAN`] units a side (nearly all
+//! of a dense mesh's: the 1M-triangle bench sphere's cover one or two pixels each).
 //!
 //! It computes what [`super::raster::scan_tested`] and the scalar fragment code
 //! compute, in the same arithmetic, so the bytes are the same (tests say so):
 //!
 //! - the edge functions are exact integers; here they are 32-bit, which holds them
-//!   when the triangle spans at most [`MAX_SPAN`] fixed-point units a side (checked);
+//!   for triangles of at most [`MAX_SPAN`] fixed-point units a side (checked);
 //! - the screen-space weights `e * (1 / area2)` and the depth `b0 z0 + b1 z1 + b2 z2`
 //!   are the same multiplies and adds, in the same order (no fused multiply-add);
 //! - depth is quantized as [`super::raster::quantize_depth`] does, by truncating and
 //!   rounding the fraction up from one half, which is exact below 2^24;
 //! - Gouraud colors go through [`super::fast::gouraud_rgba`], as the batched path.
 //!
-//! A triangle this path does not take (too wide, too tall, or touching the band's
-//! last pixels, where an eight-lane load would pass the end of the buffer) makes
-//! [`draw`] return `None`, and the caller scans it the scalar way.
+//! A triangle this path does not take (too big, or touching the band's last pixels,
+//! where a row's last register would pass the end of the buffer) makes [`draw`]
+//! return `None`, and the caller scans it the scalar way.
 
 #![cfg(target_arch = "x86_64")]
 
 use super::raster::{Setup, DEPTH_MAX, ONE};
 use std::arch::x86_64::*;
 
-/// The widest bounding box (in pixel centers) this path takes: one AVX2 register.
-pub const MAX_WIDTH: i64 = 8;
+/// The widest bounding box (in pixel centers) this path takes: eight registers a
+/// row.
+pub const MAX_WIDTH: i64 = 64;
 
 /// The largest extent of a triangle, in fixed-point units, for which its edge
-/// functions fit in 32 bits: 16 pixels. Products of two such differences are below
-/// 2^25, their sums below 2^26.
-const MAX_SPAN: i32 = 16 * ONE as i32;
+/// functions fit in 32 bits: 64 pixels (2^14). A row's last register reaches at
+/// most 71 pixels past the box's first vertex, so an edge function is at most
+/// 2^14 * 2^14 + 2^14 * 71 * 2^8, below 2^30.
+const MAX_SPAN: i32 = 64 * ONE as i32;
 
 /// How the covered pixels that pass the depth test are colored.
 #[derive(Clone, Copy)]
@@ -96,10 +98,12 @@ fn small_box(s: &Setup, band: &Band) -> Result<Box, Option<u64>> {
         return Err(None);
     }
     let width = band.width as usize;
-    // eight lanes from x_start must stay inside both buffers on every row touched
-    let depth_last = (y_end - 1 - band.y0 as i64) as usize * width + x_start as usize + 8;
+    // the row's registers of eight lanes from x_start must stay inside both buffers
+    // on every row touched
+    let lanes = ((x_end - x_start + 7) & !7) as usize;
+    let depth_last = (y_end - 1 - band.y0 as i64) as usize * width + x_start as usize + lanes;
     let color_last =
-        (band.y0 + band.rows - y_start as u32) as usize * width - width + x_start as usize + 8;
+        (band.y0 + band.rows - y_start as u32) as usize * width - width + x_start as usize + lanes;
     if depth_last > band.depth.len() || color_last * 4 > band.color.len() {
         return Err(None);
     }
@@ -142,7 +146,11 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         Err(n) => return n,
     };
     let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
-    let width = band.width as usize;
+    if x_end - x_start > 8 {
+        // (not a call to `draw_wide` here: a call anywhere in this function made
+        // every call of it, nearly all for narrow boxes, 20% slower)
+        return None;
+    }
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let mut e = [_mm256_setzero_si256(); 3];
     let mut biased = [_mm256_setzero_si256(); 3];
@@ -163,36 +171,17 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         // No branch on the coverage or the depth test: for triangles of a pixel or
         // two they are coin flips, and a mispredicted branch costs more than the
         // masked loads and stores it would skip.
-        let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
-        let zw = _mm256_add_ps(
-            _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
-            _mm256_mul_ps(b[2], z[2]),
+        shaded += register(
+            s,
+            band,
+            paint,
+            inv_area,
+            &z,
+            x_start as usize,
+            j,
+            &e,
+            covered,
         );
-        let q = quantize_depth(zw);
-        let at = (j - band.y0 as i64) as usize * width + x_start as usize;
-        // SAFETY: `at + 8 <= depth.len()` (checked above for the last row).
-        let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
-        let old = _mm256_maskload_epi32(dp, covered);
-        // depths are below 2^24: the signed compare is the unsigned one
-        let pass = _mm256_and_si256(covered, _mm256_cmpgt_epi32(old, q));
-        _mm256_maskstore_epi32(dp, pass, q);
-        let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
-        // SAFETY: `(row + x_start + 8) * 4 <= color.len()` (checked above for the
-        // first row, the last in memory).
-        let cp = band.color.as_mut_ptr().add((row + x_start as usize) * 4) as *mut i32;
-        let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
-        match paint {
-            Paint::Flat(c) => {
-                _mm256_maskstore_epi32(cp, pass, _mm256_set1_epi32(i32::from_ne_bytes(c)))
-            }
-            // (the Gouraud color is worth a branch)
-            Paint::Gouraud { vary, at } if bits != 0 => {
-                let rgba = super::fast::gouraud_rgba(weights(s, b), &vary, at);
-                _mm256_maskstore_epi32(cp, pass, rgba);
-            }
-            Paint::Gouraud { .. } => {}
-        }
-        shaded += bits.count_ones() as u64;
         for k in 0..3 {
             let dy = _mm256_set1_epi32(step_y[k]);
             e[k] = _mm256_add_epi32(e[k], dy);
@@ -200,6 +189,114 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         }
     }
     Some(shaded)
+}
+
+/// [`draw`] for the boxes more than one register wide that it declines: each row a
+/// register at a time, empty registers skipped. `None` (nothing touched) for a
+/// triangle this path does not take either.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+#[target_feature(enable = "avx2")]
+pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
+    let bx = match small_box(s, band) {
+        Ok(b) => b,
+        Err(n) => return n,
+    };
+    let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let mut e = [_mm256_setzero_si256(); 3];
+    let mut biased = [_mm256_setzero_si256(); 3];
+    let step_y = bx.step_y;
+    for k in 0..3 {
+        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
+        e[k] = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
+        biased[k] = _mm256_add_epi32(e[k], _mm256_set1_epi32(bx.bias[k]));
+    }
+    let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
+    let z = s.z.map(|z| _mm256_set1_ps(z));
+    let registers = (x_end - x_start + 7) / 8;
+    let step_8 = bx.step_x.map(|v| _mm256_set1_epi32(8 * v));
+    let mut shaded = 0;
+    // covered where all three biased edge values are >= 0: no sign bit in their or
+    let coverage = |biased: &[__m256i; 3], in_box: __m256i| {
+        let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
+        _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box)
+    };
+    let add = |v: &mut [__m256i; 3], d: [__m256i; 3]| {
+        for k in 0..3 {
+            v[k] = _mm256_add_epi32(v[k], d[k]);
+        }
+    };
+    let step_y = step_y.map(|v| _mm256_set1_epi32(v));
+    // wider rows skip their empty registers
+    for j in y_start..y_end {
+        let (mut ew, mut bw) = (e, biased);
+        for r in 0..registers {
+            let left = _mm256_set1_epi32((x_end - x_start - 8 * r) as i32);
+            let covered = coverage(&bw, _mm256_cmpgt_epi32(left, lane));
+            if _mm256_testz_si256(covered, covered) == 0 {
+                let x = x_start as usize + 8 * r as usize;
+                shaded += register(s, band, paint, inv_area, &z, x, j, &ew, covered);
+            }
+            add(&mut ew, step_8);
+            add(&mut bw, step_8);
+        }
+        add(&mut e, step_y);
+        add(&mut biased, step_y);
+    }
+    Some(shaded)
+}
+
+/// One register of a row for [`draw`]: the eight pixels from `x` of GL row `j`,
+/// with edge values `e` and coverage `covered`; returns the pixels written. (A
+/// function forced inline, not a closure: a closure called twice was compiled on
+/// its own and passed every register through memory.)
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+unsafe fn register(
+    s: &Setup,
+    band: &mut Band,
+    paint: Paint,
+    inv_area: __m256,
+    z: &[__m256; 3],
+    x: usize,
+    j: i64,
+    e: &[__m256i; 3],
+    covered: __m256i,
+) -> u64 {
+    let width = band.width as usize;
+    let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
+    let zw = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
+        _mm256_mul_ps(b[2], z[2]),
+    );
+    let q = quantize_depth(zw);
+    let at = (j - band.y0 as i64) as usize * width + x;
+    // SAFETY: `at + 8 <= depth.len()` (`draw` checked it for the last row and
+    // register).
+    let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
+    let old = _mm256_maskload_epi32(dp, covered);
+    // depths are below 2^24: the signed compare is the unsigned one
+    let pass = _mm256_and_si256(covered, _mm256_cmpgt_epi32(old, q));
+    _mm256_maskstore_epi32(dp, pass, q);
+    let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
+    // SAFETY: `(row + x + 8) * 4 <= color.len()` (`draw` checked it for the first
+    // row, the last in memory, and the last register).
+    let cp = band.color.as_mut_ptr().add((row + x) * 4) as *mut i32;
+    let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
+    match paint {
+        Paint::Flat(c) => {
+            _mm256_maskstore_epi32(cp, pass, _mm256_set1_epi32(i32::from_ne_bytes(c)))
+        }
+        // (the Gouraud color is worth a branch)
+        Paint::Gouraud { vary, at } if bits != 0 => {
+            let rgba = super::fast::gouraud_rgba(weights(s, b), &vary, at);
+            _mm256_maskstore_epi32(cp, pass, rgba);
+        }
+        Paint::Gouraud { .. } => {}
+    }
+    bits.count_ones() as u64
 }
 
 /// [`super::raster::quantize_depth`] in eight lanes: `round(clamp(z, 0, 1) * (2^24 -
@@ -294,12 +391,15 @@ mod tests {
             seed
         };
         let mut unit = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
-        let (width, rows, y0) = (40u32, 32u32, 64u32);
+        let (width, rows, y0) = (96u32, 32u32, 64u32);
         let n = (width * rows) as usize;
         let (mut taken, mut declined) = (0, 0);
         for trial in 0..20000 {
-            let size = [1.5, 4.0, 9.0, 20.0][trial % 4];
-            let (cx, cy) = (unit() * 48.0 - 4.0, y0 as f32 + unit() * 40.0 - 4.0);
+            let size = [1.5, 4.0, 9.0, 20.0, 50.0, 75.0][trial % 6];
+            let (cx, cy) = (
+                unit() * 100.0 - size,
+                y0 as f32 + unit() * 40.0 - size / 2.0,
+            );
             let v = [0; 3].map(|_| {
                 let mut p = [cx + unit() * size, cy + unit() * size];
                 if trial % 5 == 0 {
@@ -319,11 +419,11 @@ mod tests {
             let shades: Vec<Vec<f32>> = (0..3)
                 .map(|_| (0..14).map(|_| unit() * 1.2 - 0.1).collect())
                 .collect();
-            let paint = match trial % 2 {
+            let paint = match trial / 6 % 2 {
                 0 => Paint::Flat([1, 2, 3, 4]),
                 _ => Paint::Gouraud {
                     vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
-                    at: [0, 7][trial / 2 % 2],
+                    at: [0, 7][trial / 12 % 2],
                 },
             };
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
@@ -343,8 +443,11 @@ mod tests {
                 y0,
                 rows,
             };
-            // SAFETY: AVX2 checked above.
-            match unsafe { draw(&s, &mut target, paint) } {
+            // SAFETY: AVX2 checked above. (As the band loop calls them.)
+            let drawn = unsafe {
+                draw(&s, &mut target, paint).or_else(|| draw_wide(&s, &mut target, paint))
+            };
+            match drawn {
                 Some(got) => {
                     taken += 1;
                     assert_eq!(got, want, "trial {trial}: count");
@@ -358,7 +461,7 @@ mod tests {
             }
         }
         assert!(
-            taken > 8000 && declined > 1000,
+            taken > 15000 && declined > 300,
             "{taken} taken, {declined} declined"
         );
     }
