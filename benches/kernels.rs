@@ -34,10 +34,8 @@ fn coverage(c: &mut Criterion) {
     });
 }
 
-/// The 1M-triangle sphere's case: a thousand triangles of one to three pixels with
-/// a depth test, as the raster stage runs them (per triangle cost dominates).
-fn tiny_triangles(c: &mut Criterion) {
-    use polyshade::render::raster::scan_tested;
+/// A thousand random triangles of one to three pixels in a 64x64 square, set up.
+fn tiny_setups() -> Vec<polyshade::render::raster::Setup> {
     let mut seed = 12345u32;
     let mut next = || {
         seed ^= seed << 13;
@@ -52,6 +50,14 @@ fn tiny_triangles(c: &mut Criterion) {
             setup(&[v(), v(), v()])
         })
         .collect();
+    tris
+}
+
+/// The 1M-triangle sphere's case: a thousand triangles of one to three pixels with
+/// a depth test, as the raster stage runs them (per triangle cost dominates).
+fn tiny_triangles(c: &mut Criterion) {
+    use polyshade::render::raster::scan_tested;
+    let tris = tiny_setups();
     let mut depth = vec![u32::MAX; 64 * 64];
     c.bench_function(
         "scan 1000 tiny triangles (1-3 pixels) with a depth test",
@@ -89,20 +95,7 @@ fn tiny_triangles_simd(c: &mut Criterion) {
     if !std::arch::is_x86_feature_detected!("avx2") {
         return;
     }
-    let mut seed = 12345u32;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 17;
-        seed ^= seed << 5;
-        seed as f32 / u32::MAX as f32
-    };
-    let tris: Vec<_> = (0..1000)
-        .filter_map(|_| {
-            let (x, y) = (next() * 60.0 + 2.0, next() * 60.0 + 2.0);
-            let mut v = || WindowVertex::new(x + next() * 2.5, y + next() * 2.5, next(), 1.0);
-            setup(&[v(), v(), v()])
-        })
-        .collect();
+    let tris = tiny_setups();
     // 8 columns more than the triangles reach, so the kernel takes every one
     let (w, h) = (72u32, 64u32);
     let mut depth = vec![DEPTH_MAX; (w * h) as usize];

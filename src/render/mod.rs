@@ -1039,7 +1039,7 @@ fn prepare_chunk(
         }
         let flat = match flat_simd {
             true => Some(flat_block[k % FLAT_BLOCK]),
-            false => flat_rgba(
+            false => flat_colors(
                 object,
                 &object.mesh,
                 &idx,
@@ -1280,33 +1280,7 @@ fn flat_colors_simd(
     }
 }
 
-/// [`flat_colors`] as RGBA8.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn flat_rgba(
-    object: &Object,
-    mesh: &crate::mesh::Mesh,
-    idx: &[usize; 3],
-    verts: &Vertices,
-    normal_matrix: &Mat3,
-    lighting: &Lighting,
-    two_side: bool,
-    surface: Option<&SurfaceShader>,
-) -> Option<([u8; 4], [u8; 4])> {
-    let (f, b) = flat_colors(
-        object,
-        mesh,
-        idx,
-        verts,
-        normal_matrix,
-        lighting,
-        two_side,
-        surface,
-    )?;
-    Some((to_rgba8(f.color()), to_rgba8(b.color())))
-}
-
-/// One color per polygon for the flat modes: (front, back).
+/// One color per polygon for the flat modes, RGBA8: (front, back).
 #[allow(clippy::too_many_arguments)]
 fn flat_colors(
     object: &Object,
@@ -1317,7 +1291,7 @@ fn flat_colors(
     lighting: &Lighting,
     two_side: bool,
     surface: Option<&SurfaceShader>,
-) -> Option<(Shade, Shade)> {
+) -> Option<([u8; 4], [u8; 4])> {
     let (pos_eye, normal_eye) = flat_input(object, mesh, idx, verts, normal_matrix)?;
     // Optics (beyond OpenGL): lit once per polygon, environment included; the
     // tangent is the provoking vertex's or the mean of the three.
@@ -1334,7 +1308,7 @@ fn flat_colors(
         } else {
             front
         };
-        return Some((front, back));
+        return Some((to_rgba8(front.color()), to_rgba8(back.color())));
     }
     let front = shade(&object.material, lighting, pos_eye, normal_eye);
     let back = if two_side {
@@ -1342,7 +1316,7 @@ fn flat_colors(
     } else {
         front
     };
-    Some((front, back))
+    Some((to_rgba8(front.color()), to_rgba8(back.color())))
 }
 
 /// The raster and fragment stages: bands of rows in parallel, each drawing its

@@ -152,14 +152,8 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         return None;
     }
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let mut e = [_mm256_setzero_si256(); 3];
-    let mut biased = [_mm256_setzero_si256(); 3];
+    let (mut e, mut biased) = edge_lanes(&bx, lane);
     let step_y = bx.step_y;
-    for k in 0..3 {
-        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
-        e[k] = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
-        biased[k] = _mm256_add_epi32(e[k], _mm256_set1_epi32(bx.bias[k]));
-    }
     let in_box = _mm256_cmpgt_epi32(_mm256_set1_epi32((x_end - x_start) as i32), lane);
     let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
     let z = s.z.map(|z| _mm256_set1_ps(z));
@@ -205,14 +199,8 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     };
     let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let mut e = [_mm256_setzero_si256(); 3];
-    let mut biased = [_mm256_setzero_si256(); 3];
+    let (mut e, mut biased) = edge_lanes(&bx, lane);
     let step_y = bx.step_y;
-    for k in 0..3 {
-        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
-        e[k] = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
-        biased[k] = _mm256_add_epi32(e[k], _mm256_set1_epi32(bx.bias[k]));
-    }
     let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
     let z = s.z.map(|z| _mm256_set1_ps(z));
     let registers = (x_end - x_start + 7) / 8;
@@ -246,6 +234,20 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
         add(&mut biased, step_y);
     }
     Some(shaded)
+}
+
+/// The edge functions of the box's first row at eight pixels from x_start, without
+/// and with the fill rule's bias.
+#[inline(always)]
+unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> ([__m256i; 3], [__m256i; 3]) {
+    let mut e = [_mm256_setzero_si256(); 3];
+    let mut biased = [_mm256_setzero_si256(); 3];
+    for k in 0..3 {
+        let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
+        e[k] = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
+        biased[k] = _mm256_add_epi32(e[k], _mm256_set1_epi32(bx.bias[k]));
+    }
+    (e, biased)
 }
 
 /// One register of a row for [`draw`]: the eight pixels from `x` of GL row `j`,
