@@ -1032,6 +1032,16 @@ fn prepare_chunk(
             );
         }
         out.stats.triangles += 1;
+        // the vertices of the triangle 16 on, which the vertex stage wrote out to
+        // memory (a mesh without shared vertices, like the faceted sphere, reads
+        // each once and otherwise waits on it)
+        if let Some(ahead) = tris.get(k + 16) {
+            for &i in ahead {
+                if let Some(v) = verts.v.get(i as usize) {
+                    prefetch(v);
+                }
+            }
+        }
         let idx = tri.map(|i| i as usize);
         if !idx.iter().all(|&i| verts.v[i].finite) {
             out.stats.dropped_nonfinite += 1;
@@ -1253,8 +1263,21 @@ fn flat_colors_simd(
         flat_input(object, &object.mesh, &idx, verts, normal_matrix).unwrap_or_default()
     };
     out.clear();
+    // the varyings `flat_input` reads (the provoking vertex's, or all three), two
+    // groups ahead: they were written out to memory by the vertex stage
+    let read = match object.shading {
+        Shading::FlatProvoking => 2..3,
+        _ => 0..3,
+    };
     let mut groups = tris.chunks_exact(8);
-    for g in &mut groups {
+    for (at, g) in (0..).step_by(8).zip(&mut groups) {
+        for t in tris.iter().skip(at + 16).take(8) {
+            for &i in &t[read.clone()] {
+                if let Some(v) = verts.varyings.get(i as usize * verts.stride) {
+                    prefetch(v);
+                }
+            }
+        }
         let inputs: [(Vec3, Vec3); 8] = std::array::from_fn(|k| input(&g[k]));
         let pos: [Vec3; 8] = std::array::from_fn(|k| inputs[k].0);
         let n: [Vec3; 8] = std::array::from_fn(|k| inputs[k].1);
@@ -1596,6 +1619,20 @@ fn corner_varyings<'a>(
 /// Gouraud fragments are shaded in SIMD batches.
 const GOURAUD_BATCH_AREA2: i64 = 2 * 16 * raster::ONE * raster::ONE;
 
+/// Asks the cache for `p`'s first line (a hint: no effect on results).
+#[inline(always)]
+fn prefetch<T: ?Sized>(p: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is a hint: it reads nothing into the program, cannot
+    // fault, and `p` is a valid reference anyway.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>((p as *const T).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Asks the cache for what the band loop will read soon: the corners of the
 /// triangle 8 places on in the band's bin, and the vertices and corner varyings of
 /// the one 4 places on (whose corners were asked for 4 triangles ago). Small
@@ -1609,18 +1646,6 @@ fn prefetch_ahead(
     bin: &[u32],
     i: usize,
 ) {
-    #[inline(always)]
-    fn prefetch<T: ?Sized>(p: &T) {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: a prefetch is a hint: it reads nothing into the program, cannot
-        // fault, and `p` is a valid reference anyway.
-        unsafe {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            _mm_prefetch::<_MM_HINT_T0>((p as *const T).cast());
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = p;
-    }
     let triangles = &object.mesh.triangles;
     let corners = |entry: u32| match entry & CLIPPED {
         0 => triangles.get(chunk.first + entry as usize),
