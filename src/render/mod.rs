@@ -607,12 +607,29 @@ impl VertexOut {
     }
 }
 
+/// Twice the signed window-space area of three vertices (`raster::facing`'s, on
+/// their 32-bit corners): positive counter-clockwise.
+#[inline(always)]
+fn signed_area2([a, b, c]: [&VertexOut; 3]) -> i64 {
+    (b.fx as i64 - a.fx as i64) * (c.fy as i64 - a.fy as i64)
+        - (c.fx as i64 - a.fx as i64) * (b.fy as i64 - a.fy as i64)
+}
+
+/// Whether `cull` drops a triangle of this facing.
+#[inline(always)]
+fn culled(cull: Cull, front_facing: bool) -> bool {
+    match cull {
+        Cull::None => false,
+        Cull::Back => !front_facing,
+        Cull::Front => front_facing,
+    }
+}
+
 /// `raster::setup` of three unclipped vertices, on their 32-bit corners: the same
 /// Setup without widening them to a [`WindowVertex`] and narrowing them back.
 #[inline(always)]
 fn setup_corners([a, b, c]: [&VertexOut; 3]) -> Option<raster::Setup> {
-    let area = (b.fx as i64 - a.fx as i64) * (c.fy as i64 - a.fy as i64)
-        - (c.fx as i64 - a.fx as i64) * (b.fy as i64 - a.fy as i64);
+    let area = signed_area2([a, b, c]);
     // clockwise: corners 1 and 2 swapped, as `raster::setup` does
     let (b, c, order) = match area.cmp(&0) {
         std::cmp::Ordering::Equal => return None,
@@ -1069,32 +1086,22 @@ fn prepare_chunk(
             if !(a.inv_w > 0.0 && b.inv_w > 0.0 && c.inv_w > 0.0) {
                 continue;
             }
-            let area = (b.fx as i64 - a.fx as i64) * (c.fy as i64 - a.fy as i64)
-                - (c.fx as i64 - a.fx as i64) * (b.fy as i64 - a.fy as i64);
+            let area = signed_area2(corner);
             if area == 0 {
                 continue;
             }
             let front_facing = area > 0;
-            let culled = match object.cull {
-                Cull::None => false,
-                Cull::Back => !front_facing,
-                Cull::Front => front_facing,
-            };
-            if culled {
+            if culled(object.cull, front_facing) {
                 out.stats.culled += 1;
                 continue;
             }
             // raster::row_span and raster::spans_a_column
-            let span = |p: i32, q: i32, r: i32, size: u32| {
-                let lo = raster::first_center(p.min(q).min(r) as i64).max(0);
-                let hi = (raster::last_center(p.max(q).max(r) as i64) + 1).min(size as i64);
-                (lo as u32, hi as u32, lo < hi)
-            };
-            let (y0, y1, rows) = span(a.fy, b.fy, c.fy, h);
-            let (_, _, columns) = span(a.fx, b.fx, c.fx, t.width);
-            if !(rows && columns) {
+            let (y0, y1) = raster::centers([a.fy, b.fy, c.fy], 0, h as i64);
+            let (x0, x1) = raster::centers([a.fx, b.fx, c.fx], 0, t.width as i64);
+            if y0 >= y1 || x0 >= x1 {
                 continue;
             }
+            let (y0, y1) = (y0 as u32, y1 as u32);
             if let Some((f, b)) = flat {
                 out.flat.resize(k, [0; 4]);
                 out.flat.push(if two_side && !front_facing { b } else { f });
@@ -1111,12 +1118,7 @@ fn prepare_chunk(
             let Some(front_facing) = facing(&win) else {
                 return;
             };
-            let culled = match object.cull {
-                Cull::None => false,
-                Cull::Back => !front_facing,
-                Cull::Front => front_facing,
-            };
-            if culled {
+            if culled(object.cull, front_facing) {
                 out.stats.culled += 1;
                 return;
             }
@@ -1360,7 +1362,6 @@ fn draw_prepared(
     let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     // small flat and Gouraud triangles a row of eight pixels at a time
     let small_simd = width.is_some() && gl;
-    let gouraud_simd = batched_gouraud;
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
@@ -1373,7 +1374,6 @@ fn draw_prepared(
         batched_gouraud,
         flat,
         small_simd,
-        gouraud_simd,
     };
     let band = |(b, (color, depth)): (usize, (&mut [u8], &mut [u32]))| -> u64 {
         #[cfg(target_arch = "x86_64")]
@@ -1412,7 +1412,6 @@ struct BandContext<'a> {
     batched_gouraud: bool,
     flat: bool,
     small_simd: bool,
-    gouraud_simd: bool,
 }
 
 /// [`draw_band`] compiled for AVX2 and FMA: the band loop with its scans and
@@ -1442,7 +1441,6 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         batched_gouraud,
         flat,
         small_simd,
-        gouraud_simd,
     } = *ctx;
     let y0 = b as u32 * BAND_ROWS;
     let rows = (depth.len() / width) as u32;
@@ -1463,7 +1461,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         };
         let tri = &tri;
         #[cfg(target_arch = "x86_64")]
-        if small_simd && (flat || gouraud_simd) {
+        if small_simd && (flat || batched_gouraud) {
             let paint = if flat {
                 small::Paint::Flat(tri.flat_rgba)
             } else {
@@ -1671,12 +1669,10 @@ fn prefetch_ahead(
                 if let Some(v) = prepared.verts.v.get(id as usize) {
                     prefetch(v);
                 }
-                let at = id as usize * prepared.n_varyings;
                 if let Some(v) = prepared
                     .verts
                     .varyings
-                    .get(at)
-                    .filter(|_| prepared.n_varyings > 0)
+                    .get(id as usize * prepared.n_varyings)
                 {
                     prefetch(v);
                 }

@@ -180,10 +180,7 @@ pub struct Fragment {
 /// triangle's bounding box may cover; `None` when there is none.
 #[inline]
 pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
-    let min_y = *s.fy.iter().min()? as i64;
-    let max_y = *s.fy.iter().max()? as i64;
-    let y0 = first_center(min_y).max(0);
-    let y1 = (last_center(max_y) + 1).min(height as i64);
+    let (y0, y1) = centers(s.fy, 0, height as i64);
     (y0 < y1).then_some((y0 as u32, y1 as u32))
 }
 
@@ -191,22 +188,29 @@ pub fn row_span(s: &Setup, height: u32) -> Option<(u32, u32)> {
 /// image in x (tiny triangles between centers cover nothing and are dropped early).
 #[inline]
 pub fn spans_a_column(s: &Setup, width: u32) -> bool {
-    let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
-    let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
-    let x0 = first_center(min_x).max(0);
-    let x1 = (last_center(max_x) + 1).min(width as i64);
+    let (x0, x1) = centers(s.fx, 0, width as i64);
     x0 < x1
+}
+
+/// The pixels `[first, end)` whose centers lie between the least and the greatest
+/// of three fixed-point coordinates `c` (one axis of a triangle's box), clipped to
+/// `[lo, hi)`; empty when `first >= end`.
+#[inline(always)]
+pub(crate) fn centers(c: [i32; 3], lo: i64, hi: i64) -> (i64, i64) {
+    let (min, max) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
+    let first = first_center(min as i64).max(lo);
+    (first, (last_center(max as i64) + 1).min(hi))
 }
 
 /// The first pixel whose center is at or after the fixed-point coordinate `m`.
 #[inline]
-pub(crate) fn first_center(m: i64) -> i64 {
+fn first_center(m: i64) -> i64 {
     (m - ONE / 2 + ONE - 1).div_euclid(ONE)
 }
 
 /// The last pixel whose center is at or before `m`.
 #[inline]
-pub(crate) fn last_center(m: i64) -> i64 {
+fn last_center(m: i64) -> i64 {
     (m - ONE / 2).div_euclid(ONE)
 }
 
@@ -350,16 +354,9 @@ pub fn scan_run(
 #[inline(always)]
 pub fn scan_runs(s: &Setup, rect: [u32; 4], mut each: impl FnMut(&Run)) {
     let [rx0, ry0, rx1, ry1] = rect;
-    let min_x = *s.fx.iter().min().unwrap_or(&0) as i64;
-    let max_x = *s.fx.iter().max().unwrap_or(&0) as i64;
-    let min_y = *s.fy.iter().min().unwrap_or(&0) as i64;
-    let max_y = *s.fy.iter().max().unwrap_or(&0) as i64;
     // pixel i's center is i * ONE + ONE / 2
-    let (first, last) = (first_center, last_center);
-    let x_start = first(min_x).max(rx0 as i64);
-    let x_end = (last(max_x) + 1).min(rx1 as i64);
-    let y_start = first(min_y).max(ry0 as i64);
-    let y_end = (last(max_y) + 1).min(ry1 as i64);
+    let (x_start, x_end) = centers(s.fx, rx0 as i64, rx1 as i64);
+    let (y_start, y_end) = centers(s.fy, ry0 as i64, ry1 as i64);
     if x_start >= x_end || y_start >= y_end {
         return;
     }

@@ -57,8 +57,6 @@ pub struct Band<'a> {
 /// Draws `s` into the band if it is small enough for this path: returns the number
 /// of pixels written, or `None` (nothing touched) for the caller's scalar path.
 ///
-/// # Safety
-/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
 /// What [`draw`] needs of a triangle it takes: its box of pixel centers
 /// inside the band, and its edge functions at the box's first pixel.
 struct Box {
@@ -79,18 +77,13 @@ struct Box {
 #[inline(always)]
 fn small_box(s: &Setup, band: &Band) -> Result<Box, Option<u64>> {
     let (x, y) = (s.fx, s.fy);
-    let (min_x, max_x) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
-    let (min_y, max_y) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
-    if max_x - min_x > MAX_SPAN || max_y - min_y > MAX_SPAN {
+    let extent = |c: [i32; 3]| c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
+    if extent(x) > MAX_SPAN || extent(y) > MAX_SPAN {
         return Err(None);
     }
     // the pixel centers of the box, inside the band (as `raster::scan_runs`)
-    let first = |m: i32| (m as i64 - ONE / 2 + ONE - 1).div_euclid(ONE);
-    let last = |m: i32| (m as i64 - ONE / 2).div_euclid(ONE);
-    let x_start = first(min_x).max(0);
-    let x_end = (last(max_x) + 1).min(band.width as i64);
-    let y_start = first(min_y).max(band.y0 as i64);
-    let y_end = (last(max_y) + 1).min((band.y0 + band.rows) as i64);
+    let (x_start, x_end) = super::raster::centers(x, 0, band.width as i64);
+    let (y_start, y_end) = super::raster::centers(y, band.y0 as i64, (band.y0 + band.rows) as i64);
     if x_start >= x_end || y_start >= y_end {
         return Err(Some(0));
     }
@@ -200,7 +193,6 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let (mut e, mut biased) = edge_lanes(&bx, lane);
-    let step_y = bx.step_y;
     let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
     let z = s.z.map(|z| _mm256_set1_ps(z));
     let registers = (x_end - x_start + 7) / 8;
@@ -216,7 +208,7 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
             v[k] = _mm256_add_epi32(v[k], d[k]);
         }
     };
-    let step_y = step_y.map(|v| _mm256_set1_epi32(v));
+    let step_y = bx.step_y.map(|v| _mm256_set1_epi32(v));
     // wider rows skip their empty registers
     for j in y_start..y_end {
         let (mut ew, mut bw) = (e, biased);
