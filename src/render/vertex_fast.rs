@@ -456,6 +456,25 @@ unsafe fn store1(a: std::arch::x86_64::__m256, dst: *mut f32, stride: usize) {
 
 /// `m * (x, y, z, 1)` for the rows `rows` of a column-major 4x4 matrix, in glam's
 /// order: `((c0 x + c1 y) + c2 z) + c3` (the `* 1.0` is exact).
+/// The four rows of `m * (x, y, z, 1)` ([`transform`] for each).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn transform4<R: Real>(m: &glam::Mat4, p: V3<R>) -> [R; 4] {
+    [
+        transform(m, 0, p),
+        transform(m, 1, p),
+        transform(m, 2, p),
+        transform(m, 3, p),
+    ]
+}
+
+/// Row `j` of `m * n`, in glam's order: `(c0 x + c1 y) + c2 z`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn mat3_row<R: Real>(m: &glam::Mat3, j: usize, n: V3<R>) -> R {
+    R::splat(m.x_axis[j]) * n.x + R::splat(m.y_axis[j]) * n.y + R::splat(m.z_axis[j]) * n.z
+}
+
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn transform<R: Real>(m: &glam::Mat4, row: usize, p: V3<R>) -> R {
@@ -482,15 +501,19 @@ unsafe fn block<R: VertexLanes>(
     let pos = R::load_vec3(p);
     let normal = R::load_vec3(nrm);
 
-    let clip: [R; 4] = std::array::from_fn(|j| transform(&t.mvp, j, pos));
-    let eye: [R; 4] = std::array::from_fn(|j| transform(&t.mv, j, pos));
+    // No closures for the heavy parts here: `block` has no target features of its
+    // own, so a closure it does not inline is compiled without them, and every lane
+    // operation in it becomes a call (ten times slower, seen on the faceted bench
+    // sphere when `array::from_fn` made the rows). `#[inline(always)]` fns inline.
+    let clip = transform4(&t.mvp, pos);
+    let eye = transform4(&t.mv, pos);
     let pos_eye = V3::new(eye[0] / eye[3], eye[1] / eye[3], eye[2] / eye[3]);
-    let nm = |j: usize| {
-        let c = |axis: Vec3| R::splat(axis[j]);
-        let m = &t.normal_matrix;
-        c(m.x_axis) * normal.x + c(m.y_axis) * normal.y + c(m.z_axis) * normal.z
-    };
-    let mut normal_eye = V3::new(nm(0), nm(1), nm(2));
+    let nm = &t.normal_matrix;
+    let mut normal_eye = V3::new(
+        mat3_row(nm, 0, normal),
+        mat3_row(nm, 1, normal),
+        mat3_row(nm, 2, normal),
+    );
     if k.normalize {
         normal_eye = normal_eye.normalize_or_zero();
     }
