@@ -780,7 +780,7 @@ pub(crate) unsafe fn shade_8_rgba(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn pack_rgba(
+pub(crate) unsafe fn pack_rgba(
     r: crate::lanes::avx2::F32x8,
     g: crate::lanes::avx2::F32x8,
     b: crate::lanes::avx2::F32x8,

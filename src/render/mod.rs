@@ -14,6 +14,7 @@
 
 pub mod clip;
 pub mod fast;
+mod packet;
 pub mod raster;
 pub mod small;
 pub mod surface;
@@ -537,6 +538,12 @@ struct Chunk {
 /// The bin entry flag of a clipped triangle (see [`Chunk`]).
 const CLIPPED: u32 = 1 << 31;
 
+/// The bin entry flag of an unclipped triangle small enough for the raster stage's
+/// packets of eight ([`packet`]); the index is the entry without it. (A chunk's
+/// triangle indices are far below it.)
+const SMALL: u32 = 1 << 30;
+const _: () = assert!(CHUNK_TRIANGLES < SMALL as usize);
+
 impl Chunk {
     /// The triangle a bin entry names, set up as the primitive stage set it up (the
     /// same function of the same vertices); `None` never happens for an entry the
@@ -552,7 +559,7 @@ impl Chunk {
         if entry & CLIPPED != 0 {
             return self.clipped.get((entry & !CLIPPED) as usize).copied();
         }
-        let k = entry as usize;
+        let k = (entry & !SMALL) as usize;
         let ids = *object.mesh.triangles.get(self.first + k)?;
         let setup = setup_corners(ids.map(|i| &verts.v[i as usize]))?;
         Some(Prepared {
@@ -1106,8 +1113,15 @@ fn prepare_chunk(
                 out.flat.resize(k, [0; 4]);
                 out.flat.push(if two_side && !front_facing { b } else { f });
             }
+            #[cfg(target_arch = "x86_64")]
+            let entry = match packet::fits((x0, x1), (y0 as i64, y1 as i64)) {
+                true => k as u32 | SMALL,
+                false => k as u32,
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let entry = k as u32;
             for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-                out.bins[band as usize].push(k as u32);
+                out.bins[band as usize].push(entry);
             }
             continue;
         }
@@ -1450,12 +1464,55 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
     let mut shaded = 0;
     // Phong fragments of this band's triangles, shaded a batch at a time
     let mut phong = phong_width.map(fast::Fragments::new);
+    #[cfg(target_arch = "x86_64")]
+    let packets = small_simd
+        && (flat || batched_gouraud)
+        && packet::takes(prepared.verts.v.len(), prepared.verts.varyings.len());
+    #[cfg(target_arch = "x86_64")]
+    let mut packet = packet::Packet::default();
+    #[cfg(target_arch = "x86_64")]
+    let packet_colors = match flat {
+        true => packet::Colors::Flat,
+        false => packet::Colors::Gouraud {
+            varyings: &prepared.verts.varyings,
+            stride: prepared.verts.stride,
+            front: PRIMARY,
+            back: prepared.two_side.then_some(BACK),
+        },
+    };
+    #[cfg(target_arch = "x86_64")]
+    let draw_packet = |packet: &mut packet::Packet, depth: &mut [u32], color: &mut [u8]| {
+        let mut target = small::Band {
+            depth,
+            color,
+            width: width as u32,
+            y0,
+            rows,
+        };
+        // SAFETY: `packets` implies `small_simd`, so a detected `fast::Width` (AVX2).
+        unsafe { packet.draw(&prepared.verts.v, packet_colors, &mut target) }
+    };
     for (chunk, (i, &entry)) in prepared
         .chunks
         .iter()
         .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
     {
         prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
+        #[cfg(target_arch = "x86_64")]
+        if packets {
+            // the tiny triangles eight at a time; any other drawn after the packet
+            if entry & (SMALL | CLIPPED) == SMALL {
+                let k = (entry & !SMALL) as usize;
+                if let Some(&ids) = object.mesh.triangles.get(chunk.first + k) {
+                    packet.push(ids, chunk.flat.get(k).copied().unwrap_or([0; 4]));
+                    if packet.is_full() {
+                        shaded += draw_packet(&mut packet, depth, color);
+                    }
+                }
+                continue;
+            }
+            shaded += draw_packet(&mut packet, depth, color);
+        }
         let Some(tri) = chunk.triangle(entry, object, &prepared.verts, prepared.two_side) else {
             continue;
         };
@@ -1590,6 +1647,10 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             shaded += 1;
         });
     }
+    #[cfg(target_arch = "x86_64")]
+    if packets {
+        shaded += draw_packet(&mut packet, depth, color);
+    }
     if let Some(batch) = phong.as_mut() {
         batch.flush(object, lighting, color);
     }
@@ -1646,7 +1707,7 @@ fn prefetch_ahead(
 ) {
     let triangles = &object.mesh.triangles;
     let corners = |entry: u32| match entry & CLIPPED {
-        0 => triangles.get(chunk.first + entry as usize),
+        0 => triangles.get(chunk.first + (entry & !SMALL) as usize),
         _ => None,
     };
     match bin.get(i + 8) {

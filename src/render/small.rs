@@ -298,7 +298,7 @@ unsafe fn register(
 /// here the value (below 2^24, so its integer part and fraction are exact in f32)
 /// is truncated and one added where the fraction is at least one half.
 #[inline(always)]
-unsafe fn quantize_depth(z: __m256) -> __m256i {
+pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
     // clamp as f32::clamp: max then min (the weights are finite, so no NaN here)
     let c = _mm256_min_ps(_mm256_max_ps(z, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
     let v = _mm256_mul_ps(c, _mm256_set1_ps(DEPTH_MAX as f32));

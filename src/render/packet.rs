@@ -1,0 +1,673 @@
+//! Tiny flat and Gouraud triangles eight at a time, one per AVX2 lane.
+//!
+//! A dense mesh's triangles cover a pixel or two each (the 1M-triangle bench sphere
+//! averages 1.3). One at a time ([`super::small`]), each waits on its own chain of
+//! loads, setup, box and edge arithmetic before its first pixel; here the setup,
+//! the edge functions and the depths of eight triangles are computed side by side,
+//! one triangle a lane, and only the depth test and the writes go one triangle
+//! after another, in submission order, so that the result is the one-at-a-time
+//! result:
+//!
+//! 1. gather the eight triangles' corners, orient them (a clockwise triangle's
+//!    corners 1 and 2 swapped, as [`super::raster::setup`]), and find each one's box
+//!    of pixel centers inside the band;
+//! 2. at every position of the packet's largest box (at most [`MAX_W`] x [`MAX_H`]),
+//!    evaluate the eight triangles' edge functions, coverage and quantized depth in
+//!    the arithmetic of [`super::small`] (and so of the scalar path);
+//! 3. triangle by triangle, pixel by pixel: the depth test, the depth write, and the
+//!    color (flat) or a note of the fragment (Gouraud);
+//! 4. Gouraud: the noted fragments' colors eight at a time, written in the order
+//!    they were noted, so that a later triangle's color overwrites an earlier one's
+//!    at a shared pixel as it would have.
+//!
+//! The primitive stage marks the triangles this path takes ([`super::SMALL`]): not
+//! clipped, and a box of pixel centers at most [`MAX_W`] x [`MAX_H`] in the frame
+//! (so at most that in any band).
+
+#![cfg(target_arch = "x86_64")]
+
+use super::raster::ONE;
+use super::small::Band;
+use super::VertexOut;
+use crate::lanes::avx2::F32x8;
+use crate::lanes::V3;
+use std::arch::x86_64::*;
+
+/// Triangles in a packet: one per lane of an AVX2 register.
+pub const LANES: usize = 8;
+
+/// The widest box of pixel centers (in the frame) of a packet triangle.
+pub const MAX_W: i64 = 4;
+
+/// The tallest box of pixel centers (in the frame) of a packet triangle.
+pub const MAX_H: i64 = 4;
+
+/// Box positions: row-major, [`MAX_W`] a row.
+const POSITIONS: usize = (MAX_W * MAX_H) as usize;
+
+/// Eight (or fewer) triangles waiting to be drawn together.
+#[derive(Clone)]
+pub struct Packet {
+    n: usize,
+    /// Each lane's vertex indices, corner by corner (original order).
+    ids: [[i32; LANES]; 3],
+    /// Each lane's flat color (flat modes), RGBA8 in memory order.
+    flat: [u32; LANES],
+}
+
+/// How a packet's triangles are colored.
+#[derive(Clone, Copy)]
+pub enum Colors<'a> {
+    /// The flat modes: each triangle's own color (given to [`Packet::push`]).
+    Flat,
+    /// Gouraud: the vertices' varyings (`stride` floats a vertex), with the front
+    /// colors at `front` and, under two-sided lighting, the back ones at `back`.
+    Gouraud {
+        varyings: &'a [f32],
+        stride: usize,
+        front: usize,
+        back: Option<usize>,
+    },
+}
+
+impl Default for Packet {
+    fn default() -> Packet {
+        Packet {
+            n: 0,
+            ids: [[0; LANES]; 3],
+            flat: [0; LANES],
+        }
+    }
+}
+
+impl Packet {
+    pub fn is_full(&self) -> bool {
+        self.n == LANES
+    }
+
+    /// Adds a triangle (vertex indices in the original order, and its flat color).
+    /// The caller draws the packet when it is full.
+    #[inline(always)]
+    pub fn push(&mut self, ids: [u32; 3], flat: [u8; 4]) {
+        debug_assert!(self.n < LANES);
+        let t = self.n.min(LANES - 1);
+        for (lanes, id) in self.ids.iter_mut().zip(ids) {
+            // in i32 for the gathers: the band loop takes packets only for meshes
+            // whose indices fit (`takes`); `draw` skips a negative one
+            lanes[t] = id as i32;
+        }
+        self.flat[t] = u32::from_ne_bytes(flat);
+        self.n = t + 1;
+    }
+
+    /// Draws the packet's triangles into the band, in the order they were pushed,
+    /// and empties it. Returns the number of pixels written.
+    ///
+    /// Every triangle must have been marked by the primitive stage (unclipped,
+    /// non-zero area, a box of pixel centers of at most `MAX_W` x `MAX_H` in the
+    /// frame) and its indices must be vertices of `verts` (and, for Gouraud, have
+    /// their colors in `varyings`); a triangle that is not is skipped.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn draw(&mut self, verts: &[VertexOut], colors: Colors, band: &mut Band) -> u64 {
+        let n = std::mem::take(&mut self.n);
+        if n == 0 {
+            return 0;
+        }
+        // Lanes past `n` repeat lane 0, and a triangle whose indices are out of range
+        // (never, after `Mesh::validate`) is replaced by lane 0's and skipped, so that
+        // every gather below reads inside the arrays.
+        let mut live = [0i32; LANES];
+        let stride_ok = |i: i32| match colors {
+            Colors::Flat => true,
+            Colors::Gouraud {
+                varyings,
+                stride,
+                front,
+                back,
+            } => {
+                let end = (i as usize + 1) * stride;
+                end <= varyings.len() && front.max(back.unwrap_or(0)) + 7 <= stride
+            }
+        };
+        let ok = |t: usize, ids: &[[i32; LANES]; 3]| {
+            (0..3).all(|c| {
+                let i = ids[c][t];
+                i >= 0 && (i as usize) < verts.len() && stride_ok(i)
+            })
+        };
+        if !ok(0, &self.ids) || !takes(verts.len(), 0) {
+            return 0;
+        }
+        for (t, live) in live.iter_mut().enumerate() {
+            if t < n && ok(t, &self.ids) {
+                *live = -1;
+            } else {
+                for lanes in &mut self.ids {
+                    lanes[t] = lanes[0];
+                }
+            }
+        }
+        match colors {
+            Colors::Flat => self.draw_with::<false>(verts, colors, band, n, &live),
+            Colors::Gouraud { varyings, .. } if takes(verts.len(), varyings.len()) => {
+                self.draw_with::<true>(verts, colors, band, n, &live)
+            }
+            Colors::Gouraud { .. } => 0,
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    unsafe fn draw_with<const GOURAUD: bool>(
+        &self,
+        verts: &[VertexOut],
+        colors: Colors,
+        band: &mut Band,
+        n: usize,
+        live: &[i32; LANES],
+    ) -> u64 {
+        // 1. corners, orientation, boxes
+        const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
+        let base = verts.as_ptr().cast::<i32>();
+        let field = |offset: usize| _mm256_set1_epi32((offset / 4) as i32);
+        let (ofx, ofy, oz, ow) = (
+            field(std::mem::offset_of!(VertexOut, fx)),
+            field(std::mem::offset_of!(VertexOut, fy)),
+            field(std::mem::offset_of!(VertexOut, z)),
+            field(std::mem::offset_of!(VertexOut, inv_w)),
+        );
+        let mut x = [_mm256_setzero_si256(); 3];
+        let mut y = [_mm256_setzero_si256(); 3];
+        let mut z = [_mm256_setzero_ps(); 3];
+        let mut inv_w = [_mm256_setzero_ps(); 3];
+        for c in 0..3 {
+            let at = _mm256_mullo_epi32(
+                _mm256_loadu_si256(self.ids[c].as_ptr().cast()),
+                _mm256_set1_epi32(WORDS),
+            );
+            // SAFETY: every index is a vertex of `verts` (checked in `draw`), and the
+            // offsets are of fields inside a VertexOut.
+            x[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, ofx));
+            y[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, ofy));
+            z[c] = _mm256_castsi256_ps(_mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, oz)));
+            inv_w[c] =
+                _mm256_castsi256_ps(_mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, ow)));
+        }
+        // twice the signed area: exact in 32 bits for boxes this small (every
+        // difference is below (MAX_W + 1) pixels, 2^11 units)
+        let dxb = _mm256_sub_epi32(x[1], x[0]);
+        let dyb = _mm256_sub_epi32(y[1], y[0]);
+        let dxc = _mm256_sub_epi32(x[2], x[0]);
+        let dyc = _mm256_sub_epi32(y[2], y[0]);
+        let area = _mm256_sub_epi32(_mm256_mullo_epi32(dxb, dyc), _mm256_mullo_epi32(dxc, dyb));
+        // clockwise: corners 1 and 2 swapped, as `raster::setup`
+        let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
+        let area = _mm256_abs_epi32(area);
+        let pick = |a: __m256i, b: __m256i| _mm256_blendv_epi8(a, b, swap);
+        let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
+        (x[1], x[2]) = (pick(x[1], x[2]), pick(x[2], x[1]));
+        (y[1], y[2]) = (pick(y[1], y[2]), pick(y[2], y[1]));
+        (z[1], z[2]) = (pickf(z[1], z[2]), pickf(z[2], z[1]));
+        (inv_w[1], inv_w[2]) = (pickf(inv_w[1], inv_w[2]), pickf(inv_w[2], inv_w[1]));
+        let live_v = _mm256_and_si256(
+            _mm256_loadu_si256(live.as_ptr().cast()),
+            // (zero area never reaches here; skipped if it did)
+            _mm256_cmpgt_epi32(area, _mm256_setzero_si256()),
+        );
+        // the box of pixel centers inside the band (`raster::centers`): the first
+        // center at or after the minimum, the last at or before the maximum
+        let min3 = |v: &[__m256i; 3]| _mm256_min_epi32(_mm256_min_epi32(v[0], v[1]), v[2]);
+        let max3 = |v: &[__m256i; 3]| _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2]);
+        let first =
+            |m: __m256i| _mm256_srai_epi32::<8>(_mm256_add_epi32(m, _mm256_set1_epi32(127)));
+        let after_last = |m: __m256i| {
+            _mm256_add_epi32(
+                _mm256_srai_epi32::<8>(_mm256_sub_epi32(m, _mm256_set1_epi32(128))),
+                _mm256_set1_epi32(1),
+            )
+        };
+        const _: () = assert!(ONE == 256);
+        let x_start = _mm256_max_epi32(first(min3(&x)), _mm256_setzero_si256());
+        let x_end = _mm256_min_epi32(after_last(max3(&x)), _mm256_set1_epi32(band.width as i32));
+        let y_start = _mm256_max_epi32(first(min3(&y)), _mm256_set1_epi32(band.y0 as i32));
+        let y_end = _mm256_min_epi32(
+            after_last(max3(&y)),
+            _mm256_set1_epi32((band.y0 + band.rows) as i32),
+        );
+        // box sizes; a lane that is not live (or has no center in the band) is 0 wide
+        let wx = _mm256_and_si256(_mm256_sub_epi32(x_end, x_start), live_v);
+        let wy = _mm256_and_si256(_mm256_sub_epi32(y_end, y_start), live_v);
+        let wx = _mm256_max_epi32(
+            _mm256_min_epi32(wx, _mm256_set1_epi32(MAX_W as i32)),
+            _mm256_setzero_si256(),
+        );
+        let wy = _mm256_max_epi32(
+            _mm256_min_epi32(wy, _mm256_set1_epi32(MAX_H as i32)),
+            _mm256_setzero_si256(),
+        );
+        let (w_max, h_max) = (hmax(wx), hmax(wy));
+        if w_max == 0 || h_max == 0 {
+            return 0;
+        }
+
+        // the edge functions at each box's first pixel center (`small_box`'s)
+        let one = _mm256_set1_epi32(ONE as i32);
+        let half = _mm256_set1_epi32(ONE as i32 / 2);
+        let px = _mm256_add_epi32(_mm256_mullo_epi32(x_start, one), half);
+        let py = _mm256_add_epi32(_mm256_mullo_epi32(y_start, one), half);
+        let mut e_row = [_mm256_setzero_si256(); 3];
+        let mut biased_row = [_mm256_setzero_si256(); 3];
+        let mut step_x = [_mm256_setzero_si256(); 3];
+        let mut step_y = [_mm256_setzero_si256(); 3];
+        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let dx = _mm256_sub_epi32(x[j], x[i]);
+            let dy = _mm256_sub_epi32(y[j], y[i]);
+            // the fill rule: an edge going down, or right along a row, is inclusive
+            let zero = _mm256_setzero_si256();
+            let inclusive = _mm256_or_si256(
+                _mm256_cmpgt_epi32(zero, dy),
+                _mm256_and_si256(_mm256_cmpeq_epi32(dy, zero), _mm256_cmpgt_epi32(dx, zero)),
+            );
+            e_row[k] = _mm256_sub_epi32(
+                _mm256_mullo_epi32(dx, _mm256_sub_epi32(py, y[i])),
+                _mm256_mullo_epi32(dy, _mm256_sub_epi32(px, x[i])),
+            );
+            // bias -1 where not inclusive (the compare's all-ones is -1)
+            biased_row[k] = _mm256_add_epi32(
+                e_row[k],
+                _mm256_andnot_si256(inclusive, _mm256_set1_epi32(-1)),
+            );
+            step_x[k] = _mm256_mullo_epi32(_mm256_sub_epi32(zero, dy), one);
+            step_y[k] = _mm256_mullo_epi32(dx, one);
+        }
+        let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_cvtepi32_ps(area));
+
+        // 2. every position of the packet's box: coverage (as bits of a mask per
+        // lane), quantized depth, and for Gouraud the screen-space weights
+        let mut depth_at = [[0i32; LANES]; POSITIONS];
+        let mut weights = [[[0f32; LANES]; POSITIONS]; 3];
+        let mut bits = _mm256_setzero_si256();
+        for dy in 0..h_max {
+            let (mut e, mut biased) = (e_row, biased_row);
+            let in_rows = _mm256_cmpgt_epi32(wy, _mm256_set1_epi32(dy));
+            for dx in 0..w_max {
+                let p = (dy * MAX_W as i32 + dx) as usize;
+                let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
+                let in_box =
+                    _mm256_and_si256(in_rows, _mm256_cmpgt_epi32(wx, _mm256_set1_epi32(dx)));
+                let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
+                bits = _mm256_or_si256(bits, _mm256_and_si256(covered, _mm256_set1_epi32(1 << p)));
+                let mut b = [_mm256_setzero_ps(); 3];
+                for k in 0..3 {
+                    b[k] = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
+                }
+                let zw = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
+                    _mm256_mul_ps(b[2], z[2]),
+                );
+                _mm256_storeu_si256(
+                    depth_at[p].as_mut_ptr().cast(),
+                    super::small::quantize_depth(zw),
+                );
+                if GOURAUD {
+                    for k in 0..3 {
+                        _mm256_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
+                    }
+                }
+                for k in 0..3 {
+                    e[k] = _mm256_add_epi32(e[k], step_x[k]);
+                    biased[k] = _mm256_add_epi32(biased[k], step_x[k]);
+                }
+            }
+            for k in 0..3 {
+                e_row[k] = _mm256_add_epi32(e_row[k], step_y[k]);
+                biased_row[k] = _mm256_add_epi32(biased_row[k], step_y[k]);
+            }
+        }
+        let mut masks = [0u32; LANES];
+        let mut xs = [0i32; LANES];
+        let mut ys = [0i32; LANES];
+        _mm256_storeu_si256(masks.as_mut_ptr().cast(), bits);
+        _mm256_storeu_si256(xs.as_mut_ptr().cast(), x_start);
+        _mm256_storeu_si256(ys.as_mut_ptr().cast(), y_start);
+
+        // 3. in order: the depth test and writes
+        let width = band.width as usize;
+        let (y0, rows) = (band.y0 as usize, band.rows as usize);
+        let mut shaded = 0;
+        // Gouraud's fragments that passed: (color pixel, lane + LANES * position)
+        let mut notes = [(0u32, 0u32); LANES * POSITIONS];
+        let mut noted = 0;
+        for t in 0..n {
+            let mut m = masks[t];
+            while m != 0 {
+                let p = m.trailing_zeros() as usize;
+                m &= m - 1;
+                // inside the band: the box was clamped to it
+                let px = xs[t] as usize + p % MAX_W as usize;
+                let py = ys[t] as usize + p / MAX_W as usize;
+                let q = depth_at[p][t] as u32;
+                let Some(d) = band.depth.get_mut((py - y0) * width + px) else {
+                    continue;
+                };
+                if q < *d {
+                    *d = q;
+                    shaded += 1;
+                    let c = (y0 + rows - 1 - py) * width + px;
+                    if GOURAUD {
+                        notes[noted] = (c as u32, (t + LANES * p) as u32);
+                        noted += 1;
+                    } else if let Some(rgba) = band.color.get_mut(c * 4..c * 4 + 4) {
+                        rgba.copy_from_slice(&self.flat[t].to_ne_bytes());
+                    }
+                }
+            }
+        }
+
+        // 4. Gouraud: the colors of the noted fragments, eight at a time
+        if let (
+            true,
+            Colors::Gouraud {
+                varyings,
+                stride,
+                front,
+                back,
+            },
+        ) = (GOURAUD, colors)
+        {
+            let mut swaps = [0i32; LANES];
+            let mut inv_ws = [[0f32; LANES]; 3];
+            _mm256_storeu_si256(swaps.as_mut_ptr().cast(), swap);
+            for c in 0..3 {
+                _mm256_storeu_ps(inv_ws[c].as_mut_ptr(), inv_w[c]);
+            }
+            let vbase = varyings.as_ptr();
+            let mut start = 0;
+            while start < noted {
+                let count = (noted - start).min(8);
+                let mut slot = [0i32; 8];
+                let mut lane = [0i32; 8];
+                for j in 0..8 {
+                    let (_, s) = notes[start + j.min(count - 1)];
+                    slot[j] = s as i32;
+                    lane[j] = s as i32 % LANES as i32;
+                }
+                let slot = _mm256_loadu_si256(slot.as_ptr().cast());
+                let lane = _mm256_loadu_si256(lane.as_ptr().cast());
+                // SAFETY: slots index the position arrays (position < POSITIONS), lanes
+                // the lane arrays.
+                let mut p = [_mm256_setzero_ps(); 3];
+                for k in 0..3 {
+                    let b = _mm256_i32gather_ps::<4>(weights[k].as_ptr().cast(), slot);
+                    let w = _mm256_i32gather_ps::<4>(inv_ws[k].as_ptr(), lane);
+                    p[k] = _mm256_mul_ps(b, w);
+                }
+                let swapped =
+                    _mm256_castsi256_ps(_mm256_i32gather_epi32::<4>(swaps.as_ptr(), lane));
+                let inv_sum = _mm256_div_ps(
+                    _mm256_set1_ps(1.0),
+                    _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]),
+                );
+                let wc = [0, 1, 2].map(|k| _mm256_mul_ps(p[k], inv_sum));
+                // corner weights to the original vertices' (corners 1 and 2 swapped)
+                let w = [
+                    F32x8(wc[0]),
+                    F32x8(_mm256_blendv_ps(wc[1], wc[2], swapped)),
+                    F32x8(_mm256_blendv_ps(wc[2], wc[1], swapped)),
+                ];
+                // each fragment's colors: front, or back for a back face when
+                // two-sided (a clockwise triangle is back-facing)
+                let at = match back {
+                    Some(b) => _mm256_blendv_epi8(
+                        _mm256_set1_epi32(front as i32),
+                        _mm256_set1_epi32(b as i32),
+                        _mm256_castps_si256(swapped),
+                    ),
+                    None => _mm256_set1_epi32(front as i32),
+                };
+                let mut vat = [_mm256_setzero_si256(); 3];
+                for (vat, ids) in vat.iter_mut().zip(&self.ids) {
+                    let id = _mm256_i32gather_epi32::<4>(ids.as_ptr(), lane);
+                    *vat = _mm256_add_epi32(
+                        _mm256_mullo_epi32(id, _mm256_set1_epi32(stride as i32)),
+                        at,
+                    );
+                }
+                let mut ch = [F32x8(_mm256_setzero_ps()); 7];
+                for (i, ch) in ch.iter_mut().enumerate() {
+                    let off = _mm256_set1_epi32(i as i32);
+                    // SAFETY: each vertex's varyings hold both color sets (checked in
+                    // `draw`), so `id * stride + at + i` is inside `varyings`.
+                    let v = |c: usize| {
+                        F32x8(_mm256_i32gather_ps::<4>(
+                            vbase,
+                            _mm256_add_epi32(vat[c], off),
+                        ))
+                    };
+                    // `fast::gouraud_channels`' sum, in the original vertex order
+                    *ch = v(0) * w[0] + v(1) * w[1] + v(2) * w[2];
+                }
+                let primary = V3::new(ch[0], ch[1], ch[2]);
+                let secondary = V3::new(ch[4], ch[5], ch[6]);
+                let c = primary.add(secondary).clamp01();
+                let rgba = super::fast::pack_rgba(c.x, c.y, c.z, ch[3]);
+                let mut out = [0u32; 8];
+                _mm256_storeu_si256(out.as_mut_ptr().cast(), rgba);
+                // in the order noted: a later triangle's color lands last
+                for (j, &rgba) in out.iter().enumerate().take(count) {
+                    let c = notes[start + j].0 as usize * 4;
+                    if let Some(px) = band.color.get_mut(c..c + 4) {
+                        px.copy_from_slice(&rgba.to_ne_bytes());
+                    }
+                }
+                start += count;
+            }
+        }
+        shaded
+    }
+}
+
+/// The largest of eight lanes.
+#[inline(always)]
+unsafe fn hmax(v: __m256i) -> i32 {
+    let m = _mm_max_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
+    let m = _mm_max_epi32(m, _mm_shuffle_epi32::<0b01_00_11_10>(m));
+    let m = _mm_max_epi32(m, _mm_shuffle_epi32::<0b10_11_00_01>(m));
+    _mm_cvtsi128_si32(m)
+}
+
+/// Whether the band loop may draw an object's triangles in packets: the gathers'
+/// 32-bit offsets (`VertexOut`s of five words, varyings) must reach every vertex.
+pub fn takes(vertices: usize, varyings: usize) -> bool {
+    vertices <= (i32::MAX / 8) as usize && varyings <= i32::MAX as usize
+}
+
+/// Whether the primitive stage may mark a triangle for packets: its box of pixel
+/// centers in the frame (`raster::centers`) is at most [`MAX_W`] x [`MAX_H`].
+#[inline(always)]
+pub fn fits(x: (i64, i64), y: (i64, i64)) -> bool {
+    x.1 - x.0 <= MAX_W && y.1 - y.0 <= MAX_H
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lighting::Shade;
+    use crate::render::raster::{centers, quantize_depth, scan_tested, WindowVertex, DEPTH_MAX};
+    use crate::render::{get_shade, setup_corners, to_rgba8};
+
+    /// The scalar reference for one triangle: `raster::scan_tested` with the band
+    /// loop's depth test and the scalar colors.
+    fn reference(
+        verts: &[VertexOut],
+        ids: [u32; 3],
+        flat: [u8; 4],
+        colors: Colors,
+        band: &mut Band,
+    ) -> u64 {
+        let corners = ids.map(|i| &verts[i as usize]);
+        let s = setup_corners(corners).expect("non-zero area");
+        let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
+        let rect = [0, y0, band.width, y0 + rows];
+        let mut shaded = 0;
+        let depth = &mut *band.depth;
+        let color = &mut *band.color;
+        scan_tested(
+            &s,
+            rect,
+            |x, y, z| {
+                let d = &mut depth[(y - y0) as usize * width + x as usize];
+                let pass = z < *d;
+                if pass {
+                    *d = z;
+                }
+                pass
+            },
+            |f| {
+                let rgba = match colors {
+                    Colors::Flat => flat,
+                    Colors::Gouraud {
+                        varyings,
+                        stride,
+                        front,
+                        back,
+                    } => {
+                        let at = match (back, s.order[1] == 2) {
+                            (Some(b), true) => b,
+                            _ => front,
+                        };
+                        let [a, b, c] =
+                            ids.map(|i| get_shade(&varyings[i as usize * stride..], at));
+                        let w = f.weights;
+                        to_rgba8(Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color())
+                    }
+                };
+                let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
+                color[at..at + 4].copy_from_slice(&rgba);
+                shaded += 1;
+            },
+        );
+        shaded
+    }
+
+    /// Runs of up to eight random tiny triangles, overlapping each other (so that
+    /// the order of the depth test and of the colors matters), over and across a
+    /// band's edges, flat and Gouraud (one- and two-sided): the bytes and the count
+    /// of drawing them one at a time the scalar way.
+    #[test]
+    fn packets_give_the_scalar_bytes() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut unit = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
+        let (width, height, rows, y0) = (24u32, 120u32, 32u32, 32u32);
+        let n = (width * rows) as usize;
+        let stride = 14;
+        let (mut drawn, mut pixels) = (0, 0);
+        for trial in 0..5000 {
+            // a cluster of vertices a few pixels across, near the band (or its edges)
+            let (cx, cy) = (
+                unit() * (width as f32 + 4.0) - 2.0,
+                y0 as f32 - 4.0 + unit() * (rows as f32 + 8.0),
+            );
+            let size = [1.0, 2.0, 3.5, 5.0][trial % 4];
+            let verts: Vec<VertexOut> = (0..12)
+                .map(|_| {
+                    let mut p = [cx + unit() * size, cy + unit() * size];
+                    if trial % 5 == 0 {
+                        // on the half-pixel grid: edges through pixel centers
+                        p = p.map(|c| (c * 2.0).round() / 2.0);
+                    }
+                    // few distinct depths: equal depths test the order too
+                    let z = (unit() * 4.0).floor() / 4.0 + 0.1;
+                    let w = WindowVertex::new(p[0], p[1], z, 0.5 + unit());
+                    VertexOut {
+                        fx: w.fx as i32,
+                        fy: w.fy as i32,
+                        z: w.z,
+                        inv_w: w.inv_w,
+                        finite: true,
+                        inside: true,
+                    }
+                })
+                .collect();
+            let varyings: Vec<f32> = (0..12 * stride).map(|_| unit() * 1.2 - 0.1).collect();
+            // the triangles the primitive stage would mark
+            let mut tris = Vec::new();
+            for _ in 0..200 {
+                if tris.len() == 1 + trial % LANES {
+                    break;
+                }
+                let ids = [0; 3].map(|_| (next() % 12) as u32);
+                let c = ids.map(|i| &verts[i as usize]);
+                if setup_corners(c).is_none() {
+                    continue;
+                }
+                let x = centers(c.map(|v| v.fx), 0, width as i64);
+                let y = centers(c.map(|v| v.fy), 0, height as i64);
+                if x.0 < x.1 && y.0 < y.1 && fits(x, y) {
+                    tris.push((ids, [0; 4].map(|_| next() as u8)));
+                }
+            }
+            let colors = match trial % 3 {
+                0 => Colors::Flat,
+                k => Colors::Gouraud {
+                    varyings: &varyings,
+                    stride,
+                    front: 0,
+                    back: (k == 2).then_some(7),
+                },
+            };
+            let depth0: Vec<u32> = (0..n)
+                .map(|i| match i % 3 {
+                    0 => DEPTH_MAX,
+                    _ => quantize_depth(unit()),
+                })
+                .collect();
+            let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
+            let (mut d1, mut c1) = (depth0.clone(), color0.clone());
+            let (mut d2, mut c2) = (depth0.clone(), color0.clone());
+            let mut want = 0;
+            let mut packet = Packet::default();
+            for &(ids, flat) in &tris {
+                let mut band = Band {
+                    depth: &mut d1,
+                    color: &mut c1,
+                    width,
+                    y0,
+                    rows,
+                };
+                want += reference(&verts, ids, flat, colors, &mut band);
+                packet.push(ids, flat);
+            }
+            let mut band = Band {
+                depth: &mut d2,
+                color: &mut c2,
+                width,
+                y0,
+                rows,
+            };
+            // SAFETY: AVX2 checked above.
+            let got = unsafe { packet.draw(&verts, colors, &mut band) };
+            assert_eq!(got, want, "trial {trial}: count");
+            assert!(d1 == d2, "trial {trial}: depth");
+            assert!(c1 == c2, "trial {trial}: color");
+            assert!(packet.n == 0, "trial {trial}: the packet emptied");
+            drawn += tris.len();
+            pixels += want;
+        }
+        assert!(
+            drawn > 15000 && pixels > 7000,
+            "{drawn} triangles, {pixels} pixels"
+        );
+    }
+}
