@@ -37,22 +37,34 @@ use std::arch::x86_64::*;
 pub const LANES: usize = 8;
 
 /// The widest box of pixel centers (in the frame) of a packet triangle.
-pub const MAX_W: i64 = 4;
+pub const MAX_W: i64 = 6;
 
 /// The tallest box of pixel centers (in the frame) of a packet triangle.
-pub const MAX_H: i64 = 4;
+pub const MAX_H: i64 = 5;
 
 /// Box positions: row-major, [`MAX_W`] a row.
 const POSITIONS: usize = (MAX_W * MAX_H) as usize;
 
 /// Eight (or fewer) triangles waiting to be drawn together.
-#[derive(Clone)]
 pub struct Packet {
     n: usize,
     /// Each lane's vertex indices, corner by corner (original order).
     ids: [[i32; LANES]; 3],
     /// Each lane's flat color (flat modes), RGBA8 in memory order.
     flat: [u32; LANES],
+    /// Kept from packet to packet (6 KB that would be zeroed for each otherwise).
+    scratch: Box<Scratch>,
+}
+
+/// What [`Packet::draw`] computes at each position of the box, and its list of
+/// Gouraud fragments. Only what a draw wrote is read back.
+struct Scratch {
+    /// Quantized depth, by position then lane.
+    depth: [[i32; LANES]; POSITIONS],
+    /// The screen-space weights of the three corners, by position then lane.
+    weights: [[[f32; LANES]; POSITIONS]; 3],
+    /// Gouraud's fragments that passed: (color pixel, lane + LANES * position).
+    notes: [(u32, u32); LANES * POSITIONS],
 }
 
 /// How a packet's triangles are colored.
@@ -76,6 +88,11 @@ impl Default for Packet {
             n: 0,
             ids: [[0; LANES]; 3],
             flat: [0; LANES],
+            scratch: Box::new(Scratch {
+                depth: [[0; LANES]; POSITIONS],
+                weights: [[[0.0; LANES]; POSITIONS]; 3],
+                notes: [(0, 0); LANES * POSITIONS],
+            }),
         }
     }
 }
@@ -161,7 +178,7 @@ impl Packet {
 
     #[target_feature(enable = "avx2")]
     unsafe fn draw_with<const GOURAUD: bool>(
-        &self,
+        &mut self,
         verts: &[VertexOut],
         colors: Colors,
         band: &mut Band,
@@ -286,8 +303,11 @@ impl Packet {
 
         // 2. every position of the packet's box: coverage (as bits of a mask per
         // lane), quantized depth, and for Gouraud the screen-space weights
-        let mut depth_at = [[0i32; LANES]; POSITIONS];
-        let mut weights = [[[0f32; LANES]; POSITIONS]; 3];
+        let Scratch {
+            depth: depth_at,
+            weights,
+            notes,
+        } = &mut *self.scratch;
         let mut bits = _mm256_setzero_si256();
         for dy in 0..h_max {
             let (mut e, mut biased) = (e_row, biased_row);
@@ -338,7 +358,6 @@ impl Packet {
         let (y0, rows) = (band.y0 as usize, band.rows as usize);
         let mut shaded = 0;
         // Gouraud's fragments that passed: (color pixel, lane + LANES * position)
-        let mut notes = [(0u32, 0u32); LANES * POSITIONS];
         let mut noted = 0;
         for t in 0..n {
             let mut m = masks[t];
