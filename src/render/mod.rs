@@ -1497,7 +1497,6 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         .iter()
         .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
     {
-        prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
         #[cfg(target_arch = "x86_64")]
         if packets {
             // the tiny triangles eight at a time; any other drawn after the packet
@@ -1513,6 +1512,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             }
             shaded += draw_packet(&mut packet, depth, color);
         }
+        prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
         let Some(tri) = chunk.triangle(entry, object, &prepared.verts, prepared.two_side) else {
             continue;
         };
