@@ -587,7 +587,7 @@ struct PreparedObject {
 /// vertex, in 20 bytes (the stage is bound by memory traffic on big meshes). Its
 /// varyings are in [`Vertices::varyings`]; its clip position is computed again for
 /// the few triangles that need clipping ([`clip_position`]).
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Debug, Default)]
 #[repr(C)] // the SIMD vertex stage writes it field by field (`vertex_fast`)
 pub(crate) struct VertexOut {
     /// The viewport-mapped, snapped position (meaningful where `inside`): the fields
@@ -1041,6 +1041,15 @@ fn prepare_chunk(
         && surface.is_none()
         && matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     let mut flat_block = Vec::with_capacity(if flat_simd { FLAT_BLOCK } else { 0 });
+    // the unclipped triangles' tests eight at a time (`packet::classify`)
+    #[cfg(target_arch = "x86_64")]
+    let classify = simd;
+    #[cfg(target_arch = "x86_64")]
+    let mut classes = packet::Classes {
+        kind: [packet::SCALAR; packet::LANES],
+        y0: [0; packet::LANES],
+        y1: [0; packet::LANES],
+    };
     for (k, tri) in tris.iter().enumerate() {
         #[cfg(target_arch = "x86_64")]
         if flat_simd && k % FLAT_BLOCK == 0 {
@@ -1055,6 +1064,12 @@ fn prepare_chunk(
                 &mut flat_block,
             );
         }
+        #[cfg(target_arch = "x86_64")]
+        if classify && k % packet::LANES == 0 {
+            let group = &tris[k..(k + packet::LANES).min(tris.len())];
+            // SAFETY: `simd` means a detected `fast::Width` (AVX2).
+            classes = unsafe { packet::classify(group, &verts.v, t.width, h, object.cull) };
+        }
         out.stats.triangles += 1;
         // the vertices of the triangle 16 on, which the vertex stage wrote out to
         // memory (a mesh without shared vertices, like the faceted sphere, reads
@@ -1063,6 +1078,51 @@ fn prepare_chunk(
             for &i in ahead {
                 if let Some(v) = verts.v.get(i as usize) {
                     prefetch(v);
+                }
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        if classify {
+            let lane = k % packet::LANES;
+            match classes.kind[lane] {
+                packet::DROPPED => {
+                    out.stats.dropped_nonfinite += 1;
+                    continue;
+                }
+                packet::CULLED => {
+                    out.stats.culled += 1;
+                    continue;
+                }
+                packet::EMPTY => continue,
+                packet::SCALAR => {}
+                kind => {
+                    let front_facing = kind & packet::FRONT != 0;
+                    let flat = match flat_simd {
+                        true => Some(flat_block[k % FLAT_BLOCK]),
+                        false => flat_colors(
+                            object,
+                            &object.mesh,
+                            &tri.map(|i| i as usize),
+                            verts,
+                            &t.normal_matrix,
+                            lighting,
+                            two_side,
+                            surface,
+                        ),
+                    };
+                    if let Some((f, b)) = flat {
+                        out.flat.resize(k, [0; 4]);
+                        out.flat.push(if two_side && !front_facing { b } else { f });
+                    }
+                    let entry = match kind & packet::FITS {
+                        0 => k as u32,
+                        _ => k as u32 | SMALL,
+                    };
+                    let (y0, y1) = (classes.y0[lane] as u32, classes.y1[lane] as u32);
+                    for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
+                        out.bins[band as usize].push(entry);
+                    }
+                    continue;
                 }
             }
         }

@@ -510,6 +510,196 @@ pub fn fits(x: (i64, i64), y: (i64, i64)) -> bool {
     x.1 - x.0 <= MAX_W && y.1 - y.0 <= MAX_H
 }
 
+/// What the primitive stage does with each of (up to) eight triangles, found by
+/// [`classify`]: the tests of its per-triangle path for unclipped triangles, in
+/// its order, eight at a time.
+pub struct Classes {
+    /// Per lane: [`SCALAR`], [`DROPPED`], [`CULLED`], [`EMPTY`] or [`BIN`] (with
+    /// [`FRONT`] and [`FITS`] bits).
+    pub kind: [i32; LANES],
+    /// Per lane, for [`BIN`]: the rows of pixel centers in the frame, `[y0, y1)`.
+    pub y0: [i32; LANES],
+    pub y1: [i32; LANES],
+}
+
+/// The triangle needs the per-triangle path (clipping, a large or odd one).
+pub const SCALAR: i32 = 0;
+/// A vertex is not finite: dropped (and counted).
+pub const DROPPED: i32 = 1;
+/// Culled (and counted).
+pub const CULLED: i32 = 2;
+/// Nothing to draw: a vertex behind the eye, zero area, or no pixel center.
+pub const EMPTY: i32 = 3;
+/// Binned: into the bands of rows `y0..y1`.
+pub const BIN: i32 = 4;
+/// With [`BIN`]: counter-clockwise (front-facing).
+pub const FRONT: i32 = 1 << 8;
+/// With [`BIN`]: its box fits a packet ([`fits`]).
+pub const FITS: i32 = 1 << 9;
+
+/// The largest extent (fixed-point units) of a triangle that [`classify`] bins: its
+/// twice-area is exact in 32 bits (each product below 2^30).
+const CLASSIFY_SPAN: i32 = (1 << 15) - 1;
+
+/// The primitive stage's tests for the unclipped triangles among `tris` (at most
+/// eight; the others are [`SCALAR`]), as its per-triangle path does them: finite
+/// vertices, inside the clip volume, in front of the eye, non-zero area, culling,
+/// a pixel center in the `width` x `height` frame.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+#[target_feature(enable = "avx2")]
+pub unsafe fn classify(
+    tris: &[[u32; 3]],
+    verts: &[VertexOut],
+    width: u32,
+    height: u32,
+    cull: crate::scene::Cull,
+) -> Classes {
+    let mut classes = Classes {
+        kind: [SCALAR; LANES],
+        y0: [0; LANES],
+        y1: [0; LANES],
+    };
+    let count = tris.len().min(LANES);
+    if count == 0 || !takes(verts.len(), 0) {
+        return classes;
+    }
+    // the indices, lanes past `count` repeating the first triangle's
+    let mut ids = [[0i32; LANES]; 3];
+    for t in 0..LANES {
+        let tri = tris[if t < count { t } else { 0 }];
+        for c in 0..3 {
+            ids[c][t] = tri[c] as i32;
+        }
+    }
+    const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
+    let base = verts.as_ptr().cast::<i32>();
+    let at = |offset: usize| _mm256_set1_epi32((offset / 4) as i32);
+    let (ofx, ofy, ow, oflags) = (
+        at(std::mem::offset_of!(VertexOut, fx)),
+        at(std::mem::offset_of!(VertexOut, fy)),
+        at(std::mem::offset_of!(VertexOut, inv_w)),
+        at(std::mem::offset_of!(VertexOut, finite)),
+    );
+    const _: () = assert!(
+        std::mem::offset_of!(VertexOut, inside) == std::mem::offset_of!(VertexOut, finite) + 1
+    );
+    let n_verts = _mm256_set1_epi32(verts.len() as i32);
+    let zero = _mm256_setzero_si256();
+    let mut valid = _mm256_set1_epi32(-1);
+    let mut x = [zero; 3];
+    let mut y = [zero; 3];
+    let mut finite = _mm256_set1_epi32(-1);
+    let mut inside = _mm256_set1_epi32(-1);
+    let mut ahead = _mm256_set1_epi32(-1);
+    for c in 0..3 {
+        let id = _mm256_loadu_si256(ids[c].as_ptr().cast());
+        // an index outside the vertices (never, after `Mesh::validate`) reads vertex
+        // 0 and leaves the triangle to the per-triangle path
+        let ok = _mm256_andnot_si256(
+            _mm256_cmpgt_epi32(zero, id),
+            _mm256_cmpgt_epi32(n_verts, id),
+        );
+        valid = _mm256_and_si256(valid, ok);
+        let word = _mm256_mullo_epi32(_mm256_and_si256(id, ok), _mm256_set1_epi32(WORDS));
+        // SAFETY: every index is a vertex of `verts` (`ok`), and the offsets are of
+        // words inside a VertexOut.
+        x[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(word, ofx));
+        y[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(word, ofy));
+        let w = _mm256_i32gather_ps::<4>(base.cast(), _mm256_add_epi32(word, ow));
+        let flags = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(word, oflags));
+        // a bool's byte is 0 or 1: `false` where the byte is zero
+        let unset =
+            |m: i32| _mm256_cmpeq_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(m)), zero);
+        finite = _mm256_andnot_si256(unset(0xff), finite);
+        inside = _mm256_andnot_si256(unset(0xff00), inside);
+        ahead = _mm256_and_si256(
+            ahead,
+            _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(w, _mm256_setzero_ps())),
+        );
+    }
+    let min3 = |v: &[__m256i; 3]| _mm256_min_epi32(_mm256_min_epi32(v[0], v[1]), v[2]);
+    let max3 = |v: &[__m256i; 3]| _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2]);
+    let (min_x, max_x, min_y, max_y) = (min3(&x), max3(&x), min3(&y), max3(&y));
+    // extents as unsigned (a difference of 2^31 wraps negative: too big)
+    let span = _mm256_set1_epi32(CLASSIFY_SPAN);
+    let too_big = |d: __m256i| _mm256_cmpeq_epi32(_mm256_min_epu32(d, span), span);
+    let big = _mm256_or_si256(
+        too_big(_mm256_sub_epi32(max_x, min_x)),
+        too_big(_mm256_sub_epi32(max_y, min_y)),
+    );
+    let area = _mm256_sub_epi32(
+        _mm256_mullo_epi32(_mm256_sub_epi32(x[1], x[0]), _mm256_sub_epi32(y[2], y[0])),
+        _mm256_mullo_epi32(_mm256_sub_epi32(x[2], x[0]), _mm256_sub_epi32(y[1], y[0])),
+    );
+    let front = _mm256_cmpgt_epi32(area, zero);
+    let culled = match cull {
+        crate::scene::Cull::None => zero,
+        crate::scene::Cull::Back => _mm256_andnot_si256(front, _mm256_set1_epi32(-1)),
+        crate::scene::Cull::Front => front,
+    };
+    // `raster::centers` over the frame
+    let first = |m: __m256i| _mm256_srai_epi32::<8>(_mm256_add_epi32(m, _mm256_set1_epi32(127)));
+    let after_last = |m: __m256i| {
+        _mm256_add_epi32(
+            _mm256_srai_epi32::<8>(_mm256_sub_epi32(m, _mm256_set1_epi32(128))),
+            _mm256_set1_epi32(1),
+        )
+    };
+    let x0 = _mm256_max_epi32(first(min_x), zero);
+    let x1 = _mm256_min_epi32(after_last(max_x), _mm256_set1_epi32(width as i32));
+    let y0 = _mm256_max_epi32(first(min_y), zero);
+    let y1 = _mm256_min_epi32(after_last(max_y), _mm256_set1_epi32(height as i32));
+    let no_center = _mm256_andnot_si256(
+        _mm256_and_si256(_mm256_cmpgt_epi32(x1, x0), _mm256_cmpgt_epi32(y1, y0)),
+        _mm256_set1_epi32(-1),
+    );
+    let fits_box = _mm256_andnot_si256(
+        _mm256_or_si256(
+            _mm256_cmpgt_epi32(_mm256_sub_epi32(x1, x0), _mm256_set1_epi32(MAX_W as i32)),
+            _mm256_cmpgt_epi32(_mm256_sub_epi32(y1, y0), _mm256_set1_epi32(MAX_H as i32)),
+        ),
+        _mm256_set1_epi32(-1),
+    );
+    // the kinds from the last test to the first: each earlier test overrides
+    let set = |kind: __m256i, m: __m256i, v: i32| _mm256_blendv_epi8(kind, _mm256_set1_epi32(v), m);
+    let mut kind = _mm256_or_si256(
+        _mm256_set1_epi32(BIN),
+        _mm256_or_si256(
+            _mm256_and_si256(front, _mm256_set1_epi32(FRONT)),
+            _mm256_and_si256(fits_box, _mm256_set1_epi32(FITS)),
+        ),
+    );
+    kind = set(kind, no_center, EMPTY);
+    kind = set(kind, culled, CULLED);
+    kind = set(kind, _mm256_cmpeq_epi32(area, zero), EMPTY);
+    kind = set(kind, big, SCALAR);
+    kind = set(
+        kind,
+        _mm256_andnot_si256(ahead, _mm256_set1_epi32(-1)),
+        EMPTY,
+    );
+    kind = set(
+        kind,
+        _mm256_andnot_si256(inside, _mm256_set1_epi32(-1)),
+        SCALAR,
+    );
+    kind = set(
+        kind,
+        _mm256_andnot_si256(finite, _mm256_set1_epi32(-1)),
+        DROPPED,
+    );
+    kind = _mm256_and_si256(kind, valid);
+    _mm256_storeu_si256(classes.kind.as_mut_ptr().cast(), kind);
+    _mm256_storeu_si256(classes.y0.as_mut_ptr().cast(), y0);
+    _mm256_storeu_si256(classes.y1.as_mut_ptr().cast(), y1);
+    for k in &mut classes.kind[count..] {
+        *k = SCALAR;
+    }
+    classes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -688,5 +878,97 @@ mod tests {
             drawn > 15000 && pixels > 7000,
             "{drawn} triangles, {pixels} pixels"
         );
+    }
+    /// `classify` against the primitive stage's per-triangle tests, on triangles of
+    /// random vertices: small and large, clockwise and not, degenerate, with
+    /// vertices not finite, outside the clip volume or behind the eye, under every
+    /// cull mode, and short groups.
+    #[test]
+    fn classify_is_the_per_triangle_tests() {
+        use crate::render::{culled, signed_area2};
+        use crate::scene::Cull;
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut seed = 0x0123_4567_89ab_cdefu64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let (width, height) = (200u32, 150u32);
+        let mut kinds = [0usize; 5];
+        for trial in 0..4000 {
+            let scale = [300i64, 2_000, 60_000, 1 << 30][trial % 4];
+            let (cx, cy) = (
+                (next() % (width as u64 * 300)) as i64 - 4000,
+                (next() % (height as u64 * 300)) as i64 - 4000,
+            );
+            let verts: Vec<VertexOut> = (0..10)
+                .map(|_| {
+                    let r = next();
+                    let c = |v: u64| (v % (2 * scale as u64)) as i64 - scale;
+                    let fx = (cx + c(r)).clamp(-(1 << 30), 1 << 30) as i32;
+                    let fy = (cy + c(r >> 20)).clamp(-(1 << 30), 1 << 30) as i32;
+                    let odd = next() % 40;
+                    VertexOut {
+                        fx,
+                        fy,
+                        z: 0.5,
+                        inv_w: if odd == 0 { 0.0 } else { 1.0 },
+                        finite: odd != 1,
+                        inside: odd > 2,
+                    }
+                })
+                .collect();
+            let n = 1 + trial % LANES;
+            let tris: Vec<[u32; 3]> = (0..n)
+                .map(|_| [0; 3].map(|_| (next() % 10) as u32))
+                .collect();
+            let cull = [Cull::None, Cull::Back, Cull::Front][trial % 3];
+            // SAFETY: AVX2 checked above.
+            let got = unsafe { classify(&tris, &verts, width, height, cull) };
+            for (t, tri) in tris.iter().enumerate() {
+                let c = tri.map(|i| &verts[i as usize]);
+                let x = centers(c.map(|v| v.fx), 0, width as i64);
+                let y = centers(c.map(|v| v.fy), 0, height as i64);
+                let area = signed_area2(c);
+                let want = if !c.iter().all(|v| v.finite) {
+                    DROPPED
+                } else if !c.iter().all(|v| v.inside) {
+                    SCALAR
+                } else if !c.iter().all(|v| v.inv_w > 0.0) {
+                    EMPTY
+                } else if got.kind[t] == SCALAR {
+                    // declined (too large for 32 bits): allowed only for large ones
+                    let ext = |v: [i32; 3]| v.iter().max().unwrap() - v.iter().min().unwrap();
+                    assert!(
+                        ext(c.map(|v| v.fx)).max(ext(c.map(|v| v.fy))) >= CLASSIFY_SPAN,
+                        "trial {trial} lane {t}: a small triangle declined"
+                    );
+                    SCALAR
+                } else if area == 0 {
+                    EMPTY
+                } else if culled(cull, area > 0) {
+                    CULLED
+                } else if x.0 >= x.1 || y.0 >= y.1 {
+                    EMPTY
+                } else {
+                    let front = if area > 0 { FRONT } else { 0 };
+                    let small = if fits(x, y) { FITS } else { 0 };
+                    assert_eq!(
+                        (got.y0[t] as i64, got.y1[t] as i64),
+                        y,
+                        "trial {trial} lane {t}: rows"
+                    );
+                    BIN | front | small
+                };
+                assert_eq!(got.kind[t], want, "trial {trial} lane {t}: {c:?}");
+                kinds[(want & 0xff) as usize] += 1;
+            }
+            assert!(got.kind[n..].iter().all(|&k| k == SCALAR));
+        }
+        assert!(kinds.iter().all(|&k| k > 100), "kinds seen: {kinds:?}");
     }
 }
