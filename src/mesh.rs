@@ -117,7 +117,15 @@ impl Mesh {
         }
         // the largest index first (a reduction the compiler vectorizes: this runs
         // every frame), then the first offender only when there is one
-        let max = self.triangles.iter().flatten().fold(0u32, |m, &i| m.max(i));
+        // (in parallel on big meshes: in a pool, its threads; a 1M-triangle mesh's
+        // indices are 12 MB, a millisecond or two on one thread)
+        let max_of = |t: &[[u32; 3]]| t.iter().flatten().fold(0u32, |m, &i| m.max(i));
+        let max = if self.triangles.len() >= 1 << 17 {
+            use rayon::prelude::*;
+            self.triangles.par_chunks(1 << 15).map(max_of).max().unwrap_or(0)
+        } else {
+            max_of(&self.triangles)
+        };
         if self.triangles.is_empty() || (max as usize) < n {
             return Ok(());
         }

@@ -266,8 +266,9 @@ impl Renderer {
 
     /// Renders `scene` into the renderer's buffers.
     pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Stats, RenderError> {
-        check_scene(scene)?;
         let threads = options.effective_threads();
+        // in the pool: a big mesh's index check is parallel (`Mesh::validate`)
+        self.install(threads, || check_scene(scene))?;
         let mut frame = self.frame.take();
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut times = StageTimes::default();
