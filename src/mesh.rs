@@ -122,7 +122,11 @@ impl Mesh {
         let max_of = |t: &[[u32; 3]]| t.iter().flatten().fold(0u32, |m, &i| m.max(i));
         let max = if self.triangles.len() >= 1 << 17 {
             use rayon::prelude::*;
-            self.triangles.par_chunks(1 << 15).map(max_of).max().unwrap_or(0)
+            self.triangles
+                .par_chunks(1 << 15)
+                .map(max_of)
+                .max()
+                .unwrap_or(0)
         } else {
             max_of(&self.triangles)
         };
