@@ -233,26 +233,9 @@ impl Packet {
             // (zero area never reaches here; skipped if it did)
             _mm256_cmpgt_epi32(area, _mm256_setzero_si256()),
         );
-        // the box of pixel centers inside the band (`raster::centers`): the first
-        // center at or after the minimum, the last at or before the maximum
-        let min3 = |v: &[__m256i; 3]| _mm256_min_epi32(_mm256_min_epi32(v[0], v[1]), v[2]);
-        let max3 = |v: &[__m256i; 3]| _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2]);
-        let first =
-            |m: __m256i| _mm256_srai_epi32::<8>(_mm256_add_epi32(m, _mm256_set1_epi32(127)));
-        let after_last = |m: __m256i| {
-            _mm256_add_epi32(
-                _mm256_srai_epi32::<8>(_mm256_sub_epi32(m, _mm256_set1_epi32(128))),
-                _mm256_set1_epi32(1),
-            )
-        };
-        const _: () = assert!(ONE == 256);
-        let x_start = _mm256_max_epi32(first(min3(&x)), _mm256_setzero_si256());
-        let x_end = _mm256_min_epi32(after_last(max3(&x)), _mm256_set1_epi32(band.width as i32));
-        let y_start = _mm256_max_epi32(first(min3(&y)), _mm256_set1_epi32(band.y0 as i32));
-        let y_end = _mm256_min_epi32(
-            after_last(max3(&y)),
-            _mm256_set1_epi32((band.y0 + band.rows) as i32),
-        );
+        // the box of pixel centers inside the band
+        let (x_start, x_end) = centers(&x, 0, band.width as i32);
+        let (y_start, y_end) = centers(&y, band.y0 as i32, (band.y0 + band.rows) as i32);
         // box sizes; a lane that is not live (or has no center in the band) is 0 wide
         let wx = _mm256_and_si256(_mm256_sub_epi32(x_end, x_start), live_v);
         let wy = _mm256_and_si256(_mm256_sub_epi32(y_end, y_start), live_v);
@@ -488,6 +471,37 @@ impl Packet {
     }
 }
 
+/// The smallest of three corners' coordinates, per lane.
+#[inline(always)]
+unsafe fn min3(v: &[__m256i; 3]) -> __m256i {
+    _mm256_min_epi32(_mm256_min_epi32(v[0], v[1]), v[2])
+}
+
+/// The largest of three corners' coordinates, per lane.
+#[inline(always)]
+unsafe fn max3(v: &[__m256i; 3]) -> __m256i {
+    _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2])
+}
+
+/// [`super::raster::centers`] in eight lanes: the pixel centers `[first, end)` that
+/// three corners' coordinates span, inside `[lo, hi)`. The first center is at or
+/// after the minimum, the last at or before the maximum; the arithmetic shift is
+/// the floor division by `ONE`.
+#[inline(always)]
+unsafe fn centers(c: &[__m256i; 3], lo: i32, hi: i32) -> (__m256i, __m256i) {
+    const _: () = assert!(ONE == 256);
+    let half = ONE as i32 / 2;
+    let first = _mm256_srai_epi32::<8>(_mm256_add_epi32(min3(c), _mm256_set1_epi32(half - 1)));
+    let last = _mm256_srai_epi32::<8>(_mm256_sub_epi32(max3(c), _mm256_set1_epi32(half)));
+    (
+        _mm256_max_epi32(first, _mm256_set1_epi32(lo)),
+        _mm256_min_epi32(
+            _mm256_add_epi32(last, _mm256_set1_epi32(1)),
+            _mm256_set1_epi32(hi),
+        ),
+    )
+}
+
 /// The largest of eight lanes.
 #[inline(always)]
 unsafe fn hmax(v: __m256i) -> i32 {
@@ -619,8 +633,6 @@ pub unsafe fn classify(
             _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(w, _mm256_setzero_ps())),
         );
     }
-    let min3 = |v: &[__m256i; 3]| _mm256_min_epi32(_mm256_min_epi32(v[0], v[1]), v[2]);
-    let max3 = |v: &[__m256i; 3]| _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2]);
     let (min_x, max_x, min_y, max_y) = (min3(&x), max3(&x), min3(&y), max3(&y));
     // extents as unsigned (a difference of 2^31 wraps negative: too big)
     let span = _mm256_set1_epi32(CLASSIFY_SPAN);
@@ -639,18 +651,9 @@ pub unsafe fn classify(
         crate::scene::Cull::Back => _mm256_andnot_si256(front, _mm256_set1_epi32(-1)),
         crate::scene::Cull::Front => front,
     };
-    // `raster::centers` over the frame
-    let first = |m: __m256i| _mm256_srai_epi32::<8>(_mm256_add_epi32(m, _mm256_set1_epi32(127)));
-    let after_last = |m: __m256i| {
-        _mm256_add_epi32(
-            _mm256_srai_epi32::<8>(_mm256_sub_epi32(m, _mm256_set1_epi32(128))),
-            _mm256_set1_epi32(1),
-        )
-    };
-    let x0 = _mm256_max_epi32(first(min_x), zero);
-    let x1 = _mm256_min_epi32(after_last(max_x), _mm256_set1_epi32(width as i32));
-    let y0 = _mm256_max_epi32(first(min_y), zero);
-    let y1 = _mm256_min_epi32(after_last(max_y), _mm256_set1_epi32(height as i32));
+    // the box of pixel centers in the frame
+    let (x0, x1) = centers(&x, 0, width as i32);
+    let (y0, y1) = centers(&y, 0, height as i32);
     let no_center = _mm256_andnot_si256(
         _mm256_and_si256(_mm256_cmpgt_epi32(x1, x0), _mm256_cmpgt_epi32(y1, y0)),
         _mm256_set1_epi32(-1),
