@@ -706,12 +706,12 @@ pub unsafe fn classify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lighting::Shade;
-    use crate::render::raster::{centers, quantize_depth, scan_tested, WindowVertex, DEPTH_MAX};
-    use crate::render::{get_shade, setup_corners, to_rgba8};
+    use crate::render::raster::{centers, quantize_depth, WindowVertex, DEPTH_MAX};
+    use crate::render::setup_corners;
+    use crate::render::small::Paint;
 
-    /// The scalar reference for one triangle: `raster::scan_tested` with the band
-    /// loop's depth test and the scalar colors.
+    /// The scalar reference for one triangle: `small`'s (`raster::scan_tested` with
+    /// the band loop's depth test and the scalar colors).
     fn reference(
         verts: &[VertexOut],
         ids: [u32; 3],
@@ -719,49 +719,24 @@ mod tests {
         colors: Colors,
         band: &mut Band,
     ) -> u64 {
-        let corners = ids.map(|i| &verts[i as usize]);
-        let s = setup_corners(corners).expect("non-zero area");
-        let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
-        let rect = [0, y0, band.width, y0 + rows];
-        let mut shaded = 0;
-        let depth = &mut *band.depth;
-        let color = &mut *band.color;
-        scan_tested(
-            &s,
-            rect,
-            |x, y, z| {
-                let d = &mut depth[(y - y0) as usize * width + x as usize];
-                let pass = z < *d;
-                if pass {
-                    *d = z;
-                }
-                pass
+        let s = setup_corners(ids.map(|i| &verts[i as usize])).expect("non-zero area");
+        let paint = match colors {
+            Colors::Flat => Paint::Flat(flat),
+            Colors::Gouraud {
+                varyings,
+                stride,
+                front,
+                back,
+            } => Paint::Gouraud {
+                vary: ids.map(|i| &varyings[i as usize * stride..(i as usize + 1) * stride]),
+                // a clockwise triangle (corners swapped) is back-facing
+                at: match (back, s.order[1] == 2) {
+                    (Some(b), true) => b,
+                    _ => front,
+                },
             },
-            |f| {
-                let rgba = match colors {
-                    Colors::Flat => flat,
-                    Colors::Gouraud {
-                        varyings,
-                        stride,
-                        front,
-                        back,
-                    } => {
-                        let at = match (back, s.order[1] == 2) {
-                            (Some(b), true) => b,
-                            _ => front,
-                        };
-                        let [a, b, c] =
-                            ids.map(|i| get_shade(&varyings[i as usize * stride..], at));
-                        let w = f.weights;
-                        to_rgba8(Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color())
-                    }
-                };
-                let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
-                color[at..at + 4].copy_from_slice(&rgba);
-                shaded += 1;
-            },
-        );
-        shaded
+        };
+        crate::render::small::tests::reference(&s, band, paint)
     }
 
     /// Runs of up to eight random tiny triangles, overlapping each other (so that

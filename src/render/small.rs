@@ -327,7 +327,7 @@ unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::lighting::Shade;
     use crate::render::raster::{quantize_depth, scan_tested, setup, WindowVertex};
@@ -335,7 +335,7 @@ mod tests {
 
     /// The scalar reference: `raster::scan_tested` with the band loop's depth test
     /// and the scalar colors.
-    fn reference(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
+    pub(crate) fn reference(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
         let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
         let rect = [0, y0, band.width, y0 + rows];
         let mut shaded = 0;
