@@ -454,8 +454,6 @@ unsafe fn store1(a: std::arch::x86_64::__m256, dst: *mut f32, stride: usize) {
     }
 }
 
-/// `m * (x, y, z, 1)` for the rows `rows` of a column-major 4x4 matrix, in glam's
-/// order: `((c0 x + c1 y) + c2 z) + c3` (the `* 1.0` is exact).
 /// The four rows of `m * (x, y, z, 1)` ([`transform`] for each).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -475,6 +473,8 @@ fn mat3_row<R: Real>(m: &glam::Mat3, j: usize, n: V3<R>) -> R {
     R::splat(m.x_axis[j]) * n.x + R::splat(m.y_axis[j]) * n.y + R::splat(m.z_axis[j]) * n.z
 }
 
+/// `m * (x, y, z, 1)` for the rows `rows` of a column-major 4x4 matrix, in glam's
+/// order: `((c0 x + c1 y) + c2 z) + c3` (the `* 1.0` is exact).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn transform<R: Real>(m: &glam::Mat4, row: usize, p: V3<R>) -> R {
