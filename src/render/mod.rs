@@ -1042,6 +1042,20 @@ fn prepare_chunk(
         && surface.is_none()
         && matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     let mut flat_block = Vec::with_capacity(if flat_simd { FLAT_BLOCK } else { 0 });
+    // triangle k's flat colors (front, back): from the block, or one at a time
+    let flat_of = |flat_block: &[([u8; 4], [u8; 4])], k: usize, idx: &[usize; 3]| match flat_simd {
+        true => Some(flat_block[k % FLAT_BLOCK]),
+        false => flat_colors(
+            object,
+            &object.mesh,
+            idx,
+            verts,
+            &t.normal_matrix,
+            lighting,
+            two_side,
+            surface,
+        ),
+    };
     // the unclipped triangles' tests eight at a time (`packet::classify`)
     #[cfg(target_arch = "x86_64")]
     let classify = simd;
@@ -1082,69 +1096,44 @@ fn prepare_chunk(
                 }
             }
         }
+        // the kind `packet::classify` found (`SCALAR`: the tests below)
         #[cfg(target_arch = "x86_64")]
-        if classify {
-            let lane = k % packet::LANES;
-            match classes.kind[lane] {
-                packet::DROPPED => {
-                    out.stats.dropped_nonfinite += 1;
-                    continue;
-                }
-                packet::CULLED => {
-                    out.stats.culled += 1;
-                    continue;
-                }
-                packet::EMPTY => continue,
-                packet::SCALAR => {}
-                kind => {
-                    let front_facing = kind & packet::FRONT != 0;
-                    let flat = match flat_simd {
-                        true => Some(flat_block[k % FLAT_BLOCK]),
-                        false => flat_colors(
-                            object,
-                            &object.mesh,
-                            &tri.map(|i| i as usize),
-                            verts,
-                            &t.normal_matrix,
-                            lighting,
-                            two_side,
-                            surface,
-                        ),
-                    };
-                    if let Some((f, b)) = flat {
-                        out.flat.resize(k, [0; 4]);
-                        out.flat.push(if two_side && !front_facing { b } else { f });
-                    }
-                    let entry = match kind & packet::FITS {
-                        0 => k as u32,
-                        _ => k as u32 | SMALL,
-                    };
-                    let (y0, y1) = (classes.y0[lane] as u32, classes.y1[lane] as u32);
-                    for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-                        out.bins[band as usize].push(entry);
-                    }
-                    continue;
-                }
+        let kind = match classify {
+            true => classes.kind[k % packet::LANES],
+            false => packet::SCALAR,
+        };
+        #[cfg(target_arch = "x86_64")]
+        match kind {
+            packet::DROPPED => {
+                out.stats.dropped_nonfinite += 1;
+                continue;
             }
+            packet::CULLED => {
+                out.stats.culled += 1;
+                continue;
+            }
+            packet::EMPTY => continue,
+            _ => {}
         }
         let idx = tri.map(|i| i as usize);
-        if !idx.iter().all(|&i| verts.v[i].finite) {
+        #[cfg(target_arch = "x86_64")]
+        let tested = kind != packet::SCALAR;
+        #[cfg(not(target_arch = "x86_64"))]
+        let tested = false;
+        if !tested && !idx.iter().all(|&i| verts.v[i].finite) {
             out.stats.dropped_nonfinite += 1;
             continue;
         }
-        let flat = match flat_simd {
-            true => Some(flat_block[k % FLAT_BLOCK]),
-            false => flat_colors(
-                object,
-                &object.mesh,
-                &idx,
-                verts,
-                &t.normal_matrix,
-                lighting,
-                two_side,
-                surface,
-            ),
-        };
+        let flat = flat_of(&flat_block, k, &idx);
+        #[cfg(target_arch = "x86_64")]
+        if tested {
+            // binned (every other kind went above)
+            let lane = k % packet::LANES;
+            let back = two_side && kind & packet::FRONT == 0;
+            let rows = (classes.y0[lane] as u32, classes.y1[lane] as u32);
+            bin_unclipped(out, k, flat, back, kind & packet::FITS != 0, rows);
+            continue;
+        }
         let corner = idx.map(|i| &verts.v[i]);
         if corner.iter().all(|v| v.inside) {
             // What `emit` does with an unclipped triangle, on its integer corners
@@ -1169,21 +1158,12 @@ fn prepare_chunk(
             if y0 >= y1 || x0 >= x1 {
                 continue;
             }
-            let (y0, y1) = (y0 as u32, y1 as u32);
-            if let Some((f, b)) = flat {
-                out.flat.resize(k, [0; 4]);
-                out.flat.push(if two_side && !front_facing { b } else { f });
-            }
             #[cfg(target_arch = "x86_64")]
-            let entry = match packet::fits((x0, x1), (y0 as i64, y1 as i64)) {
-                true => k as u32 | SMALL,
-                false => k as u32,
-            };
+            let small = packet::fits((x0, x1), (y0, y1));
             #[cfg(not(target_arch = "x86_64"))]
-            let entry = k as u32;
-            for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-                out.bins[band as usize].push(entry);
-            }
+            let small = false;
+            let back = two_side && !front_facing;
+            bin_unclipped(out, k, flat, back, small, (y0 as u32, y1 as u32));
             continue;
         }
         let emit = |clipped: Option<[&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
@@ -1241,6 +1221,28 @@ fn prepare_chunk(
             let win = sub.map(|v| window_vertex(v.pos_clip, t.half_w, t.half_h, h));
             emit(Some(sub), win, out);
         }
+    }
+}
+
+/// Bins unclipped triangle `k` of the chunk into the bands of its rows of pixel
+/// centers `[y0, y1)`, marked [`SMALL`] where it fits a packet, with the flat color
+/// of the face it shows (`back`: the back color).
+#[inline(always)]
+fn bin_unclipped(
+    out: &mut Chunk,
+    k: usize,
+    flat: Option<([u8; 4], [u8; 4])>,
+    back: bool,
+    small: bool,
+    (y0, y1): (u32, u32),
+) {
+    if let Some((f, b)) = flat {
+        out.flat.resize(k, [0; 4]);
+        out.flat.push(if back { b } else { f });
+    }
+    let entry = if small { k as u32 | SMALL } else { k as u32 };
+    for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
+        out.bins[band as usize].push(entry);
     }
 }
 
