@@ -864,12 +864,10 @@ mod tests {
             r.store(&mut out);
             out
         }
-        let mut seed = 12345u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
+        let mut rng = crate::test_rng::XorShift32(12345);
+        let mut next = move || {
+            let s = rng.next();
+            s as f32 / u32::MAX as f32
         };
         for _ in 0..20000 {
             let xs: [f32; 8] = std::array::from_fn(|_| next() * 1.5);
@@ -951,13 +949,8 @@ mod tests {
             1.0,
             f32::MAX,
         ];
-        let mut seed = 0x9e37_79b9u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
+        let mut rng = crate::test_rng::XorShift32(0x9e37_79b9);
+        let mut next = move || rng.next();
         let mut pick = |scale: f32| {
             let r = next();
             if r % 5 == 0 {

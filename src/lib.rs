@@ -30,6 +30,8 @@ pub mod optics;
 pub mod render;
 pub mod scene;
 pub mod scene_file;
+#[cfg(test)]
+mod test_rng;
 
 pub use image::Image;
 pub use lighting::{Light, LightModel, Material, Specular};

@@ -875,12 +875,10 @@ mod tests {
     /// four-chain kernels) against the scalar fragment shader, front and back lit.
     #[test]
     fn every_batch_length_gives_the_scalar_bytes() {
-        let mut seed = 0x1234_5678u32;
+        let mut rng = crate::test_rng::XorShift32(0x1234_5678);
         let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
+            let s = rng.next();
+            s as f32 / u32::MAX as f32
         };
         let mut v3 = |s: f32| Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * s;
         let lights: Vec<Light> = (0..3)

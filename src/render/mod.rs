@@ -1880,13 +1880,8 @@ mod tests {
 
     #[test]
     fn setup_corners_is_raster_setup() {
-        let mut seed = 0x51ed_270b_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut rng = crate::test_rng::XorShift64(0x51ed_270b);
+        let mut next = move || rng.next();
         for trial in 0..20000 {
             // small, huge and degenerate triangles (a shared coordinate now and then)
             let range = [1 << 10, 1 << 30][trial % 2];
@@ -1914,12 +1909,10 @@ mod tests {
 
     #[test]
     fn the_fma_viewport_map_gives_the_library_bits() {
-        let mut seed = 0x2545_f491u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            f32::from_bits(seed % 0x4f00_0000) * if seed & 1 == 0 { 1.0 } else { -1.0 }
+        let mut rng = crate::test_rng::XorShift32(0x2545_f491);
+        let mut next = move || {
+            let s = rng.next();
+            f32::from_bits(s % 0x4f00_0000) * if s & 1 == 0 { 1.0 } else { -1.0 }
         };
         for _ in 0..100_000 {
             let p = Vec4::new(next(), next(), next(), next().abs() + 1e-3);

@@ -748,14 +748,7 @@ mod tests {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return;
         }
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
-        let mut unit = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
+        let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
         let (width, height, rows, y0) = (24u32, 120u32, 32u32, 32u32);
         let n = (width * rows) as usize;
         let stride = 14;
@@ -763,20 +756,20 @@ mod tests {
         for trial in 0..5000 {
             // a cluster of vertices a few pixels across, near the band (or its edges)
             let (cx, cy) = (
-                unit() * (width as f32 + 4.0) - 2.0,
-                y0 as f32 - 4.0 + unit() * (rows as f32 + 8.0),
+                rng.unit() * (width as f32 + 4.0) - 2.0,
+                y0 as f32 - 4.0 + rng.unit() * (rows as f32 + 8.0),
             );
             let size = [1.0, 2.0, 3.5, 5.0][trial % 4];
             let verts: Vec<VertexOut> = (0..12)
                 .map(|_| {
-                    let mut p = [cx + unit() * size, cy + unit() * size];
+                    let mut p = [cx + rng.unit() * size, cy + rng.unit() * size];
                     if trial % 5 == 0 {
                         // on the half-pixel grid: edges through pixel centers
                         p = p.map(|c| (c * 2.0).round() / 2.0);
                     }
                     // few distinct depths: equal depths test the order too
-                    let z = (unit() * 4.0).floor() / 4.0 + 0.1;
-                    let w = WindowVertex::new(p[0], p[1], z, 0.5 + unit());
+                    let z = (rng.unit() * 4.0).floor() / 4.0 + 0.1;
+                    let w = WindowVertex::new(p[0], p[1], z, 0.5 + rng.unit());
                     VertexOut {
                         fx: w.fx as i32,
                         fy: w.fy as i32,
@@ -787,14 +780,14 @@ mod tests {
                     }
                 })
                 .collect();
-            let varyings: Vec<f32> = (0..12 * stride).map(|_| unit() * 1.2 - 0.1).collect();
+            let varyings: Vec<f32> = (0..12 * stride).map(|_| rng.unit() * 1.2 - 0.1).collect();
             // the triangles the primitive stage would mark
             let mut tris = Vec::new();
             for _ in 0..200 {
                 if tris.len() == 1 + trial % LANES {
                     break;
                 }
-                let ids = [0; 3].map(|_| (next() % 12) as u32);
+                let ids = [0; 3].map(|_| (rng.next() % 12) as u32);
                 let c = ids.map(|i| &verts[i as usize]);
                 if setup_corners(c).is_none() {
                     continue;
@@ -802,7 +795,7 @@ mod tests {
                 let x = centers(c.map(|v| v.fx), 0, width as i64);
                 let y = centers(c.map(|v| v.fy), 0, height as i64);
                 if x.0 < x.1 && y.0 < y.1 && fits(x, y) {
-                    tris.push((ids, [0; 4].map(|_| next() as u8)));
+                    tris.push((ids, [0; 4].map(|_| rng.next() as u8)));
                 }
             }
             let colors = match trial % 3 {
@@ -817,7 +810,7 @@ mod tests {
             let depth0: Vec<u32> = (0..n)
                 .map(|i| match i % 3 {
                     0 => DEPTH_MAX,
-                    _ => quantize_depth(unit()),
+                    _ => quantize_depth(rng.unit()),
                 })
                 .collect();
             let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
@@ -868,13 +861,8 @@ mod tests {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return;
         }
-        let mut seed = 0x0123_4567_89ab_cdefu64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut rng = crate::test_rng::XorShift64(0x0123_4567_89ab_cdef);
+        let mut next = move || rng.next();
         let (width, height) = (200u32, 150u32);
         let mut kinds = [0usize; 5];
         for trial in 0..4000 {

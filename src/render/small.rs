@@ -377,41 +377,34 @@ pub(crate) mod tests {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return;
         }
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
-        let mut unit = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
+        let mut rng = crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15);
         let (width, rows, y0) = (96u32, 32u32, 64u32);
         let n = (width * rows) as usize;
         let (mut taken, mut declined) = (0, 0);
         for trial in 0..20000 {
             let size = [1.5, 4.0, 9.0, 20.0, 50.0, 75.0][trial % 6];
             let (cx, cy) = (
-                unit() * 100.0 - size,
-                y0 as f32 + unit() * 40.0 - size / 2.0,
+                rng.unit() * 100.0 - size,
+                y0 as f32 + rng.unit() * 40.0 - size / 2.0,
             );
             let v = [0; 3].map(|_| {
-                let mut p = [cx + unit() * size, cy + unit() * size];
+                let mut p = [cx + rng.unit() * size, cy + rng.unit() * size];
                 if trial % 5 == 0 {
                     // on the half-pixel grid: edges through pixel centers
                     p = p.map(|c| (c * 2.0).round() / 2.0);
                 }
-                WindowVertex::new(p[0], p[1], unit(), 0.5 + unit())
+                WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit())
             });
             let Some(s) = setup(&v) else { continue };
             let depth0: Vec<u32> = (0..n)
                 .map(|i| match i % 3 {
                     0 => crate::render::raster::DEPTH_MAX,
-                    _ => quantize_depth(unit()),
+                    _ => quantize_depth(rng.unit()),
                 })
                 .collect();
             let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
             let shades: Vec<Vec<f32>> = (0..3)
-                .map(|_| (0..14).map(|_| unit() * 1.2 - 0.1).collect())
+                .map(|_| (0..14).map(|_| rng.unit() * 1.2 - 0.1).collect())
                 .collect();
             let paint = match trial / 6 % 2 {
                 0 => Paint::Flat([1, 2, 3, 4]),

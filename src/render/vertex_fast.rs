@@ -632,14 +632,11 @@ mod tests {
     use std::sync::Arc;
 
     /// A xorshift generator of test values.
-    struct Rng(u64);
+    struct Rng(crate::test_rng::XorShift64);
 
     impl Rng {
         fn next(&mut self) -> u64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            self.0
+            self.0.next()
         }
         /// Uniform in [-s, s].
         fn uniform(&mut self, s: f32) -> f32 {
@@ -745,7 +742,7 @@ mod tests {
             eprintln!("no AVX2 here: nothing to compare");
             return;
         }
-        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let mut rng = Rng(crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15));
         let view = look_at(DVec3::new(0.5, 1.0, 4.0), DVec3::ZERO, DVec3::Y);
         let model = DMat4::from_scale_rotation_translation(
             DVec3::new(1.5, 0.7, 1.1),
