@@ -186,31 +186,18 @@ impl Packet {
         live: &[i32; LANES],
     ) -> u64 {
         // 1. corners, orientation, boxes
-        const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
-        let base = verts.as_ptr().cast::<i32>();
-        let field = |offset: usize| _mm256_set1_epi32((offset / 4) as i32);
-        let (ofx, ofy, oz, ow) = (
-            field(std::mem::offset_of!(VertexOut, fx)),
-            field(std::mem::offset_of!(VertexOut, fy)),
-            field(std::mem::offset_of!(VertexOut, z)),
-            field(std::mem::offset_of!(VertexOut, inv_w)),
-        );
         let mut x = [_mm256_setzero_si256(); 3];
         let mut y = [_mm256_setzero_si256(); 3];
         let mut z = [_mm256_setzero_ps(); 3];
         let mut inv_w = [_mm256_setzero_ps(); 3];
         for c in 0..3 {
-            let at = _mm256_mullo_epi32(
-                _mm256_loadu_si256(self.ids[c].as_ptr().cast()),
-                _mm256_set1_epi32(WORDS),
-            );
-            // SAFETY: every index is a vertex of `verts` (checked in `draw`), and the
-            // offsets are of fields inside a VertexOut.
-            x[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, ofx));
-            y[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, ofy));
-            z[c] = _mm256_castsi256_ps(_mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, oz)));
-            inv_w[c] =
-                _mm256_castsi256_ps(_mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(at, ow)));
+            let at = vertex_words(_mm256_loadu_si256(self.ids[c].as_ptr().cast()));
+            // SAFETY: every index is a vertex of `verts` (checked in `draw`).
+            let field = |offset: usize| gather_field(verts, at, offset);
+            x[c] = field(std::mem::offset_of!(VertexOut, fx));
+            y[c] = field(std::mem::offset_of!(VertexOut, fy));
+            z[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, z)));
+            inv_w[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
         }
         // twice the signed area: exact in 32 bits for boxes this small (every
         // difference is below (MAX_W + 1) pixels, 2^11 units)
@@ -471,6 +458,25 @@ impl Packet {
     }
 }
 
+/// The first 32-bit word of each lane's vertex `ids[lane]` in a `VertexOut` array.
+#[inline(always)]
+unsafe fn vertex_words(ids: __m256i) -> __m256i {
+    const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
+    _mm256_mullo_epi32(ids, _mm256_set1_epi32(WORDS))
+}
+
+/// The 32-bit word at byte `offset` (a field's, a multiple of 4) of each lane's
+/// vertex, whose first word is `words` ([`vertex_words`]).
+///
+/// # Safety
+/// AVX2; every lane's vertex is in `verts` and `offset` inside a `VertexOut`.
+#[inline(always)]
+unsafe fn gather_field(verts: &[VertexOut], words: __m256i, offset: usize) -> __m256i {
+    debug_assert!(offset.is_multiple_of(4) && offset < std::mem::size_of::<VertexOut>());
+    let at = _mm256_add_epi32(words, _mm256_set1_epi32((offset / 4) as i32));
+    _mm256_i32gather_epi32::<4>(verts.as_ptr().cast(), at)
+}
+
 /// The smallest of three corners' coordinates, per lane.
 #[inline(always)]
 unsafe fn min3(v: &[__m256i; 3]) -> __m256i {
@@ -587,15 +593,6 @@ pub unsafe fn classify(
             ids[c][t] = tri[c] as i32;
         }
     }
-    const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
-    let base = verts.as_ptr().cast::<i32>();
-    let at = |offset: usize| _mm256_set1_epi32((offset / 4) as i32);
-    let (ofx, ofy, ow, oflags) = (
-        at(std::mem::offset_of!(VertexOut, fx)),
-        at(std::mem::offset_of!(VertexOut, fy)),
-        at(std::mem::offset_of!(VertexOut, inv_w)),
-        at(std::mem::offset_of!(VertexOut, finite)),
-    );
     const _: () = assert!(
         std::mem::offset_of!(VertexOut, inside) == std::mem::offset_of!(VertexOut, finite) + 1
     );
@@ -616,13 +613,14 @@ pub unsafe fn classify(
             _mm256_cmpgt_epi32(n_verts, id),
         );
         valid = _mm256_and_si256(valid, ok);
-        let word = _mm256_mullo_epi32(_mm256_and_si256(id, ok), _mm256_set1_epi32(WORDS));
-        // SAFETY: every index is a vertex of `verts` (`ok`), and the offsets are of
-        // words inside a VertexOut.
-        x[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(word, ofx));
-        y[c] = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(word, ofy));
-        let w = _mm256_i32gather_ps::<4>(base.cast(), _mm256_add_epi32(word, ow));
-        let flags = _mm256_i32gather_epi32::<4>(base, _mm256_add_epi32(word, oflags));
+        let at = vertex_words(_mm256_and_si256(id, ok));
+        // SAFETY: every index is a vertex of `verts` (`ok`).
+        let field = |offset: usize| gather_field(verts, at, offset);
+        x[c] = field(std::mem::offset_of!(VertexOut, fx));
+        y[c] = field(std::mem::offset_of!(VertexOut, fy));
+        let w = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
+        // `finite` and `inside`, the first two bytes of their word
+        let flags = field(std::mem::offset_of!(VertexOut, finite));
         // a bool's byte is 0 or 1: `false` where the byte is zero
         let unset =
             |m: i32| _mm256_cmpeq_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(m)), zero);
