@@ -552,3 +552,90 @@ fn a_reused_renderer_gives_fresh_images() {
         );
     }
 }
+
+/// Tiny flat and Gouraud slivers whose tip is in the frame, near an edge, and
+/// whose third vertex is far outside it (inside the guard band, so not clipped):
+/// their boxes of pixel centers in the frame are a few pixels, their extents
+/// thousands. The SIMD paths give the scalar reference's bytes and counts.
+#[test]
+fn slivers_from_far_outside_the_frame_give_the_scalar_bytes() {
+    use polyshade::render::{render_with, RenderOptions};
+    let mut r = rng(41);
+    for trial in 0..16 {
+        let mut mesh = Mesh::default();
+        // the frame's edges at z = 0 (the camera is 3 units away, 50 degrees high)
+        let (half_h, half_w) = {
+            let h = 3.0 * (25.0f32).to_radians().tan();
+            (h, h * 64.0 / 48.0)
+        };
+        for _ in 0..400 {
+            // which edge, and a tip just inside it
+            let side = r.gen_range(0..4);
+            let along = r.gen_range(-1.0..1.0f32);
+            let inset = r.gen_range(0.0..0.25f32);
+            let far = r.gen_range(2.0..250.0f32);
+            let (tip, out) = match side {
+                0 => (
+                    Vec3::new(-half_w + inset, along * half_h, 0.0),
+                    Vec3::new(-far, 0.0, 0.0),
+                ),
+                1 => (
+                    Vec3::new(half_w - inset, along * half_h, 0.0),
+                    Vec3::new(far, 0.0, 0.0),
+                ),
+                2 => (
+                    Vec3::new(along * half_w, -half_h + inset, 0.0),
+                    Vec3::new(0.0, -far, 0.0),
+                ),
+                _ => (
+                    Vec3::new(along * half_w, half_h - inset, 0.0),
+                    Vec3::new(0.0, far, 0.0),
+                ),
+            };
+            let jitter = |r: &mut Pcg64| {
+                Vec3::new(
+                    r.gen_range(-0.1..0.1),
+                    r.gen_range(-0.1..0.1),
+                    r.gen_range(-0.5..0.5),
+                )
+            };
+            let p = [
+                tip + jitter(&mut r),
+                tip + jitter(&mut r),
+                tip + out + jitter(&mut r) * 20.0,
+            ];
+            let base = mesh.positions.len() as u32;
+            mesh.positions.extend(p);
+            mesh.normals.extend([0; 3].map(|_| rand_unit(&mut r)));
+            mesh.triangles.push([base, base + 1, base + 2]);
+        }
+        let shading = [Shading::Gouraud, Shading::FlatProvoking][trial % 2];
+        let model = LightModel {
+            ambient: rand_color(&mut r, 0.3),
+            local_viewer: false,
+            two_side: trial % 4 < 2,
+            separate_specular: false,
+        };
+        let light = Light {
+            position: Vec4::new(0.3, 0.5, 1.0, 0.0),
+            ..Light::default()
+        };
+        let scene = scene_with(mesh, Material::default(), vec![light], model, shading);
+        let options = |scalar_only| RenderOptions {
+            threads: Some(1),
+            scalar_only,
+            max_lanes: None,
+        };
+        let reference = render_with(&scene, &options(true)).unwrap();
+        assert!(
+            reference.stats.pixels_shaded > 100,
+            "trial {trial}: too few fragments"
+        );
+        let fast = render_with(&scene, &options(false)).unwrap();
+        assert_eq!(fast.stats, reference.stats, "trial {trial}");
+        assert!(
+            fast.image.data == reference.image.data,
+            "trial {trial}: the SIMD paths differ"
+        );
+    }
+}

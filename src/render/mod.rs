@@ -1159,7 +1159,7 @@ fn prepare_chunk(
                 continue;
             }
             #[cfg(target_arch = "x86_64")]
-            let small = packet::fits((x0, x1), (y0, y1));
+            let small = packet::fits([a.fx, b.fx, c.fx], [a.fy, b.fy, c.fy]);
             #[cfg(not(target_arch = "x86_64"))]
             let small = false;
             let back = two_side && !front_facing;

@@ -524,10 +524,15 @@ pub fn takes(vertices: usize, varyings: usize) -> bool {
 }
 
 /// Whether the primitive stage may mark a triangle for packets: its box of pixel
-/// centers in the frame (`raster::centers`) is at most [`MAX_W`] x [`MAX_H`].
+/// centers (`raster::centers`), not clamped to the frame, is at most [`MAX_W`] x
+/// [`MAX_H`]. That bounds the corners' extent (under `MAX_W + 1` pixels), and so
+/// the packet's 32-bit edge functions; a sliver from far outside the frame with a
+/// few pixels in it does not fit.
 #[inline(always)]
-pub fn fits(x: (i64, i64), y: (i64, i64)) -> bool {
-    x.1 - x.0 <= MAX_W && y.1 - y.0 <= MAX_H
+pub fn fits(x: [i32; 3], y: [i32; 3]) -> bool {
+    let (x0, x1) = super::raster::centers(x, i64::MIN, i64::MAX);
+    let (y0, y1) = super::raster::centers(y, i64::MIN, i64::MAX);
+    x1 - x0 <= MAX_W && y1 - y0 <= MAX_H
 }
 
 /// What the primitive stage does with each of (up to) eight triangles, found by
@@ -656,10 +661,14 @@ pub unsafe fn classify(
         _mm256_and_si256(_mm256_cmpgt_epi32(x1, x0), _mm256_cmpgt_epi32(y1, y0)),
         _mm256_set1_epi32(-1),
     );
+    // `fits`: the box not clamped to the frame (the corners are within 2^30, so
+    // these do not overflow)
+    let (fx0, fx1) = centers(&x, i32::MIN, i32::MAX);
+    let (fy0, fy1) = centers(&y, i32::MIN, i32::MAX);
     let fits_box = _mm256_andnot_si256(
         _mm256_or_si256(
-            _mm256_cmpgt_epi32(_mm256_sub_epi32(x1, x0), _mm256_set1_epi32(MAX_W as i32)),
-            _mm256_cmpgt_epi32(_mm256_sub_epi32(y1, y0), _mm256_set1_epi32(MAX_H as i32)),
+            _mm256_cmpgt_epi32(_mm256_sub_epi32(fx1, fx0), _mm256_set1_epi32(MAX_W as i32)),
+            _mm256_cmpgt_epi32(_mm256_sub_epi32(fy1, fy0), _mm256_set1_epi32(MAX_H as i32)),
         ),
         _mm256_set1_epi32(-1),
     );
@@ -792,7 +801,7 @@ mod tests {
                 }
                 let x = centers(c.map(|v| v.fx), 0, width as i64);
                 let y = centers(c.map(|v| v.fy), 0, height as i64);
-                if x.0 < x.1 && y.0 < y.1 && fits(x, y) {
+                if x.0 < x.1 && y.0 < y.1 && fits(c.map(|v| v.fx), c.map(|v| v.fy)) {
                     tris.push((ids, [0; 4].map(|_| rng.next() as u8)));
                 }
             }
@@ -920,7 +929,11 @@ mod tests {
                     EMPTY
                 } else {
                     let front = if area > 0 { FRONT } else { 0 };
-                    let small = if fits(x, y) { FITS } else { 0 };
+                    let small = if fits(c.map(|v| v.fx), c.map(|v| v.fy)) {
+                        FITS
+                    } else {
+                        0
+                    };
                     assert_eq!(
                         (got.y0[t] as i64, got.y1[t] as i64),
                         y,
