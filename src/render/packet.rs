@@ -240,35 +240,12 @@ impl Packet {
         }
 
         // the edge functions at each box's first pixel center (`small_box`'s)
-        let one = _mm256_set1_epi32(ONE as i32);
-        let half = _mm256_set1_epi32(ONE as i32 / 2);
-        let px = _mm256_add_epi32(_mm256_mullo_epi32(x_start, one), half);
-        let py = _mm256_add_epi32(_mm256_mullo_epi32(y_start, one), half);
-        let mut e_row = [_mm256_setzero_si256(); 3];
-        let mut biased_row = [_mm256_setzero_si256(); 3];
-        let mut step_x = [_mm256_setzero_si256(); 3];
-        let mut step_y = [_mm256_setzero_si256(); 3];
-        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
-            let dx = _mm256_sub_epi32(x[j], x[i]);
-            let dy = _mm256_sub_epi32(y[j], y[i]);
-            // the fill rule: an edge going down, or right along a row, is inclusive
-            let zero = _mm256_setzero_si256();
-            let inclusive = _mm256_or_si256(
-                _mm256_cmpgt_epi32(zero, dy),
-                _mm256_and_si256(_mm256_cmpeq_epi32(dy, zero), _mm256_cmpgt_epi32(dx, zero)),
-            );
-            e_row[k] = _mm256_sub_epi32(
-                _mm256_mullo_epi32(dx, _mm256_sub_epi32(py, y[i])),
-                _mm256_mullo_epi32(dy, _mm256_sub_epi32(px, x[i])),
-            );
-            // bias -1 where not inclusive (the compare's all-ones is -1)
-            biased_row[k] = _mm256_add_epi32(
-                e_row[k],
-                _mm256_andnot_si256(inclusive, _mm256_set1_epi32(-1)),
-            );
-            step_x[k] = _mm256_mullo_epi32(_mm256_sub_epi32(zero, dy), one);
-            step_y[k] = _mm256_mullo_epi32(dx, one);
-        }
+        let Edges {
+            e: mut e_row,
+            biased: mut biased_row,
+            step_x,
+            step_y,
+        } = edges(&x, &y, x_start, y_start);
         let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_cvtepi32_ps(area));
 
         // 2. every position of the packet's box: coverage (as bits of a mask per
@@ -517,6 +494,56 @@ unsafe fn hmax(v: __m256i) -> i32 {
     _mm_cvtsi128_si32(m)
 }
 
+/// Eight counter-clockwise triangles' edge functions (edge k opposite corner k) at
+/// the pixel center `(x_start, y_start)` of each lane, with the fill rule's bias,
+/// and their steps a pixel in x and y: `small_box`'s, in 32 bits.
+struct Edges {
+    e: [__m256i; 3],
+    /// `e` less one where the edge is not inclusive: a pixel is covered where all
+    /// three are non-negative.
+    biased: [__m256i; 3],
+    step_x: [__m256i; 3],
+    step_y: [__m256i; 3],
+}
+
+/// The [`Edges`] of oriented corners `x`, `y` (fixed point) at each lane's pixel
+/// `(x_start, y_start)`. Exact for corners within `MAX_W + 1` pixels of the pixel.
+#[inline(always)]
+unsafe fn edges(x: &[__m256i; 3], y: &[__m256i; 3], x_start: __m256i, y_start: __m256i) -> Edges {
+    let one = _mm256_set1_epi32(ONE as i32);
+    let half = _mm256_set1_epi32(ONE as i32 / 2);
+    let px = _mm256_add_epi32(_mm256_mullo_epi32(x_start, one), half);
+    let py = _mm256_add_epi32(_mm256_mullo_epi32(y_start, one), half);
+    let zero = _mm256_setzero_si256();
+    let mut out = Edges {
+        e: [zero; 3],
+        biased: [zero; 3],
+        step_x: [zero; 3],
+        step_y: [zero; 3],
+    };
+    for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let dx = _mm256_sub_epi32(x[j], x[i]);
+        let dy = _mm256_sub_epi32(y[j], y[i]);
+        // the fill rule: an edge going down, or right along a row, is inclusive
+        let inclusive = _mm256_or_si256(
+            _mm256_cmpgt_epi32(zero, dy),
+            _mm256_and_si256(_mm256_cmpeq_epi32(dy, zero), _mm256_cmpgt_epi32(dx, zero)),
+        );
+        out.e[k] = _mm256_sub_epi32(
+            _mm256_mullo_epi32(dx, _mm256_sub_epi32(py, y[i])),
+            _mm256_mullo_epi32(dy, _mm256_sub_epi32(px, x[i])),
+        );
+        // bias -1 where not inclusive (the compare's all-ones is -1)
+        out.biased[k] = _mm256_add_epi32(
+            out.e[k],
+            _mm256_andnot_si256(inclusive, _mm256_set1_epi32(-1)),
+        );
+        out.step_x[k] = _mm256_mullo_epi32(_mm256_sub_epi32(zero, dy), one);
+        out.step_y[k] = _mm256_mullo_epi32(dx, one);
+    }
+    out
+}
+
 /// Whether the band loop may draw an object's triangles in packets: the gathers'
 /// 32-bit offsets (`VertexOut`s of five words, varyings) must reach every vertex.
 pub fn takes(vertices: usize, varyings: usize) -> bool {
@@ -701,6 +728,55 @@ pub unsafe fn classify(
         DROPPED,
     );
     kind = _mm256_and_si256(kind, valid);
+    // A triangle whose box of pixel centers in the frame is a line of at most
+    // three and which covers none of them draws nothing: `EMPTY`. A dense mesh has
+    // many (nearly half of the 1M-triangle bench sphere's boxes of one to three
+    // centers); found here, on the corners at hand, they cost neither a bin entry
+    // nor a packet lane. (Larger boxes are rarely empty: not worth the test. Only
+    // triangles that fit a packet are tested: their edge functions fit 32 bits.)
+    let (wx, wy) = (_mm256_sub_epi32(x1, x0), _mm256_sub_epi32(y1, y0));
+    let one = _mm256_set1_epi32(1);
+    let len = _mm256_max_epi32(wx, wy);
+    let line = _mm256_and_si256(
+        _mm256_cmpeq_epi32(_mm256_min_epi32(wx, wy), one),
+        _mm256_cmpgt_epi32(_mm256_set1_epi32(4), len),
+    );
+    let to_test = _mm256_and_si256(
+        line,
+        _mm256_cmpeq_epi32(
+            _mm256_and_si256(kind, _mm256_set1_epi32(0xff | FITS)),
+            _mm256_set1_epi32(BIN | FITS),
+        ),
+    );
+    if _mm256_movemask_epi8(to_test) != 0 {
+        // counter-clockwise corners, as `raster::setup` (and `Packet::draw`) order them
+        let swap = _mm256_cmpgt_epi32(zero, area);
+        let pick = |a: __m256i, b: __m256i| _mm256_blendv_epi8(a, b, swap);
+        (x[1], x[2]) = (pick(x[1], x[2]), pick(x[2], x[1]));
+        (y[1], y[2]) = (pick(y[1], y[2]), pick(y[2], y[1]));
+        let Edges {
+            mut biased,
+            step_x,
+            step_y,
+            ..
+        } = edges(&x, &y, x0, y0);
+        // along the row, or down the column of a one-wide box
+        let along_x = _mm256_cmpgt_epi32(wx, one);
+        let mut covered = zero;
+        for j in 0..3 {
+            let in_box = _mm256_cmpgt_epi32(len, _mm256_set1_epi32(j));
+            let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
+            covered = _mm256_or_si256(
+                covered,
+                _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box),
+            );
+            for k in 0..3 {
+                let step = _mm256_blendv_epi8(step_y[k], step_x[k], along_x);
+                biased[k] = _mm256_add_epi32(biased[k], step);
+            }
+        }
+        kind = set(kind, _mm256_andnot_si256(covered, to_test), EMPTY);
+    }
     _mm256_storeu_si256(classes.kind.as_mut_ptr().cast(), kind);
     _mm256_storeu_si256(classes.y0.as_mut_ptr().cast(), y0);
     _mm256_storeu_si256(classes.y1.as_mut_ptr().cast(), y1);
@@ -925,7 +1001,21 @@ mod tests {
                     EMPTY
                 } else if culled(cull, area > 0) {
                     CULLED
-                } else if x.0 >= x.1 || y.0 >= y.1 {
+                } else if x.0 >= x.1
+                    || y.0 >= y.1
+                    || fits(c.map(|v| v.fx), c.map(|v| v.fy))
+                        && (x.1 - x.0).min(y.1 - y.0) == 1
+                        && (x.1 - x.0).max(y.1 - y.0) <= 3
+                        && {
+                            // a box of one to three centers in a line, none covered
+                            let s = setup_corners(c).expect("non-zero area");
+                            let mut covered = 0;
+                            crate::render::raster::scan(&s, [0, 0, width, height], |_| {
+                                covered += 1
+                            });
+                            covered == 0
+                        }
+                {
                     EMPTY
                 } else {
                     let front = if area > 0 { FRONT } else { 0 };
