@@ -350,6 +350,12 @@ fn simd_and_threads_give_the_scalar_bytes() {
     let mut flat = scenes[6].clone();
     flat.objects[0].shading = polyshade::Shading::Flat;
     scenes.push(flat);
+    // and the two-sided box in both flat modes (back faces lit with the back material)
+    for shading in [polyshade::Shading::FlatProvoking, polyshade::Shading::Flat] {
+        let mut s = scenes[8].clone();
+        s.objects[0].shading = shading;
+        scenes.push(s);
+    }
     // and random shading modes and specular models on one case
     for _ in 0..4 {
         let mut s = scenes[0].clone();

@@ -661,6 +661,25 @@ fn clip_position(mvp: &glam::Mat4, p: Vec3) -> Vec4 {
     *mvp * p.extend(1.0)
 }
 
+/// A vertex's eye-space position ([`eye_and_normal`]'s).
+#[inline]
+fn eye_position(t: &Transforms, p: Vec3) -> Vec3 {
+    let pe = t.mv * p.extend(1.0);
+    pe.xyz() / pe.w
+}
+
+/// A vertex's eye-space position and normal (the vertex stage's and the flat
+/// colors', the same bits; `vertex_fast` computes them in the same order).
+#[inline]
+fn eye_and_normal(t: &Transforms, normalize: bool, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let pos_eye = eye_position(t, p);
+    let normal_eye = t.normal_matrix * n;
+    match normalize {
+        true => (pos_eye, normal_eye.normalize_or_zero()),
+        false => (pos_eye, normal_eye),
+    }
+}
+
 /// The per-vertex data of one object: the vertices, and their varyings in one flat
 /// array (`stride` floats a vertex). Both arrays are reused
 /// from frame to frame and written in place by the parallel vertex stage.
@@ -682,16 +701,6 @@ impl Vertices {
         let mut varyings = [0.0; MAX_VARYINGS];
         varyings[..self.stride].copy_from_slice(self.varyings(i));
         ClipVertex { pos_clip, varyings }
-    }
-
-    /// The eye-space position and normal of vertex `i` (flat modes: they are its
-    /// varyings).
-    fn eye_and_normal(&self, i: usize) -> (Vec3, Vec3) {
-        let v = self.varyings(i);
-        (
-            Vec3::from_slice(&v[POS_EYE..POS_EYE + 3]),
-            Vec3::from_slice(&v[NORMAL_EYE..NORMAL_EYE + 3]),
-        )
     }
 
     fn tangent(&self, i: usize) -> Vec3 {
@@ -761,14 +770,8 @@ fn vertex_stage(
     // vertex i into `out` and its varyings; returns its eye position and normal
     let one = |i: usize, out: &mut VertexOut, vary: &mut [f32]| {
         let (p, n) = (mesh.positions[i], normals[i]);
-        let p4 = p.extend(1.0);
         let pos_clip = clip_position(&t.mvp, p);
-        let pe = t.mv * p4;
-        let pos_eye = pe.xyz() / pe.w;
-        let mut normal_eye = t.normal_matrix * n;
-        if object.normalize {
-            normal_eye = normal_eye.normalize_or_zero();
-        }
+        let (pos_eye, normal_eye) = eye_and_normal(t, object.normalize, p, n);
         match object.shading {
             // Optics (beyond OpenGL): lit at the vertices, environment included.
             // (Plain GL Gouraud lighting is done by `light_vertices`.)
@@ -784,14 +787,18 @@ fn vertex_stage(
                     }
                 }
             }
-            // Phong's varyings; the flat modes light polygons from them
-            Shading::Phong | Shading::Flat | Shading::FlatProvoking => {
+            // Phong's varyings
+            Shading::Phong => {
                 vary[POS_EYE..POS_EYE + 3].copy_from_slice(&pos_eye.to_array());
                 vary[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
-                if let (Shading::Phong, Some(tangent)) = (object.shading, tangents.get(i)) {
+                if let Some(tangent) = tangents.get(i) {
                     vary[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent.to_array());
                 }
             }
+            // none: the primitive stage lights each polygon from the mesh
+            // (`flat_input`), once, where writing six floats for every vertex here
+            // and reading them back there cost more
+            Shading::Flat | Shading::FlatProvoking => {}
         }
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
         let inside = finite && clip::inside(pos_clip, t.guard);
@@ -816,9 +823,8 @@ fn vertex_stage(
     let kernel = width.filter(|_| surface.is_none()).and_then(|width| {
         let output = match object.shading {
             Shading::Gouraud => vertex_fast::Output::Lit { two_side },
-            Shading::Phong | Shading::Flat | Shading::FlatProvoking => {
-                vertex_fast::Output::EyeAndNormal
-            }
+            Shading::Phong => vertex_fast::Output::EyeAndNormal,
+            Shading::Flat | Shading::FlatProvoking => vertex_fast::Output::Window,
         };
         vertex_fast::Kernel::new(
             width,
@@ -959,7 +965,8 @@ fn prepare_object(
         Shading::Gouraud if two_side => 14,
         Shading::Gouraud => 7,
         Shading::Phong if tangents.is_some() => 9,
-        Shading::Phong | Shading::Flat | Shading::FlatProvoking => 6,
+        Shading::Phong => 6,
+        Shading::Flat | Shading::FlatProvoking => 0,
     };
     let verts = vertex_stage(
         object,
@@ -974,6 +981,21 @@ fn prepare_object(
     );
     let vertex_done = std::time::Instant::now();
     times.vertex += vertex_done - start;
+    // GL_FLAT's polygon colors on the vertex stage's lanes (plain GL objects)
+    let flat_kernel = width
+        .filter(|_| surface.is_none() && object.shading == Shading::FlatProvoking)
+        .and_then(|width| {
+            vertex_fast::Kernel::new(
+                width,
+                &t,
+                object.normalize,
+                vertex_fast::Output::Window,
+                &object.material,
+                &object.back_material,
+                lighting,
+                0,
+            )
+        });
     let n_chunks = mesh.triangles.len().div_ceil(CHUNK_TRIANGLES);
     chunks.truncate(n_chunks);
     chunks.resize_with(n_chunks, Chunk::default);
@@ -988,12 +1010,14 @@ fn prepare_object(
                 tris,
                 object,
                 &verts,
+                &normals,
                 &t,
                 lighting,
                 two_side,
                 n_varyings,
                 surface.as_ref(),
                 simd,
+                flat_kernel.as_ref(),
             )
         });
     times.primitive += vertex_done.elapsed();
@@ -1014,12 +1038,14 @@ fn prepare_chunk(
     tris: &[[u32; 3]],
     object: &Object,
     verts: &Vertices,
+    normals: &[Vec3],
     t: &Transforms,
     lighting: &Lighting,
     two_side: bool,
     n_varyings: usize,
     surface: Option<&SurfaceShader>,
     simd: bool,
+    flat_kernel: Option<&vertex_fast::Kernel>,
 ) {
     let h = t.height;
     // reuse the chunk's arrays from the last frame
@@ -1034,8 +1060,9 @@ fn prepare_chunk(
     }
     out.stats = Stats::default();
     let mut poly = Vec::with_capacity(12);
-    // The flat colors eight at a time with AVX2, a block of triangles ahead (small
-    // enough that their vertices are still in cache for the loop below).
+    // The flat colors a register at a time (`flat_colors_simd`), a block of
+    // triangles ahead (small enough that their vertices are still in cache for the
+    // loop below).
     const FLAT_BLOCK: usize = 256;
     let flat_simd = cfg!(target_arch = "x86_64")
         && simd
@@ -1045,16 +1072,7 @@ fn prepare_chunk(
     // triangle k's flat colors (front, back): from the block, or one at a time
     let flat_of = |flat_block: &[([u8; 4], [u8; 4])], k: usize, idx: &[usize; 3]| match flat_simd {
         true => Some(flat_block[k % FLAT_BLOCK]),
-        false => flat_colors(
-            object,
-            &object.mesh,
-            idx,
-            verts,
-            &t.normal_matrix,
-            lighting,
-            two_side,
-            surface,
-        ),
+        false => flat_colors(object, idx, verts, normals, t, lighting, two_side, surface),
     };
     // the unclipped triangles' tests eight at a time (`packet::classify`)
     #[cfg(target_arch = "x86_64")]
@@ -1072,10 +1090,11 @@ fn prepare_chunk(
             flat_colors_simd(
                 block,
                 object,
-                verts,
-                &t.normal_matrix,
+                normals,
+                t,
                 lighting,
                 two_side,
+                flat_kernel,
                 &mut flat_block,
             );
         }
@@ -1300,24 +1319,25 @@ fn window_vertex_body(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> 
 /// (GL_FLAT), or its centroid with the face normal; `None` for smooth shading.
 fn flat_input(
     object: &Object,
-    mesh: &crate::mesh::Mesh,
     idx: &[usize; 3],
-    verts: &Vertices,
-    normal_matrix: &Mat3,
+    normals: &[Vec3],
+    t: &Transforms,
 ) -> Option<(Vec3, Vec3)> {
+    let mesh = &object.mesh;
+    let eye = |i: usize| {
+        let n = normals.get(i).copied().unwrap_or(Vec3::ZERO);
+        eye_and_normal(t, object.normalize, mesh.positions[i], n)
+    };
     match object.shading {
-        Shading::FlatProvoking => {
-            let k = idx[2]; // GL's provoking vertex: the last
-            Some(verts.eye_and_normal(k))
-        }
+        Shading::FlatProvoking => Some(eye(idx[2])), // GL's provoking vertex: the last
         Shading::Flat => {
             let p = idx.map(|i| mesh.positions[i]);
             let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
-            let mut n_eye = *normal_matrix * n;
+            let mut n_eye = t.normal_matrix * n;
             if object.normalize {
                 n_eye = n_eye.normalize_or_zero();
             }
-            let eye = idx.map(|i| verts.eye_and_normal(i).0);
+            let eye = idx.map(|i| eye_position(t, mesh.positions[i]));
             let centroid = (eye[0] + eye[1] + eye[2]) / 3.0;
             Some((centroid, n_eye))
         }
@@ -1325,38 +1345,35 @@ fn flat_input(
     }
 }
 
-/// The flat colors (front, back) of a run of triangles eight at a time with AVX2:
-/// the same bits as [`flat_colors`] one at a time.
+/// The flat colors (front, back) of a run of triangles a register at a time: GL_FLAT
+/// on `kernel`'s lanes (the vertex stage's, 16 with AVX-512), the centroid mode
+/// eight at a time with AVX2; the same bits as [`flat_colors`] one at a time.
 #[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
 fn flat_colors_simd(
     tris: &[[u32; 3]],
     object: &Object,
-    verts: &Vertices,
-    normal_matrix: &Mat3,
+    normals: &[Vec3],
+    t: &Transforms,
     lighting: &Lighting,
     two_side: bool,
+    kernel: Option<&vertex_fast::Kernel>,
     out: &mut Vec<([u8; 4], [u8; 4])>,
 ) {
-    let input = |t: &[u32; 3]| {
-        let idx = t.map(|i| i as usize);
-        flat_input(object, &object.mesh, &idx, verts, normal_matrix).unwrap_or_default()
+    let input = |tri: &[u32; 3]| {
+        let idx = tri.map(|i| i as usize);
+        flat_input(object, &idx, normals, t).unwrap_or_default()
     };
     out.clear();
-    // the varyings `flat_input` reads (the provoking vertex's, or all three), two
-    // groups ahead: they were written out to memory by the vertex stage
-    let read = match object.shading {
-        Shading::FlatProvoking => 2..3,
-        _ => 0..3,
-    };
-    let mut groups = tris.chunks_exact(8);
-    for (at, g) in (0..).step_by(8).zip(&mut groups) {
-        for t in tris.iter().skip(at + 16).take(8) {
-            for &i in &t[read.clone()] {
-                if let Some(v) = verts.varyings.get(i as usize * verts.stride) {
-                    prefetch(v);
-                }
-            }
+    // GL_FLAT: the vertex stage's lanes (16 with AVX-512), transform included
+    let done = match (object.shading, kernel) {
+        (Shading::FlatProvoking, Some(k)) => {
+            k.provoking_colors(tris, &object.mesh.positions, normals, two_side, out)
         }
+        _ => 0,
+    };
+    let mut groups = tris[done..].chunks_exact(8);
+    for g in &mut groups {
         let inputs: [(Vec3, Vec3); 8] = std::array::from_fn(|k| input(&g[k]));
         let pos: [Vec3; 8] = std::array::from_fn(|k| inputs[k].0);
         let n: [Vec3; 8] = std::array::from_fn(|k| inputs[k].1);
@@ -1386,15 +1403,15 @@ fn flat_colors_simd(
 #[allow(clippy::too_many_arguments)]
 fn flat_colors(
     object: &Object,
-    mesh: &crate::mesh::Mesh,
     idx: &[usize; 3],
     verts: &Vertices,
-    normal_matrix: &Mat3,
+    normals: &[Vec3],
+    t: &Transforms,
     lighting: &Lighting,
     two_side: bool,
     surface: Option<&SurfaceShader>,
 ) -> Option<([u8; 4], [u8; 4])> {
-    let (pos_eye, normal_eye) = flat_input(object, mesh, idx, verts, normal_matrix)?;
+    let (pos_eye, normal_eye) = flat_input(object, idx, normals, t)?;
     // Optics (beyond OpenGL): lit once per polygon, environment included; the
     // tangent is the provoking vertex's or the mean of the three.
     if let Some(s) = surface {

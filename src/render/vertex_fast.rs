@@ -7,13 +7,17 @@
 //!
 //! The scalar reference is bound by its divides and square root (four divides and a
 //! square root a vertex, one at a time) and by its branches; here they are a
-//! register's worth at once. What is left is mostly writing the 44 bytes a vertex
-//! (a 20-byte record and six floats of varyings in the flat modes): with AVX-512 the
+//! register's worth at once. What is left is mostly writing the bytes of a vertex
+//! (a 20-byte record, and Phong's six floats of varyings): with AVX-512 the
 //! lanes are interleaved by two-table permutes into whole registers (sixteen records
 //! in five stores), with AVX2 by 4x4 transposes (16-byte stores). On the flat bench
 //! sphere (783k vertices, one thread) the permutes took the stage from 5.2 to 4.6
 //! ms; the same bytes stored without interleaving took 3.4 ms, and the stage
-//! without its stores 2.2 ms.
+//! without its stores 2.2 ms. (The flat modes have since stopped writing varyings.)
+//!
+//! [`Kernel::provoking_colors`] is GL_FLAT's polygon color on the same lanes: the
+//! provoking vertex's eye position and normal, computed again from the mesh (the
+//! same operations), and lit.
 
 use super::fast::Width;
 use super::{Transforms, VertexOut};
@@ -35,8 +39,10 @@ const _: () = {
 /// What the SIMD vertex stage writes into the varyings besides the records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Output {
+    /// Nothing (the flat modes: the records only).
+    Window,
     /// The eye-space position and normal at [`super::POS_EYE`] and
-    /// [`super::NORMAL_EYE`] (Phong and the flat modes).
+    /// [`super::NORMAL_EYE`] (Phong).
     EyeAndNormal,
     /// Gouraud: the lit colors at [`super::PRIMARY`], and at [`super::BACK`] under
     /// two-sided lighting.
@@ -70,6 +76,7 @@ impl<'a> Kernel<'a> {
         stride: usize,
     ) -> Option<Kernel<'a>> {
         let needs = match output {
+            Output::Window => 0,
             Output::EyeAndNormal => super::NORMAL_EYE + 3,
             Output::Lit { two_side: false } => super::PRIMARY + 7,
             Output::Lit { two_side: true } => super::BACK + 7,
@@ -106,7 +113,7 @@ impl<'a> Kernel<'a> {
             .len()
             .min(normals.len())
             .min(out.len())
-            .min(vary.len() / self.stride);
+            .min(vary.len().checked_div(self.stride).unwrap_or(usize::MAX));
         let n = len / lanes * lanes;
         #[cfg(target_arch = "x86_64")]
         {
@@ -121,6 +128,34 @@ impl<'a> Kernel<'a> {
                 }
             }
         }
+        n
+    }
+
+    /// GL_FLAT's polygon colors (front, back) of the first triangles of `tris`, a
+    /// register of them at a time, pushed onto `out`: `super::flat_colors` for
+    /// `Shading::FlatProvoking` (without optics), the same bits. Returns how many it
+    /// did, the most lanes' multiple; the caller does the rest.
+    pub fn provoking_colors(
+        &self,
+        tris: &[[u32; 3]],
+        positions: &[Vec3],
+        normals: &[Vec3],
+        two_side: bool,
+        out: &mut Vec<([u8; 4], [u8; 4])>,
+    ) -> usize {
+        let lanes = self.width.lanes();
+        let n = tris.len() / lanes * lanes;
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a `Width` proves AVX2 (8 lanes) or AVX-512F and AVX2 (16 lanes);
+        // `new` checked FMA.
+        unsafe {
+            match lanes {
+                16 => provoking_avx512(self, &tris[..n], positions, normals, two_side, out),
+                _ => provoking_avx2(self, &tris[..n], positions, normals, two_side, out),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (positions, normals, two_side, out);
         n
     }
 }
@@ -506,17 +541,6 @@ unsafe fn block<R: VertexLanes>(
     // operation in it becomes a call (ten times slower, seen on the faceted bench
     // sphere when `array::from_fn` made the rows). `#[inline(always)]` fns inline.
     let clip = transform4(&t.mvp, pos);
-    let eye = transform4(&t.mv, pos);
-    let pos_eye = V3::new(eye[0] / eye[3], eye[1] / eye[3], eye[2] / eye[3]);
-    let nm = &t.normal_matrix;
-    let mut normal_eye = V3::new(
-        mat3_row(nm, 0, normal),
-        mat3_row(nm, 1, normal),
-        mat3_row(nm, 2, normal),
-    );
-    if k.normalize {
-        normal_eye = normal_eye.normalize_or_zero();
-    }
 
     // clip::inside: each plane's dot product reduces to one add or subtract (the
     // zero and unit coefficients are exact on finite coordinates), `>= 0`
@@ -572,7 +596,12 @@ unsafe fn block<R: VertexLanes>(
     let flags = R::select(inside, word(0x101), R::select(finite, word(1), zero));
     R::store_records([fx, fy, z_out, inv_w_out, flags], out.cast::<f32>());
 
+    if k.output == Output::Window {
+        return;
+    }
+    let (pos_eye, normal_eye) = eye_space(k, pos, normal);
     match k.output {
+        Output::Window => {}
         Output::EyeAndNormal => {
             debug_assert_eq!((super::POS_EYE, super::NORMAL_EYE, k.stride), (0, 3, 6));
             let fields = [
@@ -600,6 +629,128 @@ unsafe fn block<R: VertexLanes>(
                 R::store_records(front, vary);
             }
         }
+    }
+}
+
+/// [`super::eye_and_normal`] on a register of vertices: the eye-space position and
+/// normal (normalized under GL_NORMALIZE).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn eye_space<R: Real>(k: &Kernel, pos: V3<R>, normal: V3<R>) -> (V3<R>, V3<R>) {
+    let t = k.t;
+    let eye = transform4(&t.mv, pos);
+    let pos_eye = V3::new(eye[0] / eye[3], eye[1] / eye[3], eye[2] / eye[3]);
+    let nm = &t.normal_matrix;
+    let normal_eye = V3::new(
+        mat3_row(nm, 0, normal),
+        mat3_row(nm, 1, normal),
+        mat3_row(nm, 2, normal),
+    );
+    match k.normalize {
+        true => (pos_eye, normal_eye.normalize_or_zero()),
+        false => (pos_eye, normal_eye),
+    }
+}
+
+/// GL_FLAT's colors (front, back) of `R::N` triangles, RGBA8 in memory order: each
+/// lit at its provoking (last) vertex, as `super::flat_colors` lights it, pushed
+/// onto `out`. A vertex index outside the arrays (never, after `Mesh::validate`)
+/// reads a zero position and normal.
+///
+/// # Safety
+/// The target features of `R` and FMA; `tris` holds `R::N` triangles.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn provoking_block<R: VertexLanes>(
+    k: &Kernel,
+    tris: &[[u32; 3]],
+    positions: &[Vec3],
+    normals: &[Vec3],
+    two_side: bool,
+    out: &mut Vec<([u8; 4], [u8; 4])>,
+) {
+    let mut p = [Vec3::ZERO; 16];
+    let mut n = [Vec3::ZERO; 16];
+    for j in 0..R::N.min(16).min(tris.len()) {
+        let i = tris[j][2] as usize;
+        p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
+        n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
+    }
+    // SAFETY: 16 vectors each (at most `R::N`).
+    let (pos, normal) = (R::load_vec3(p.as_ptr()), R::load_vec3(n.as_ptr()));
+    let (pos_eye, normal_eye) = eye_space(k, pos, normal);
+    let s = crate::lighting::shade_lanes::<R>(k.material, k.lighting, pos_eye, normal_eye);
+    let front = rgba8(s);
+    let back = match two_side {
+        true => rgba8(crate::lighting::shade_lanes::<R>(
+            k.back_material,
+            k.lighting,
+            pos_eye,
+            normal_eye.neg(),
+        )),
+        false => front,
+    };
+    for j in 0..R::N.min(16) {
+        out.push((front[j].to_ne_bytes(), back[j].to_ne_bytes()));
+    }
+}
+
+/// `super::to_rgba8` of `Shade::color` (the sum clamped, the primary's alpha) in
+/// the first `R::N` words: `fast::pack_rgba`'s arithmetic.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn rgba8<R: Lanes>(s: crate::lighting::ShadeLanes<R>) -> [u32; 16] {
+    let c = s.primary.add(s.secondary).clamp01();
+    let mut out = [0u32; 16];
+    R::pack_rgba8(
+        quantize(c.x),
+        quantize(c.y),
+        quantize(c.z),
+        quantize(R::splat(s.alpha)),
+        &mut out,
+    );
+    out
+}
+
+/// A channel as `super::to_rgba8` quantizes it before the cast: clamped (NaN to 0),
+/// times 255, rounded to nearest even.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn quantize<R: Real>(x: R) -> R {
+    (x.max(R::splat(0.0)).min(R::splat(1.0)) * R::splat(255.0)).round()
+}
+
+/// # Safety
+/// AVX-512F, AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn provoking_avx512(
+    k: &Kernel,
+    tris: &[[u32; 3]],
+    positions: &[Vec3],
+    normals: &[Vec3],
+    two_side: bool,
+    out: &mut Vec<([u8; 4], [u8; 4])>,
+) {
+    for g in tris.chunks_exact(16) {
+        provoking_block::<crate::lanes::avx512::F32x16>(k, g, positions, normals, two_side, out);
+    }
+}
+
+/// # Safety
+/// AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn provoking_avx2(
+    k: &Kernel,
+    tris: &[[u32; 3]],
+    positions: &[Vec3],
+    normals: &[Vec3],
+    two_side: bool,
+    out: &mut Vec<([u8; 4], [u8; 4])>,
+) {
+    for g in tris.chunks_exact(8) {
+        provoking_block::<crate::lanes::avx2::F32x8>(k, g, positions, normals, two_side, out);
     }
 }
 
@@ -824,7 +975,9 @@ mod tests {
                         let stride = match shading {
                             Shading::Gouraud if two_side => 14,
                             Shading::Gouraud => 7,
-                            _ => 6,
+                            Shading::Phong => 6,
+                            // the flat modes write no varyings
+                            Shading::Flat | Shading::FlatProvoking => 0,
                         };
                         let run = |width| {
                             vertex_stage(
