@@ -100,39 +100,48 @@ struct Frame {
     height: u32,
     color: Vec<u8>,
     depth: Vec<u32>,
+    /// The clear color (RGBA8 in memory order) while the buffers are not cleared
+    /// yet: the first object's raster stage clears each band just before drawing
+    /// into it ([`clear_band`]), while its rows are in cache, where a pass of its
+    /// own wrote the whole frame out to memory and the bands read it back.
+    pending: Option<u32>,
 }
 
 impl Frame {
+    /// A frame of `width` x `height`, to be cleared to `clear` (pending).
     fn new(width: u32, height: u32, clear: Vec4) -> Frame {
         let n = width as usize * height as usize;
         Frame {
             width,
             height,
-            color: to_rgba8(clear).repeat(n),
-            depth: vec![raster::DEPTH_MAX; n],
+            color: vec![0; n * 4],
+            depth: vec![0; n],
+            pending: Some(u32::from_ne_bytes(to_rgba8(clear))),
         }
     }
 
-    /// Clears for a new frame, reusing the buffers when the size allows.
+    /// Starts a new frame in the same buffers (reallocated only if they grow): the
+    /// clear is pending.
     fn reset(&mut self, width: u32, height: u32, clear: Vec4) {
         let n = width as usize * height as usize;
         self.width = width;
         self.height = height;
-        let rgba = u32::from_ne_bytes(to_rgba8(clear));
         self.color.resize(n * 4, 0);
         self.depth.resize(n, 0);
-        // in parallel (in the caller's pool): a 1080p frame is 16 MB to write
+        self.pending = Some(u32::from_ne_bytes(to_rgba8(clear)));
+    }
+
+    /// Does a pending clear now, in parallel (in the caller's pool).
+    fn clear_now(&mut self) {
         use rayon::prelude::*;
-        const ROWS: usize = 1 << 16;
+        let Some(rgba) = self.pending.take() else {
+            return;
+        };
+        const PIXELS: usize = 1 << 16;
         self.color
-            .par_chunks_mut(ROWS * 4)
-            .zip(self.depth.par_chunks_mut(ROWS))
-            .for_each(|(color, depth)| {
-                for px in color.chunks_exact_mut(4) {
-                    px.copy_from_slice(&rgba.to_ne_bytes());
-                }
-                depth.fill(raster::DEPTH_MAX);
-            });
+            .par_chunks_mut(PIXELS * 4)
+            .zip(self.depth.par_chunks_mut(PIXELS))
+            .for_each(|(color, depth)| clear_band(rgba, color, depth));
     }
 
     fn into_image(self) -> Image {
@@ -142,6 +151,15 @@ impl Frame {
             data: self.color,
         }
     }
+}
+
+/// Clears a band's color (to `rgba`, RGBA8 in memory order) and depth (to the far
+/// plane).
+fn clear_band(rgba: u32, color: &mut [u8], depth: &mut [u32]) {
+    for px in color.chunks_exact_mut(4) {
+        px.copy_from_slice(&rgba.to_ne_bytes());
+    }
+    depth.fill(raster::DEPTH_MAX);
 }
 
 /// A color in [0, 1] to 8-bit unorm, rounding to nearest, halves to even (as
@@ -349,6 +367,7 @@ fn draw_scene(
     let start = std::time::Instant::now();
     // Optics (beyond OpenGL): the environment as the background.
     if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
+        frame.clear_now(); // (the depth; the background covers every pixel)
         let bg = surface::background(scene, env, scene.width, scene.height);
         let w = scene.width as usize;
         for (y, row) in bg.chunks(w).enumerate() {
@@ -400,6 +419,10 @@ fn draw_scene(
             chunks: prepared.chunks,
         };
     }
+    // a scene without objects: the clear no band did
+    let start = std::time::Instant::now();
+    frame.clear_now();
+    times.clear += start.elapsed();
     stats
 }
 
@@ -1469,7 +1492,12 @@ fn draw_prepared(
         flat,
         small_simd,
     };
+    // the first object clears each band before drawing into it
+    let clear = frame.pending.take();
     let band = |(b, (color, depth)): (usize, (&mut [u8], &mut [u32]))| -> u64 {
+        if let Some(rgba) = clear {
+            clear_band(rgba, color, depth);
+        }
         #[cfg(target_arch = "x86_64")]
         if small_simd {
             // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2 and FMA).
