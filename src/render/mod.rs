@@ -156,8 +156,15 @@ impl Frame {
 /// Clears a band's color (to `rgba`, RGBA8 in memory order) and depth (to the far
 /// plane).
 fn clear_band(rgba: u32, color: &mut [u8], depth: &mut [u32]) {
-    for px in color.chunks_exact_mut(4) {
-        px.copy_from_slice(&rgba.to_ne_bytes());
+    match rgba.to_ne_bytes() {
+        // one byte repeated (black, white): a memset, whose string stores do not
+        // read the lines they overwrite
+        [r, g, b, a] if [g, b, a] == [r; 3] => color.fill(r),
+        bytes => {
+            for px in color.chunks_exact_mut(4) {
+                px.copy_from_slice(&bytes);
+            }
+        }
     }
     depth.fill(raster::DEPTH_MAX);
 }
