@@ -90,7 +90,7 @@ fn tiny_triangles(c: &mut Criterion) {
 /// (`render::small`: a row of up to eight pixels a register).
 #[cfg(target_arch = "x86_64")]
 fn tiny_triangles_simd(c: &mut Criterion) {
-    use polyshade::render::raster::DEPTH_MAX;
+    use polyshade::render::raster::DEPTH_CLEAR;
     use polyshade::render::small::{draw, Band, Paint};
     if !std::arch::is_x86_feature_detected!("avx2") {
         return;
@@ -98,13 +98,13 @@ fn tiny_triangles_simd(c: &mut Criterion) {
     let tris = tiny_setups();
     // 8 columns more than the triangles reach, so the kernel takes every one
     let (w, h) = (72u32, 64u32);
-    let mut depth = vec![DEPTH_MAX; (w * h) as usize];
+    let mut depth = vec![DEPTH_CLEAR; (w * h) as usize];
     let mut color = vec![0u8; (w * h * 4) as usize];
     c.bench_function(
         "draw 1000 tiny triangles (1-3 pixels), AVX2 small-triangle kernel, flat",
         |b| {
             b.iter(|| {
-                depth.fill(DEPTH_MAX);
+                depth.fill(DEPTH_CLEAR);
                 let mut band = Band {
                     depth: &mut depth,
                     color: &mut color,

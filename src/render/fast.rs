@@ -495,6 +495,8 @@ unsafe fn push_run_avx512(
             _mm512_cvttpd_epu32(_mm512_add_pd(hi, half)),
         );
         let depth = _mm512_maskz_mov_epi32(_mm512_cmp_ps_mask::<_CMP_ORD_Q>(v, v), depth);
+        // stored plus DEPTH_BASE
+        let depth = _mm512_add_epi32(depth, _mm512_set1_epi32(super::raster::DEPTH_BASE as i32));
         // the depth test, LESS, and the depth write where it passes
         // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`; lanes
         // past the run are masked off, and masked lanes are not accessed.
@@ -636,6 +638,8 @@ unsafe fn push_run_avx2(
         ));
         let ordered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_ORD_Q>(v, v));
         let depth = _mm256_and_si256(_mm256_set_m128i(hi, lo), ordered);
+        // stored plus DEPTH_BASE
+        let depth = _mm256_add_epi32(depth, _mm256_set1_epi32(super::raster::DEPTH_BASE as i32));
         // SAFETY (of the pointer): as in push_run_avx512; masked lanes are not accessed.
         let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
         let old = _mm256_maskload_epi32(at.cast(), covered);

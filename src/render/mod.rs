@@ -166,7 +166,7 @@ fn clear_band(rgba: u32, color: &mut [u8], depth: &mut [u32]) {
             }
         }
     }
-    depth.fill(raster::DEPTH_MAX);
+    depth.fill(raster::DEPTH_CLEAR); // every byte 0xff: a memset
 }
 
 /// A color in [0, 1] to 8-bit unorm, rounding to nearest, halves to even (as

@@ -789,7 +789,7 @@ pub unsafe fn classify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::raster::{centers, quantize_depth, WindowVertex, DEPTH_MAX};
+    use crate::render::raster::{centers, quantize_depth, WindowVertex, DEPTH_CLEAR};
     use crate::render::setup_corners;
     use crate::render::small::Paint;
 
@@ -892,7 +892,7 @@ mod tests {
             };
             let depth0: Vec<u32> = (0..n)
                 .map(|i| match i % 3 {
-                    0 => DEPTH_MAX,
+                    0 => DEPTH_CLEAR,
                     _ => quantize_depth(rng.unit()),
                 })
                 .collect();

@@ -20,6 +20,16 @@ pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// The largest representable depth value (24-bit buffer).
 pub const DEPTH_MAX: u32 = (1 << 24) - 1;
 
+/// What the depth buffer holds for depth value `q` is `q + DEPTH_BASE`: the same
+/// order (signed or unsigned: every value is in the top 2^24 of the u32s), and the
+/// far plane, which a frame is cleared to, is `u32::MAX`, every byte 0xff, so the
+/// clear is a memset.
+pub const DEPTH_BASE: u32 = !DEPTH_MAX;
+
+/// The depth buffer's cleared value: the far plane, [`DEPTH_MAX`] stored.
+pub const DEPTH_CLEAR: u32 = DEPTH_BASE + DEPTH_MAX;
+const _: () = assert!(DEPTH_CLEAR == u32::MAX);
+
 /// A vertex after the viewport transform and snapping.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WindowVertex {
@@ -60,12 +70,14 @@ pub fn snap(c: f32) -> i64 {
     }
 }
 
-/// Converts a window depth in [0, 1] to the 24-bit depth buffer's value.
+/// Converts a window depth in [0, 1] to the 24-bit depth value, as the depth buffer
+/// stores it (plus [`DEPTH_BASE`]).
 #[inline]
 pub fn quantize_depth(z: f32) -> u32 {
     // round half away from zero, as `f32::round`, without its libm call: in f64 the
     // + 0.5 is exact and the conversion truncates
-    (((z.clamp(0.0, 1.0) * DEPTH_MAX as f32) as f64) + 0.5) as u32
+    let q = (((z.clamp(0.0, 1.0) * DEPTH_MAX as f32) as f64) + 0.5) as u32;
+    q.wrapping_add(DEPTH_BASE)
 }
 
 /// A triangle ready for scanning: snapped, counter-clockwise (positive area).

@@ -271,7 +271,8 @@ unsafe fn register(
     // register).
     let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
     let old = _mm256_maskload_epi32(dp, covered);
-    // depths are below 2^24: the signed compare is the unsigned one
+    // stored depths are all in the top 2^24 of the u32s: the signed compare is the
+    // unsigned one
     let pass = _mm256_and_si256(covered, _mm256_cmpgt_epi32(old, q));
     _mm256_maskstore_epi32(dp, pass, q);
     let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
@@ -305,8 +306,9 @@ pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
     let t = _mm256_cvttps_epi32(v);
     let frac = _mm256_sub_ps(v, _mm256_cvtepi32_ps(t));
     let up = _mm256_cmp_ps::<_CMP_GE_OQ>(frac, _mm256_set1_ps(0.5));
-    // the compare's all-ones lanes are -1
-    _mm256_sub_epi32(t, _mm256_castps_si256(up))
+    // the compare's all-ones lanes are -1; stored plus DEPTH_BASE
+    let q = _mm256_sub_epi32(t, _mm256_castps_si256(up));
+    _mm256_add_epi32(q, _mm256_set1_epi32(super::raster::DEPTH_BASE as i32))
 }
 
 /// The perspective-correct weights of the original vertices 0, 1, 2 from the
@@ -398,7 +400,7 @@ pub(crate) mod tests {
             let Some(s) = setup(&v) else { continue };
             let depth0: Vec<u32> = (0..n)
                 .map(|i| match i % 3 {
-                    0 => crate::render::raster::DEPTH_MAX,
+                    0 => crate::render::raster::DEPTH_CLEAR,
                     _ => quantize_depth(rng.unit()),
                 })
                 .collect();
