@@ -135,38 +135,45 @@ impl Packet {
         }
         // Lanes past `n` repeat lane 0, and a triangle whose indices are out of range
         // (never, after `Mesh::validate`) is replaced by lane 0's and skipped, so that
-        // every gather below reads inside the arrays.
-        let mut live = [0i32; LANES];
-        let stride_ok = |i: i32| match colors {
-            Colors::Flat => true,
+        // every gather below reads inside the arrays. In range: a vertex of `verts`
+        // and, for Gouraud, with both color sets inside `varyings`.
+        if !takes(verts.len(), 0) {
+            return 0;
+        }
+        let limit = match colors {
+            Colors::Flat => verts.len(),
             Colors::Gouraud {
                 varyings,
                 stride,
                 front,
                 back,
-            } => {
-                let end = (i as usize + 1) * stride;
-                end <= varyings.len() && front.max(back.unwrap_or(0)) + 7 <= stride
-            }
+            } => match front.max(back.unwrap_or(0)) + 7 <= stride {
+                true => verts.len().min(varyings.len() / stride),
+                false => 0,
+            },
         };
-        let ok = |t: usize, ids: &[[i32; LANES]; 3]| {
-            (0..3).all(|c| {
-                let i = ids[c][t];
-                i >= 0 && (i as usize) < verts.len() && stride_ok(i)
-            })
-        };
-        if !ok(0, &self.ids) || !takes(verts.len(), 0) {
-            return 0;
+        let limit = _mm256_set1_epi32(limit as i32); // at most `verts.len()`: an i32
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let mut valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(n as i32), lane);
+        let mut ids = [_mm256_setzero_si256(); 3];
+        for (c, ids) in ids.iter_mut().enumerate() {
+            *ids = _mm256_loadu_si256(self.ids[c].as_ptr().cast());
+            let inside = _mm256_andnot_si256(
+                _mm256_cmpgt_epi32(_mm256_setzero_si256(), *ids),
+                _mm256_cmpgt_epi32(limit, *ids),
+            );
+            valid = _mm256_and_si256(valid, inside);
         }
-        for (t, live) in live.iter_mut().enumerate() {
-            if t < n && ok(t, &self.ids) {
-                *live = -1;
-            } else {
-                for lanes in &mut self.ids {
-                    lanes[t] = lanes[0];
-                }
-            }
+        if _mm256_movemask_epi8(valid) & 0xf != 0xf {
+            return 0; // lane 0 is not drawable (never)
         }
+        for (c, ids) in ids.iter().enumerate() {
+            let first = _mm256_permutevar8x32_epi32(*ids, _mm256_setzero_si256());
+            let kept = _mm256_blendv_epi8(first, *ids, valid);
+            _mm256_storeu_si256(self.ids[c].as_mut_ptr().cast(), kept);
+        }
+        let mut live = [0i32; LANES];
+        _mm256_storeu_si256(live.as_mut_ptr().cast(), valid);
         match colors {
             Colors::Flat => self.draw_with::<false>(verts, colors, band, n, &live),
             Colors::Gouraud { varyings, .. } if takes(verts.len(), varyings.len()) => {
