@@ -216,10 +216,9 @@ impl Packet {
         // clockwise: corners 1 and 2 swapped, as `raster::setup`
         let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
         let area = _mm256_abs_epi32(area);
-        let pick = |a: __m256i, b: __m256i| _mm256_blendv_epi8(a, b, swap);
         let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
-        (x[1], x[2]) = (pick(x[1], x[2]), pick(x[2], x[1]));
-        (y[1], y[2]) = (pick(y[1], y[2]), pick(y[2], y[1]));
+        swap_12(&mut x, swap);
+        swap_12(&mut y, swap);
         (z[1], z[2]) = (pickf(z[1], z[2]), pickf(z[2], z[1]));
         (inv_w[1], inv_w[2]) = (pickf(inv_w[1], inv_w[2]), pickf(inv_w[2], inv_w[1]));
         let live_v = _mm256_and_si256(
@@ -459,6 +458,15 @@ unsafe fn gather_field(verts: &[VertexOut], words: __m256i, offset: usize) -> __
     debug_assert!(offset.is_multiple_of(4) && offset < std::mem::size_of::<VertexOut>());
     let at = _mm256_add_epi32(words, _mm256_set1_epi32((offset / 4) as i32));
     _mm256_i32gather_epi32::<4>(verts.as_ptr().cast(), at)
+}
+
+/// Swaps corners 1 and 2 of `v` in the lanes set in `swap`: a clockwise triangle's,
+/// as `raster::setup` orders them.
+#[inline(always)]
+unsafe fn swap_12(v: &mut [__m256i; 3], swap: __m256i) {
+    let (b, c) = (v[1], v[2]);
+    v[1] = _mm256_blendv_epi8(b, c, swap);
+    v[2] = _mm256_blendv_epi8(c, b, swap);
 }
 
 /// The smallest of three corners' coordinates, per lane.
@@ -758,9 +766,8 @@ pub unsafe fn classify(
     if _mm256_movemask_epi8(to_test) != 0 {
         // counter-clockwise corners, as `raster::setup` (and `Packet::draw`) order them
         let swap = _mm256_cmpgt_epi32(zero, area);
-        let pick = |a: __m256i, b: __m256i| _mm256_blendv_epi8(a, b, swap);
-        (x[1], x[2]) = (pick(x[1], x[2]), pick(x[2], x[1]));
-        (y[1], y[2]) = (pick(y[1], y[2]), pick(y[2], y[1]));
+        swap_12(&mut x, swap);
+        swap_12(&mut y, swap);
         let Edges {
             mut biased,
             step_x,
