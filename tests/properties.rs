@@ -645,3 +645,70 @@ fn slivers_from_far_outside_the_frame_give_the_scalar_bytes() {
         );
     }
 }
+
+/// The frame is cleared once, before the first object (each band by the raster
+/// stage, or in a pass of its own for a scene without objects): a second object
+/// leaves the first one's pixels, and a scene without objects is all clear color,
+/// for clear colors of one repeated byte (a memset) and of four different ones.
+#[test]
+fn the_clear_happens_once_before_the_first_object() {
+    use polyshade::render::{render_with, RenderOptions};
+    let triangle = |x: f32| Mesh {
+        positions: vec![
+            Vec3::new(x - 0.5, -0.5, 0.0),
+            Vec3::new(x + 0.5, -0.5, 0.0),
+            Vec3::new(x, 0.5, 0.0),
+        ],
+        normals: vec![Vec3::Z; 3],
+        texcoords: vec![],
+        triangles: vec![[0, 1, 2]],
+    };
+    let light = Light {
+        position: Vec4::new(0.0, 0.0, 1.0, 0.0),
+        ..Light::default()
+    };
+    for clear in [Vec4::ZERO, Vec4::new(0.2, 0.4, 0.6, 1.0)] {
+        let one = |x: f32| {
+            let mut s = scene_with(
+                triangle(x),
+                Material::default(),
+                vec![light],
+                LightModel::default(),
+                Shading::Gouraud,
+            );
+            s.clear_color = clear;
+            s
+        };
+        let (left, right) = (one(-0.7), one(0.7));
+        let mut both = left.clone();
+        both.objects.push(right.objects[0].clone());
+        let mut none = left.clone();
+        none.objects.clear();
+        let rgba = polyshade::render::to_rgba8(clear);
+        for threads in [1, 2] {
+            for scalar_only in [true, false] {
+                let options = RenderOptions {
+                    threads: Some(threads),
+                    scalar_only,
+                    max_lanes: None,
+                };
+                let img = |s: &Scene| render_with(s, &options).unwrap().image;
+                let (l, r, b) = (img(&left), img(&right), img(&both));
+                let mut drawn = 0;
+                for px in 0..b.data.len() / 4 {
+                    let at = px * 4..px * 4 + 4;
+                    // the left triangle's pixel where it drew, else the right one's
+                    let want = match &l.data[at.clone()] {
+                        l if l != rgba => l,
+                        _ => &r.data[at.clone()],
+                    };
+                    drawn += (want != rgba) as usize;
+                    assert_eq!(&b.data[at], want, "pixel {px}, {threads} threads");
+                }
+                assert!(drawn > 100, "both triangles drawn");
+                let empty = img(&none);
+                assert!(empty.data.chunks(4).all(|p| p == rgba), "no objects: clear");
+            }
+        }
+    }
+}
