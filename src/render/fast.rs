@@ -330,6 +330,21 @@ impl Fragments {
     }
 }
 
+/// `to_rgba8` of each lane's `Shade::color` (the sum of primary and secondary
+/// clamped, the primary's alpha), RGBA8 in memory order, into the first `L::N`
+/// words of `out`: clamped, times 255, rounded to nearest even.
+#[inline(always)]
+pub(crate) fn shade_rgba8<L: crate::lanes::Lanes>(
+    s: &crate::lighting::ShadeLanes<L>,
+    out: &mut [u32],
+) {
+    let c = s.primary.add(s.secondary).clamp01();
+    let q = |x: L| (x * L::splat(255.0)).round();
+    // alpha is already in [0, 1]
+    let a = L::splat((s.alpha * 255.0).round_ties_even());
+    L::pack_rgba8(q(c.x), q(c.y), q(c.z), a, out);
+}
+
 /// The Phong fragment shader over `L`'s lanes: normalize, negate for back-lit,
 /// [`shade_lanes`], clamp and quantize, as `fragment_color` and `to_rgba8` do one
 /// fragment at a time, for the first `len` waiting fragments. Unused lanes repeat
@@ -365,12 +380,8 @@ fn shade_fragments<L: crate::lanes::Lanes>(
         &object.material
     };
     let s = shade_lanes::<L>(material, lighting, pos_eye, normal);
-    let c = s.primary.add(s.secondary).clamp01();
-    let q = |x: L| (x * L::splat(255.0)).round();
-    // alpha is already in [0, 1]
-    let a = L::splat((s.alpha * 255.0).round_ties_even());
     let mut px = [0u32; MAX_LANES];
-    L::pack_rgba8(q(c.x), q(c.y), q(c.z), a, &mut px);
+    shade_rgba8(&s, &mut px);
     for (&at, px) in f.at[..len].iter().zip(px) {
         let at = at as usize * 4;
         color[at..at + 4].copy_from_slice(&px.to_le_bytes());
@@ -766,16 +777,11 @@ pub(crate) unsafe fn shade_8_rgba(
     normal: &[glam::Vec3; 8],
 ) -> [[u8; 4]; 8] {
     use crate::lanes::avx2::F32x8;
-    use crate::lanes::Real;
-    use std::arch::x86_64::*;
     let p = lanes_v3(|k| pos[k]);
     let n = lanes_v3(|k| normal[k]);
     let s = shade_lanes::<F32x8>(material, lighting, p, n);
-    // Shade::color: the sum clamped; alpha is the primary's
-    let c = s.primary.add(s.secondary).clamp01();
-    let rgba = pack_rgba(c.x, c.y, c.z, F32x8::splat(s.alpha));
     let mut out = [0u32; 8];
-    _mm256_storeu_si256(out.as_mut_ptr().cast(), rgba);
+    shade_rgba8(&s, &mut out);
     out.map(u32::to_ne_bytes)
 }
 

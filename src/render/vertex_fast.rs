@@ -680,44 +680,17 @@ unsafe fn provoking_block<R: VertexLanes>(
     let (pos, normal) = (R::load_vec3(p.as_ptr()), R::load_vec3(n.as_ptr()));
     let (pos_eye, normal_eye) = eye_space(k, pos, normal);
     let s = crate::lighting::shade_lanes::<R>(k.material, k.lighting, pos_eye, normal_eye);
-    let front = rgba8(s);
-    let back = match two_side {
-        true => rgba8(crate::lighting::shade_lanes::<R>(
-            k.back_material,
-            k.lighting,
-            pos_eye,
-            normal_eye.neg(),
-        )),
-        false => front,
-    };
+    let mut front = [0u32; 16];
+    super::fast::shade_rgba8(&s, &mut front);
+    let mut back = front;
+    if two_side {
+        let m = k.back_material;
+        let s = crate::lighting::shade_lanes::<R>(m, k.lighting, pos_eye, normal_eye.neg());
+        super::fast::shade_rgba8(&s, &mut back);
+    }
     for j in 0..R::N.min(16) {
         out.push((front[j].to_ne_bytes(), back[j].to_ne_bytes()));
     }
-}
-
-/// `super::to_rgba8` of `Shade::color` (the sum clamped, the primary's alpha) in
-/// the first `R::N` words: `fast::pack_rgba`'s arithmetic.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn rgba8<R: Lanes>(s: crate::lighting::ShadeLanes<R>) -> [u32; 16] {
-    let c = s.primary.add(s.secondary).clamp01();
-    let mut out = [0u32; 16];
-    R::pack_rgba8(
-        quantize(c.x),
-        quantize(c.y),
-        quantize(c.z),
-        quantize(R::splat(s.alpha)),
-        &mut out,
-    );
-    out
-}
-
-/// A channel as `super::to_rgba8` quantizes it before the cast: clamped (NaN to 0),
-/// times 255, rounded to nearest even.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn quantize<R: Real>(x: R) -> R {
-    (x.max(R::splat(0.0)).min(R::splat(1.0)) * R::splat(255.0)).round()
 }
 
 /// # Safety
