@@ -596,14 +596,12 @@ unsafe fn block<R: VertexLanes>(
     let flags = R::select(inside, word(0x101), R::select(finite, word(1), zero));
     R::store_records([fx, fy, z_out, inv_w_out, flags], out.cast::<f32>());
 
-    if k.output == Output::Window {
-        return;
-    }
-    let (pos_eye, normal_eye) = eye_space(k, pos, normal);
     match k.output {
+        // the records only: no eye position or normal to compute
         Output::Window => {}
         Output::EyeAndNormal => {
             debug_assert_eq!((super::POS_EYE, super::NORMAL_EYE, k.stride), (0, 3, 6));
+            let (pos_eye, normal_eye) = eye_space(k, pos, normal);
             let fields = [
                 pos_eye.x,
                 pos_eye.y,
@@ -616,6 +614,7 @@ unsafe fn block<R: VertexLanes>(
         }
         Output::Lit { two_side } => {
             debug_assert_eq!((super::PRIMARY, super::BACK), (0, 7));
+            let (pos_eye, normal_eye) = eye_space(k, pos, normal);
             let front = lit::<R>(k, k.material, pos_eye, normal_eye);
             if two_side {
                 let back = lit::<R>(k, k.back_material, pos_eye, normal_eye.neg());
