@@ -702,11 +702,16 @@ fn eye_position(t: &Transforms, p: Vec3) -> Vec3 {
 /// colors', the same bits; `vertex_fast` computes them in the same order).
 #[inline]
 fn eye_and_normal(t: &Transforms, normalize: bool, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
-    let pos_eye = eye_position(t, p);
+    (eye_position(t, p), eye_normal(t, normalize, n))
+}
+
+/// A normal in eye space ([`eye_and_normal`]'s), normalized under GL_NORMALIZE.
+#[inline]
+fn eye_normal(t: &Transforms, normalize: bool, n: Vec3) -> Vec3 {
     let normal_eye = t.normal_matrix * n;
     match normalize {
-        true => (pos_eye, normal_eye.normalize_or_zero()),
-        false => (pos_eye, normal_eye),
+        true => normal_eye.normalize_or_zero(),
+        false => normal_eye,
     }
 }
 
@@ -1363,10 +1368,7 @@ fn flat_input(
         Shading::Flat => {
             let p = idx.map(|i| mesh.positions[i]);
             let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
-            let mut n_eye = t.normal_matrix * n;
-            if object.normalize {
-                n_eye = n_eye.normalize_or_zero();
-            }
+            let n_eye = eye_normal(t, object.normalize, n);
             let eye = idx.map(|i| eye_position(t, mesh.positions[i]));
             let centroid = (eye[0] + eye[1] + eye[2]) / 3.0;
             Some((centroid, n_eye))
