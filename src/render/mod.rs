@@ -777,6 +777,33 @@ fn vertex_groups<'a>(
     groups
 }
 
+/// The SIMD vertex stage's kernel for a plain GL object (`None` without FMA): its
+/// output is what the shading mode needs in `stride` varyings.
+fn vertex_kernel<'a>(
+    object: &'a Object,
+    t: &'a Transforms,
+    lighting: &'a Lighting,
+    two_side: bool,
+    width: fast::Width,
+    stride: usize,
+) -> Option<vertex_fast::Kernel<'a>> {
+    let output = match object.shading {
+        Shading::Gouraud => vertex_fast::Output::Lit { two_side },
+        Shading::Phong => vertex_fast::Output::EyeAndNormal,
+        Shading::Flat | Shading::FlatProvoking => vertex_fast::Output::Window,
+    };
+    vertex_fast::Kernel::new(
+        width,
+        t,
+        object.normalize,
+        output,
+        &object.material,
+        &object.back_material,
+        lighting,
+        stride,
+    )
+}
+
 #[allow(clippy::too_many_arguments)]
 fn vertex_stage(
     object: &Object,
@@ -855,23 +882,9 @@ fn vertex_stage(
     let gouraud = object.shading == Shading::Gouraud && surface.is_none();
     // The SIMD path, for plain GL objects (optics' shading and tangents stay scalar):
     // the same bits as `one`, which does the group's last few vertices.
-    let kernel = width.filter(|_| surface.is_none()).and_then(|width| {
-        let output = match object.shading {
-            Shading::Gouraud => vertex_fast::Output::Lit { two_side },
-            Shading::Phong => vertex_fast::Output::EyeAndNormal,
-            Shading::Flat | Shading::FlatProvoking => vertex_fast::Output::Window,
-        };
-        vertex_fast::Kernel::new(
-            width,
-            t,
-            object.normalize,
-            output,
-            &object.material,
-            &object.back_material,
-            lighting,
-            stride,
-        )
-    });
+    let kernel = width
+        .filter(|_| surface.is_none())
+        .and_then(|width| vertex_kernel(object, t, lighting, two_side, width, stride));
     vertex_groups(&mut all, &mut varyings, stride)
         .into_par_iter()
         .for_each(|(start, verts, vary)| {
@@ -1019,18 +1032,7 @@ fn prepare_object(
     // GL_FLAT's polygon colors on the vertex stage's lanes (plain GL objects)
     let flat_kernel = width
         .filter(|_| surface.is_none() && object.shading == Shading::FlatProvoking)
-        .and_then(|width| {
-            vertex_fast::Kernel::new(
-                width,
-                &t,
-                object.normalize,
-                vertex_fast::Output::Window,
-                &object.material,
-                &object.back_material,
-                lighting,
-                0,
-            )
-        });
+        .and_then(|width| vertex_kernel(object, &t, lighting, two_side, width, n_varyings));
     let n_chunks = mesh.triangles.len().div_ceil(CHUNK_TRIANGLES);
     chunks.truncate(n_chunks);
     chunks.resize_with(n_chunks, Chunk::default);
