@@ -7,7 +7,9 @@
 //! operation (add, sub, mul, div, sqrt) or a comparison and select with the same NaN
 //! rule in both, and nothing is fused. `pow` is not the C library's: it is built from
 //! [`Real::log2`] and [`Real::exp2`], defined here once for both lane types, because a
-//! SIMD path cannot call `powf` and still match it bit for bit.
+//! SIMD path cannot call `powf` and still match it bit for bit. An exponent shared by
+//! every lane and integral (most shininesses and spot exponents) is raised by
+//! repeated squaring instead ([`Real::pow_by`]).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -103,6 +105,80 @@ pub trait Real:
         let r = (e * self.log2()).exp2();
         let r = Self::select(self.gt(Self::splat(0.0)), r, Self::splat(0.0));
         Self::select(e.eq(Self::splat(0.0)), Self::splat(1.0), r)
+    }
+
+    /// `x^e` for `x >= 0` and one exponent for every lane (a material's shininess, a
+    /// spot exponent): [`Real::pow_by`] with [`Power::new`]`(e)`.
+    #[inline(always)]
+    fn pow_uniform(self, e: f32) -> Self {
+        self.pow_by(&Power::new(e))
+    }
+
+    /// `x^e` for `x >= 0` and the exponent `p` of every lane, with [`Real::pow`]'s
+    /// conventions. An integral `e` up to 1024 is raised by repeated squaring, a
+    /// handful of products where `pow` spends two polynomials and a division per
+    /// lane (the error is of the same order: `x^e` multiplies any relative error of
+    /// `x` by `e` either way); any other `e` goes to [`Real::pow`].
+    ///
+    /// No subnormal is ever made (they cost a microcode assist per lane, and the
+    /// workers do not flush them): a base below [`Power`]'s floor `2^(-125/e)`,
+    /// whose power would fall below `2^-125`, is taken as 0 before squaring, so every
+    /// partial product is at least the (normal) result, and the result is 0 as
+    /// `exp2` gives below `2^-126`.
+    #[inline(always)]
+    fn pow_by(self, p: &Power) -> Self {
+        if p.n == 0 {
+            return self.pow(Self::splat(p.e));
+        }
+        let mut n = p.n;
+        let mut base = Self::select(self.gt(Self::splat(p.floor)), self, Self::splat(0.0));
+        let mut acc: Option<Self> = None;
+        loop {
+            if n & 1 == 1 {
+                acc = Some(match acc {
+                    None => base,
+                    Some(a) => a * base,
+                });
+            }
+            n >>= 1;
+            if n == 0 {
+                break;
+            }
+            base = base * base;
+        }
+        acc.unwrap_or(Self::splat(1.0))
+    }
+}
+
+/// An exponent shared by every lane of a [`Real::pow_by`], with what its squaring
+/// needs worked out once (per material or light, not per group of lanes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Power {
+    e: f32,
+    /// `e` when it is integral and in `1..=1024`, else 0 (then `pow` is used).
+    n: u32,
+    /// `2^(-125/e)`: smaller bases are taken as 0.
+    floor: f32,
+}
+
+impl Power {
+    pub fn new(e: f32) -> Power {
+        if (1.0..=1024.0).contains(&e) && e.fract() == 0.0 {
+            // (f64 and the C library once per exponent: the same value for every
+            // lane type, so the same bits everywhere)
+            let floor = (-125.0 / e as f64).exp2() as f32;
+            Power {
+                e,
+                n: e as u32,
+                floor,
+            }
+        } else {
+            Power {
+                e,
+                n: 0,
+                floor: 0.0,
+            }
+        }
     }
 }
 
@@ -840,6 +916,10 @@ mod tests {
         }
         assert!(worst < 2e-5, "worst relative error {worst}");
         assert_eq!(Real::pow(0.0f32, 0.0), 1.0);
+        assert_eq!(Real::pow_uniform(0.0f32, 0.0), 1.0);
+        assert_eq!(Real::pow_uniform(0.0f32, 3.0), 0.0);
+        assert_eq!(Real::pow_uniform(1.0f32, 77.0), 1.0);
+        assert_eq!(Real::pow_uniform(0.5f32, 3.0), 0.125);
         assert_eq!(Real::pow(0.0f32, 3.0), 0.0);
         assert_eq!(Real::pow(0.3f32, 0.0), 1.0);
         assert_eq!(Real::pow(1.0f32, 77.0), 1.0);
@@ -882,10 +962,36 @@ mod tests {
         }
     }
 
+    #[test]
+    fn pow_uniform_is_accurate_and_never_subnormal() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=4000 {
+            let x = i as f32 / 4000.0;
+            for e in [
+                0.0f32, 0.5, 1.0, 2.0, 3.0, 7.0, 10.5, 30.0, 60.0, 128.0, 1000.0,
+            ] {
+                let got = Real::pow_uniform(x, e);
+                assert!(got == 0.0 || got.is_normal(), "{x}^{e} = {got:e}");
+                let want = (x as f64).powf(e as f64);
+                if want > 1e-30 {
+                    worst = worst.max(((got as f64 - want) / want).abs());
+                } else {
+                    // only powers that underflow the normal range are flushed
+                    assert!(
+                        want < 1e-37 || got > 0.0,
+                        "{x}^{e} = {got:e}, want {want:e}"
+                    );
+                }
+            }
+        }
+        // x^1000 multiplies x's half-ulp rounding of the products by up to ~2^10
+        assert!(worst < 1e-4, "worst relative error {worst}");
+    }
+
     /// Everything a lane type does, as one value per operation, for comparing lane
     /// types bit for bit.
     #[inline(always)]
-    fn every_operation<R: Real>(x: R, e: R) -> [R; 14] {
+    fn every_operation<R: Real>(x: R, e: R) -> [R; 17] {
         let v = V3::new(x, e, x - e).normalize_or_zero();
         [
             x.pow(e),
@@ -906,6 +1012,9 @@ mod tests {
             v.clamp01().z,
             x.frexp().0 + x.frexp().1,
             R::exp2_int(e.min(R::splat(100.0)).round() - R::splat(60.0)),
+            x.pow_uniform(60.0),
+            x.pow_uniform(7.0),
+            x.pow_uniform(2.5),
         ]
     }
 

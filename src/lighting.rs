@@ -23,7 +23,7 @@
 //!
 //! with `f_i = 1` where `n.L_i > 0`, else 0, and `x^0 = 1`.
 
-use crate::lanes::{Real, V3};
+use crate::lanes::{Power, Real, V3};
 use glam::{Vec3, Vec4, Vec4Swizzles};
 
 /// An RGBA color, linear, each channel nominally in [0, 1].
@@ -190,6 +190,8 @@ pub struct EyeLight {
     /// Unit eye-space spot axis.
     pub spot_direction: Vec3,
     pub spot_exponent: f32,
+    /// `spot_exponent` prepared for [`Real::pow_by`].
+    pub spot_power: Power,
     /// `None` for no cone (cutoff 180), else cos(cutoff).
     pub spot_cos_cutoff: Option<f32>,
     pub attenuation: [f32; 3],
@@ -218,6 +220,7 @@ impl EyeLight {
             specular: light.specular.xyz(),
             spot_direction: spot.normalize_or_zero(),
             spot_exponent: light.spot_exponent,
+            spot_power: Power::new(light.spot_exponent),
             spot_cos_cutoff: light
                 .is_spot()
                 .then(|| (light.spot_cutoff as f64).to_radians().cos() as f32),
@@ -332,11 +335,12 @@ pub fn spot_factor(to_light: Vec3, axis: Vec3, cos_cutoff: Option<f32>, exponent
     }
 }
 
-/// `x^e` for `x >= 0`, with OpenGL's convention `0^0 = 1`. It is [`Real::pow`]
-/// (`exp2(e log2 x)` with polynomial log2 and exp2, about 1e-6 relative), not
-/// `powf`, so that the SIMD paths give the same bits.
+/// `x^e` for `x >= 0`, with OpenGL's convention `0^0 = 1`. It is
+/// [`Real::pow_uniform`] (repeated squaring for an integral `e`, else `exp2(e log2
+/// x)` with polynomial log2 and exp2, about 1e-6 relative), not `powf`, so that the
+/// SIMD paths give the same bits.
 pub fn power(x: f32, e: f32) -> f32 {
-    Real::pow(x.max(0.0), e)
+    Real::pow_uniform(x.max(0.0), e)
 }
 
 /// Lambert's cosine factor `max(n.L, 0)`.
@@ -397,7 +401,12 @@ pub fn shade_lanes<R: Real>(
     let ambient_m = V3::<R>::splat(material.ambient.xyz());
     let diffuse_m = material.diffuse.xyz();
     let specular_m = material.specular.xyz();
-    let shininess = R::splat(material.shininess);
+    let shininess_odd = material.shininess.fract() == 0.0 && material.shininess % 2.0 == 1.0;
+    // the Blinn-Phong lobe raises cos^2 (see below)
+    let shininess = match lighting.specular {
+        Specular::BlinnPhong if !shininess_odd => Power::new(0.5 * material.shininess),
+        _ => Power::new(material.shininess),
+    };
     let v = if lighting.local_viewer {
         pos_eye.neg().normalize_or_zero()
     } else {
@@ -410,13 +419,21 @@ pub fn shade_lanes<R: Real>(
     for light in &lighting.lights {
         let (to_light, att) = if light.is_positional() {
             let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
-            let dist = d.length();
+            let d2 = d.dot(d);
+            let dist = d2.sqrt();
             let far = dist.gt(zero);
-            // one reciprocal, three products (as GL implementations normalize)
-            let to_light = V3::select(far, d.scale(R::splat(1.0) / dist), V3::splat(Vec3::ZERO));
             let k = light.attenuation;
-            let att = R::splat(1.0)
-                / (R::splat(k[0]) + R::splat(k[1]) * dist + R::splat(k[2]) * dist * dist);
+            let (inv_dist, att) = if k[1] == 0.0 && k[2] == 0.0 {
+                (R::splat(1.0) / dist, R::splat(1.0 / k[0]))
+            } else {
+                // 1/d and 1/(kc + kl d + kq d^2) from one division:
+                // r = 1/(d q), then 1/d = r q and 1/q = r d
+                let q = R::splat(k[0]) + R::splat(k[1]) * dist + R::splat(k[2]) * d2;
+                let r = R::splat(1.0) / (dist * q);
+                (r * q, R::select(far, r * dist, R::splat(1.0 / k[0])))
+            };
+            // one reciprocal, three products (as GL implementations normalize)
+            let to_light = V3::select(far, d.scale(inv_dist), V3::splat(Vec3::ZERO));
             (to_light, att)
         } else {
             (V3::splat(light.direction), R::splat(1.0))
@@ -426,7 +443,7 @@ pub fn shade_lanes<R: Real>(
             Some(cos_cutoff) => {
                 let c = to_light.neg().dot(V3::splat(light.spot_direction));
                 let inside = c.gt(R::splat(cos_cutoff));
-                let f = c.max(zero).pow(R::splat(light.spot_exponent));
+                let f = c.max(zero).pow_by(&light.spot_power);
                 R::select(inside, f, zero)
             }
         };
@@ -436,32 +453,45 @@ pub fn shade_lanes<R: Real>(
             continue;
         }
         let n_dot_l = normal.dot(to_light);
-        let ambient = ambient_m.mul(V3::splat(light.ambient));
-        let diffuse = V3::<R>::splat(diffuse_m)
-            .scale(n_dot_l.max(zero))
-            .mul(V3::splat(light.diffuse));
-        let cosine = match lighting.specular {
-            Specular::BlinnPhong => normal.dot(to_light.add(v).normalize_or_zero()),
+        // the material's colors times the light's: the same for every lane
+        let ambient = V3::<R>::splat(material.ambient.xyz() * light.ambient);
+        let diffuse = V3::<R>::splat(diffuse_m * light.diffuse);
+        let specular = V3::<R>::splat(specular_m * light.specular);
+        let f = match lighting.specular {
+            Specular::BlinnPhong => {
+                // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for
+                // H = L + v (with n.H > 0): no square root, one division
+                let h = to_light.add(v);
+                let n_dot_h = normal.dot(h);
+                let h_dot_h = h.dot(h);
+                let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
+                let cos2 = R::select(up, n_dot_h * n_dot_h / h_dot_h, zero);
+                if shininess_odd {
+                    // an odd integral exponent: s/2 is not, so back to the cosine
+                    cos2.sqrt().pow_by(&shininess)
+                } else {
+                    cos2.pow_by(&shininess)
+                }
+            }
             Specular::Phong => {
                 // r = 2(L.n)n - L
                 let r = normal
                     .scale(R::splat(2.0) * to_light.dot(normal))
                     .sub(to_light);
-                r.dot(v)
+                r.dot(v).max(zero).pow_by(&shininess)
             }
         };
-        let f = cosine.max(zero).pow(shininess);
         let f = R::select(n_dot_l.gt(zero), f, zero);
-        let specular = V3::<R>::splat(specular_m)
-            .scale(f)
-            .mul(V3::splat(light.specular));
-        let ad = primary.add(ambient.add(diffuse).scale(k));
-        primary = V3::select(lit, ad, primary);
-        let sp = specular.scale(k);
+        let ad = primary.add(ambient.scale(k).add(diffuse.scale(n_dot_l.max(zero) * k)));
+        let sp = specular.scale(f * k);
+        // (where every lane is lit the selects would take every lane of the sum)
+        let all = R::all(lit);
+        let keep_unlit = |sum: V3<R>, old: V3<R>| if all { sum } else { V3::select(lit, sum, old) };
         if lighting.separate_specular {
-            secondary = V3::select(lit, secondary.add(sp), secondary);
+            primary = keep_unlit(ad, primary);
+            secondary = keep_unlit(secondary.add(sp), secondary);
         } else {
-            primary = V3::select(lit, primary.add(sp), primary);
+            primary = keep_unlit(ad.add(sp), primary);
         }
     }
     ShadeLanes {

@@ -79,11 +79,12 @@ fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::a
 }
 
 /// Independent chains a Phong batch is shaded in: the lighting is one long chain of
-/// dependent operations per light (sqrt, divide, log2, exp2), so the core is kept
+/// dependent operations per light (sqrt, divide, the power), so the core is kept
 /// busy by shading several register-wide groups of fragments side by side
 /// ([`crate::lanes::X2`]). Measured on the 1080p grid with four point lights, one
 /// thread: 1, 2 and 4 chains of AVX-512 took about 74, 62 and 56 ms a frame; of
-/// AVX2 about 103, 78 and 66 ms.
+/// AVX2 about 103, 78 and 66 ms. With the power by squaring ([`crate::lanes::Power`])
+/// 2, 4 and 8 chains of AVX-512 took 33.5, 28.2 and 29.9 ms.
 pub const CHAINS: usize = 4;
 
 /// The most fragments in a batch (four chains of AVX-512's sixteen lanes).
