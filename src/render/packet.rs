@@ -37,10 +37,10 @@ use std::arch::x86_64::*;
 pub const LANES: usize = 8;
 
 /// The widest box of pixel centers (in the frame) of a packet triangle.
-pub const MAX_W: i64 = 6;
+pub const MAX_W: i64 = 8;
 
 /// The tallest box of pixel centers (in the frame) of a packet triangle.
-pub const MAX_H: i64 = 5;
+pub const MAX_H: i64 = 8;
 
 /// Box positions: row-major, [`MAX_W`] a row.
 const POSITIONS: usize = (MAX_W * MAX_H) as usize;
@@ -52,7 +52,7 @@ pub struct Packet {
     ids: [[i32; LANES]; 3],
     /// Each lane's flat color (flat modes), RGBA8 in memory order.
     flat: [u32; LANES],
-    /// Kept from packet to packet (6 KB that would be zeroed for each otherwise).
+    /// Kept from packet to packet (12 KB that would be zeroed for each otherwise).
     scratch: Box<Scratch>,
 }
 
@@ -207,7 +207,7 @@ impl Packet {
             inv_w[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
         }
         // twice the signed area: exact in 32 bits for boxes this small (every
-        // difference is below (MAX_W + 1) pixels, 2^11 units)
+        // difference is below (MAX_W + 1) pixels, 2^12 units)
         let dxb = _mm256_sub_epi32(x[1], x[0]);
         let dyb = _mm256_sub_epi32(y[1], y[0]);
         let dxc = _mm256_sub_epi32(x[2], x[0]);
@@ -261,17 +261,20 @@ impl Packet {
             weights,
             notes,
         } = &mut *self.scratch;
-        let mut bits = _mm256_setzero_si256();
+        // positions 0..32 (rows 0 to 3) and 32..64 (rows 4 to 7), a bit each
+        let mut bits = [_mm256_setzero_si256(); 2];
         for dy in 0..h_max {
             let (mut e, mut biased) = (e_row, biased_row);
             let in_rows = _mm256_cmpgt_epi32(wy, _mm256_set1_epi32(dy));
+            let word = &mut bits[(dy / 4) as usize];
             for dx in 0..w_max {
                 let p = (dy * MAX_W as i32 + dx) as usize;
                 let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
                 let in_box =
                     _mm256_and_si256(in_rows, _mm256_cmpgt_epi32(wx, _mm256_set1_epi32(dx)));
                 let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
-                bits = _mm256_or_si256(bits, _mm256_and_si256(covered, _mm256_set1_epi32(1 << p)));
+                let bit = _mm256_set1_epi32(1 << (p % 32));
+                *word = _mm256_or_si256(*word, _mm256_and_si256(covered, bit));
                 let mut b = [_mm256_setzero_ps(); 3];
                 for k in 0..3 {
                     b[k] = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
@@ -299,10 +302,11 @@ impl Packet {
                 biased_row[k] = _mm256_add_epi32(biased_row[k], step_y[k]);
             }
         }
-        let mut masks = [0u32; LANES];
+        let mut masks = [[0u32; LANES]; 2];
         let mut xs = [0i32; LANES];
         let mut ys = [0i32; LANES];
-        _mm256_storeu_si256(masks.as_mut_ptr().cast(), bits);
+        _mm256_storeu_si256(masks[0].as_mut_ptr().cast(), bits[0]);
+        _mm256_storeu_si256(masks[1].as_mut_ptr().cast(), bits[1]);
         _mm256_storeu_si256(xs.as_mut_ptr().cast(), x_start);
         _mm256_storeu_si256(ys.as_mut_ptr().cast(), y_start);
 
@@ -313,7 +317,7 @@ impl Packet {
         // Gouraud's fragments that passed: (color pixel, lane + LANES * position)
         let mut noted = 0;
         for t in 0..n {
-            let mut m = masks[t];
+            let mut m = masks[0][t] as u64 | (masks[1][t] as u64) << 32;
             while m != 0 {
                 let p = m.trailing_zeros() as usize;
                 m &= m - 1;
@@ -856,7 +860,8 @@ mod tests {
                 rng.unit() * (width as f32 + 4.0) - 2.0,
                 y0 as f32 - 4.0 + rng.unit() * (rows as f32 + 8.0),
             );
-            let size = [1.0, 2.0, 3.5, 5.0][trial % 4];
+            // (up to boxes past the packet's largest, which `fits` leaves out)
+            let size = [1.0, 2.0, 3.5, 5.0, 8.5][(trial / 3) % 5];
             let verts: Vec<VertexOut> = (0..12)
                 .map(|_| {
                     let mut p = [cx + rng.unit() * size, cy + rng.unit() * size];
