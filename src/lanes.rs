@@ -4,8 +4,9 @@
 //!
 //! [`Real`] is implemented for `f32` (the scalar reference, one lane) and, on x86-64,
 //! for [`avx2::F32x8`] (eight lanes). Every operation is an exactly rounded IEEE
-//! operation (add, sub, mul, div, sqrt) or a comparison and select with the same NaN
-//! rule in both, and nothing is fused. `pow` is not the C library's: it is built from
+//! operation (add, sub, mul, div, sqrt, and the fused multiply-add `mul_add`, which
+//! is rounded once) or a comparison and select with the same NaN rule in both;
+//! nothing is fused but what calls `mul_add`. `pow` is not the C library's: it is built from
 //! [`Real::log2`] and [`Real::exp2`], defined here once for both lane types, because a
 //! SIMD path cannot call `powf` and still match it bit for bit. An exponent shared by
 //! every lane and integral (most shininesses and spot exponents) is raised by
@@ -26,6 +27,9 @@ pub trait Real:
     type Mask: Copy;
     fn splat(v: f32) -> Self;
     fn sqrt(self) -> Self;
+    /// `self * a + b` with one rounding (exact, as the other operations are: the
+    /// same bits from `f32::mul_add` and from the FMA instructions).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// `if self > other { self } else { other }` per lane (so NaN gives `other`).
     fn max(self, other: Self) -> Self;
     /// `if self < other { self } else { other }` per lane (so NaN gives `other`).
@@ -63,10 +67,11 @@ pub trait Real:
         // ln(m) = 2 atanh(s) with s = (m - 1) / (m + 1), |s| <= 0.1716
         let s = (m - Self::splat(1.0)) / (m + Self::splat(1.0));
         let s2 = s * s;
-        let series = Self::splat(1.0)
-            + s2 * (Self::splat(1.0 / 3.0)
-                + s2 * (Self::splat(1.0 / 5.0)
-                    + s2 * (Self::splat(1.0 / 7.0) + s2 * Self::splat(1.0 / 9.0))));
+        let c = Self::splat;
+        let series = s2.mul_add(c(1.0 / 9.0), c(1.0 / 7.0));
+        let series = series.mul_add(s2, c(1.0 / 5.0));
+        let series = series.mul_add(s2, c(1.0 / 3.0));
+        let series = series.mul_add(s2, c(1.0));
         let log2_m = s * series * Self::splat(2.0 * std::f32::consts::LOG2_E);
         let ok = self.gt(Self::splat(f32::MIN_POSITIVE * 0.999_999));
         Self::select(ok, e + log2_m, Self::splat(f32::NEG_INFINITY))
@@ -89,13 +94,13 @@ pub trait Real:
             }
             Self::splat(v as f32)
         };
-        let p = c(7.0) * f + c(6.0);
-        let p = p * f + c(5.0);
-        let p = p * f + c(4.0);
-        let p = p * f + c(3.0);
-        let p = p * f + c(2.0);
-        let p = p * f + c(1.0);
-        let p = p * f + Self::splat(1.0);
+        let p = c(7.0).mul_add(f, c(6.0));
+        let p = p.mul_add(f, c(5.0));
+        let p = p.mul_add(f, c(4.0));
+        let p = p.mul_add(f, c(3.0));
+        let p = p.mul_add(f, c(2.0));
+        let p = p.mul_add(f, c(1.0));
+        let p = p.mul_add(f, Self::splat(1.0));
         Self::select(tiny, p * Self::exp2_int(n), Self::splat(0.0))
     }
 
@@ -191,6 +196,10 @@ impl Real for f32 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, b)
     }
     #[inline(always)]
     fn max(self, other: Self) -> Self {
@@ -293,6 +302,20 @@ impl<R: Real> V3<R> {
     pub fn dot(self, o: Self) -> R {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
+    /// `self * s + acc` a component at a time, rounded once.
+    #[inline(always)]
+    pub fn mul_add(self, s: R, acc: Self) -> Self {
+        V3::new(
+            self.x.mul_add(s, acc.x),
+            self.y.mul_add(s, acc.y),
+            self.z.mul_add(s, acc.z),
+        )
+    }
+    /// The dot product with two fused multiply-adds: `z z' + (y y' + x x')`.
+    #[inline(always)]
+    pub fn dot_fused(self, o: Self) -> R {
+        self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
+    }
     #[inline(always)]
     pub fn add(self, o: Self) -> Self {
         V3::new(self.x + o.x, self.y + o.y, self.z + o.z)
@@ -355,7 +378,7 @@ impl<R: Real> V3<R> {
 #[cfg(target_arch = "x86_64")]
 pub mod avx2 {
     //! Eight f32 lanes in an AVX2 register. Only reach these through functions
-    //! compiled with `#[target_feature(enable = "avx2")]` after checking the CPU.
+    //! compiled with `#[target_feature(enable = "avx2,fma")]` after checking the CPU.
     use super::Real;
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -414,6 +437,11 @@ pub mod avx2 {
         fn sqrt(self) -> Self {
             // SAFETY: register operations only; AVX2 per the module's rule.
             unsafe { F32x8(_mm256_sqrt_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn mul_add(self, a: Self, b: Self) -> Self {
+            // SAFETY: register operations only; FMA per the module's rule.
+            unsafe { F32x8(_mm256_fmadd_ps(self.0, a.0, b.0)) }
         }
         #[inline(always)]
         fn max(self, o: Self) -> Self {
@@ -517,7 +545,7 @@ pub mod avx2 {
 
     /// True when this CPU can run the AVX2 paths.
     pub fn available() -> bool {
-        is_x86_feature_detected!("avx2")
+        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
     }
 }
 
@@ -603,6 +631,10 @@ impl<R: Real> Real for X2<R> {
     #[inline(always)]
     fn sqrt(self) -> Self {
         X2(self.0.sqrt(), self.1.sqrt())
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        X2(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
@@ -762,6 +794,11 @@ pub mod avx512 {
         fn sqrt(self) -> Self {
             // SAFETY: exactly rounded; AVX-512F per the module's rule.
             unsafe { F32x16(_mm512_sqrt_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn mul_add(self, a: Self, b: Self) -> Self {
+            // SAFETY: one rounding; AVX-512F per the module's rule.
+            unsafe { F32x16(_mm512_fmadd_ps(self.0, a.0, b.0)) }
         }
         #[inline(always)]
         fn max(self, o: Self) -> Self {
@@ -935,7 +972,7 @@ mod tests {
         if !avx2::available() {
             return;
         }
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         unsafe fn check(xs: &[f32; 8], es: &[f32; 8]) -> [f32; 8] {
             let x = F32x8::load(xs);
             let e = F32x8::load(es);
@@ -1082,7 +1119,7 @@ mod tests {
         if !avx2::available() {
             return;
         }
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn run(xs: &[f32], es: &[f32]) -> Vec<f32> {
             let r = every_operation(F32x8::load_lanes(xs), F32x8::load_lanes(es));
             let mut out = vec![0.0; r.len() * 8];
@@ -1094,7 +1131,7 @@ mod tests {
         let (xs, es) = special_inputs(8 * 4000);
         // SAFETY: AVX2 was detected above.
         compare_lanes::<F32x8>(&xs, &es, |x, e| unsafe { run(x, e) });
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn run_x2(xs: &[f32], es: &[f32]) -> Vec<f32> {
             type L = X2<F32x8>;
             let r = every_operation(L::load_lanes(xs), L::load_lanes(es));

@@ -372,6 +372,23 @@ pub fn specular_factor(
 ///
 /// A zero normal (a degenerate input) leaves only emission and ambient terms.
 pub fn shade(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Vec3) -> Shade {
+    // `f32::mul_add` is a call to the C library's `fmaf` unless compiled for FMA
+    // (a third slower on the scalar path): compiled for it where the CPU has it
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        #[target_feature(enable = "fma")]
+        unsafe fn shade_fma(m: &Material, l: &Lighting, p: Vec3, n: Vec3) -> Shade {
+            shade_scalar(m, l, p, n)
+        }
+        // SAFETY: FMA was just detected.
+        return unsafe { shade_fma(material, lighting, pos_eye, normal) };
+    }
+    shade_scalar(material, lighting, pos_eye, normal)
+}
+
+/// [`shade`], with [`shade_lanes`] on one lane.
+#[inline(always)]
+fn shade_scalar(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Vec3) -> Shade {
     let s = shade_lanes::<f32>(material, lighting, V3::splat(pos_eye), V3::splat(normal));
     Shade {
         primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
@@ -419,7 +436,7 @@ pub fn shade_lanes<R: Real>(
     for light in &lighting.lights {
         let (to_light, att) = if light.is_positional() {
             let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
-            let d2 = d.dot(d);
+            let d2 = d.dot_fused(d);
             let dist = d2.sqrt();
             let far = dist.gt(zero);
             let k = light.attenuation;
@@ -428,7 +445,7 @@ pub fn shade_lanes<R: Real>(
             } else {
                 // 1/d and 1/(kc + kl d + kq d^2) from one division:
                 // r = 1/(d q), then 1/d = r q and 1/q = r d
-                let q = R::splat(k[0]) + R::splat(k[1]) * dist + R::splat(k[2]) * d2;
+                let q = R::splat(k[2]).mul_add(d2, R::splat(k[1]).mul_add(dist, R::splat(k[0])));
                 let r = R::splat(1.0) / (dist * q);
                 (r * q, R::select(far, r * dist, R::splat(1.0 / k[0])))
             };
@@ -441,7 +458,7 @@ pub fn shade_lanes<R: Real>(
         let spot = match light.spot_cos_cutoff {
             None => R::splat(1.0),
             Some(cos_cutoff) => {
-                let c = to_light.neg().dot(V3::splat(light.spot_direction));
+                let c = to_light.neg().dot_fused(V3::splat(light.spot_direction));
                 let inside = c.gt(R::splat(cos_cutoff));
                 let f = c.max(zero).pow_by(&light.spot_power);
                 R::select(inside, f, zero)
@@ -452,7 +469,7 @@ pub fn shade_lanes<R: Real>(
         if !R::any(lit) {
             continue;
         }
-        let n_dot_l = normal.dot(to_light);
+        let n_dot_l = normal.dot_fused(to_light);
         // the material's colors times the light's: the same for every lane
         let ambient = V3::<R>::splat(material.ambient.xyz() * light.ambient);
         let diffuse = V3::<R>::splat(diffuse_m * light.diffuse);
@@ -462,8 +479,8 @@ pub fn shade_lanes<R: Real>(
                 // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for
                 // H = L + v (with n.H > 0): no square root, one division
                 let h = to_light.add(v);
-                let n_dot_h = normal.dot(h);
-                let h_dot_h = h.dot(h);
+                let n_dot_h = normal.dot_fused(h);
+                let h_dot_h = h.dot_fused(h);
                 let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
                 let cos2 = R::select(up, n_dot_h * n_dot_h / h_dot_h, zero);
                 if shininess_odd {
@@ -476,22 +493,23 @@ pub fn shade_lanes<R: Real>(
             Specular::Phong => {
                 // r = 2(L.n)n - L
                 let r = normal
-                    .scale(R::splat(2.0) * to_light.dot(normal))
+                    .scale(R::splat(2.0) * to_light.dot_fused(normal))
                     .sub(to_light);
-                r.dot(v).max(zero).pow_by(&shininess)
+                r.dot_fused(v).max(zero).pow_by(&shininess)
             }
         };
         let f = R::select(n_dot_l.gt(zero), f, zero);
-        let ad = primary.add(ambient.scale(k).add(diffuse.scale(n_dot_l.max(zero) * k)));
-        let sp = specular.scale(f * k);
+        // primary + ambient k + diffuse (n.L) k, fused
+        let ad = diffuse.mul_add(n_dot_l.max(zero) * k, ambient.mul_add(k, primary));
+        let fk = f * k;
         // (where every lane is lit the selects would take every lane of the sum)
         let all = R::all(lit);
         let keep_unlit = |sum: V3<R>, old: V3<R>| if all { sum } else { V3::select(lit, sum, old) };
         if lighting.separate_specular {
             primary = keep_unlit(ad, primary);
-            secondary = keep_unlit(secondary.add(sp), secondary);
+            secondary = keep_unlit(specular.mul_add(fk, secondary), secondary);
         } else {
-            primary = keep_unlit(ad.add(sp), primary);
+            primary = keep_unlit(specular.mul_add(fk, ad), primary);
         }
     }
     ShadeLanes {

@@ -395,7 +395,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
 /// # Safety
 /// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn flush_phong_avx2(
     f: &mut Fragments,
     n: usize,
@@ -588,7 +588,7 @@ const PACK8: [u64; 256] = {
 /// # Safety
 /// The CPU must support AVX2; `run.hi <= depth_row.len()`.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn push_run_avx2(
     f: &mut Fragments,
@@ -712,7 +712,7 @@ unsafe fn push_run_avx2(
 /// # Safety
 /// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(crate) unsafe fn light_8_vertices(
     object: &Object,
     lighting: &Lighting,
@@ -741,7 +741,7 @@ pub(crate) unsafe fn light_8_vertices(
 /// # Safety
 /// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(crate) unsafe fn shade_8(
     material: &Material,
     lighting: &Lighting,
@@ -770,7 +770,7 @@ pub(crate) unsafe fn shade_8(
 /// # Safety
 /// The CPU must support AVX2 (every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(crate) unsafe fn shade_8_rgba(
     material: &Material,
     lighting: &Lighting,
@@ -789,7 +789,7 @@ pub(crate) unsafe fn shade_8_rgba(
 /// Four channels to RGBA8 in memory order, each as `to_rgba8` quantizes: clamped
 /// (NaN to 0), times 255, rounded to nearest even.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 pub(crate) unsafe fn pack_rgba(
     r: crate::lanes::avx2::F32x8,
@@ -816,7 +816,7 @@ pub(crate) unsafe fn pack_rgba(
 /// # Safety
 /// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, color: &mut [u8]) {
     use std::arch::x86_64::*;
     let len = batch.len;
@@ -838,7 +838,7 @@ pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, co
 /// # Safety
 /// The CPU must support AVX2 (every [`Width`] has it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 pub unsafe fn gouraud_rgba(
     w: [crate::lanes::avx2::F32x8; 3],

@@ -127,7 +127,7 @@ impl Packet {
     ///
     /// # Safety
     /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub unsafe fn draw(&mut self, verts: &[VertexOut], colors: Colors, band: &mut Band) -> u64 {
         let n = std::mem::take(&mut self.n);
         if n == 0 {
@@ -183,7 +183,7 @@ impl Packet {
         }
     }
 
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn draw_with<const GOURAUD: bool>(
         &mut self,
         verts: &[VertexOut],
@@ -619,7 +619,7 @@ const CLASSIFY_SPAN: i32 = (1 << 15) - 1;
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub unsafe fn classify(
     tris: &[[u32; 3]],
     verts: &[VertexOut],

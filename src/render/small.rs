@@ -132,7 +132,7 @@ fn small_box(s: &Setup, band: &Band) -> Result<Box, Option<u64>> {
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let bx = match small_box(s, band) {
         Ok(b) => b,
@@ -184,7 +184,7 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let bx = match small_box(s, band) {
         Ok(b) => b,

@@ -209,8 +209,6 @@ trait VertexLanes: Lanes {
     /// # Safety
     /// `p` points at `N` readable `Vec3`.
     unsafe fn load_vec3(p: *const Vec3) -> V3<Self>;
-    /// `self * b + c` rounded once.
-    fn mul_add(self, b: Self, c: Self) -> Self;
     /// [`super::raster::snap`] as i32 bits: `self * 256` (exact) rounded to the
     /// nearest integer, halves to even, for |self| < 2^22.
     fn snap(self) -> Self;
@@ -254,11 +252,6 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
             perm(y, [1, 4, 7, 2, 5, 0, 3, 6]),
             perm(z, [2, 5, 0, 3, 6, 1, 4, 7]),
         )
-    }
-    #[inline(always)]
-    fn mul_add(self, b: Self, c: Self) -> Self {
-        // SAFETY: register operations only; AVX2 and FMA per the trait's rule.
-        unsafe { Self(std::arch::x86_64::_mm256_fmadd_ps(self.0, b.0, c.0)) }
     }
     #[inline(always)]
     fn snap(self) -> Self {
@@ -315,11 +308,6 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
             F32x16(_mm512_i32gather_ps::<4>(idx, f.add(1).cast())),
             F32x16(_mm512_i32gather_ps::<4>(idx, f.add(2).cast())),
         )
-    }
-    #[inline(always)]
-    fn mul_add(self, b: Self, c: Self) -> Self {
-        // SAFETY: register operations only; AVX-512F per the trait's rule.
-        unsafe { Self(std::arch::x86_64::_mm512_fmadd_ps(self.0, b.0, c.0)) }
     }
     #[inline(always)]
     fn snap(self) -> Self {
