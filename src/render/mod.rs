@@ -1490,6 +1490,8 @@ fn draw_prepared(
     let flat = matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
     // small flat and Gouraud triangles a row of eight pixels at a time
     let small_simd = width.is_some() && gl;
+    // packets of sixteen with AVX-512
+    let wide_packets = width.is_some_and(|w| w.is_avx512());
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
@@ -1502,6 +1504,7 @@ fn draw_prepared(
         batched_gouraud,
         flat,
         small_simd,
+        wide_packets,
     };
     // the first object clears each band before drawing into it
     let clear = frame.pending.take();
@@ -1545,6 +1548,8 @@ struct BandContext<'a> {
     batched_gouraud: bool,
     flat: bool,
     small_simd: bool,
+    /// Tiny triangles sixteen at a time ([`packet::MAX_LANES`], AVX-512).
+    wide_packets: bool,
 }
 
 /// [`draw_band`] compiled for AVX2 and FMA: the band loop with its scans and
@@ -1574,6 +1579,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         batched_gouraud,
         flat,
         small_simd,
+        wide_packets,
     } = *ctx;
     let y0 = b as u32 * BAND_ROWS;
     let rows = (depth.len() / width) as u32;
@@ -1588,7 +1594,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         && (flat || batched_gouraud)
         && packet::takes(prepared.verts.v.len(), prepared.verts.varyings.len());
     #[cfg(target_arch = "x86_64")]
-    let mut packet = packet::Packet::default();
+    let mut packet = packet::Packet::new(wide_packets);
     #[cfg(target_arch = "x86_64")]
     let packet_colors = match flat {
         true => packet::Colors::Flat,

@@ -1,4 +1,5 @@
-//! Tiny flat and Gouraud triangles eight at a time, one per AVX2 lane.
+//! Tiny flat and Gouraud triangles eight at a time, one per AVX2 lane, or sixteen
+//! with AVX-512 (steps 1 and 2 below in `avx512`, the rest shared).
 //!
 //! A dense mesh's triangles cover a pixel or two each (the 1M-triangle bench sphere
 //! averages 1.3). One at a time ([`super::small`]), each waits on its own chain of
@@ -33,8 +34,13 @@ use crate::lanes::avx2::F32x8;
 use crate::lanes::V3;
 use std::arch::x86_64::*;
 
-/// Triangles in a packet: one per lane of an AVX2 register.
+/// Triangles in an AVX2 packet, one per lane of a register, and in a group of
+/// [`classify`].
 pub const LANES: usize = 8;
+
+/// Triangles in an AVX-512 packet: one per lane of a 16-lane register. The
+/// packet's arrays are this long whichever ISA draws it.
+pub const MAX_LANES: usize = 16;
 
 /// The widest box of pixel centers (in the frame) of a packet triangle.
 pub const MAX_W: i64 = 8;
@@ -45,13 +51,15 @@ pub const MAX_H: i64 = 8;
 /// Box positions: row-major, [`MAX_W`] a row.
 const POSITIONS: usize = (MAX_W * MAX_H) as usize;
 
-/// Eight (or fewer) triangles waiting to be drawn together.
+/// Eight or sixteen (or fewer) triangles waiting to be drawn together.
 pub struct Packet {
     n: usize,
+    /// The triangles it holds when full: [`LANES`] (AVX2) or [`MAX_LANES`] (AVX-512).
+    lanes: usize,
     /// Each lane's vertex indices, corner by corner (original order).
-    ids: [[i32; LANES]; 3],
+    ids: [[i32; MAX_LANES]; 3],
     /// Each lane's flat color (flat modes), RGBA8 in memory order.
-    flat: [u32; LANES],
+    flat: [u32; MAX_LANES],
     /// Kept from packet to packet (12 KB that would be zeroed for each otherwise).
     scratch: Box<Scratch>,
 }
@@ -60,11 +68,24 @@ pub struct Packet {
 /// Gouraud fragments. Only what a draw wrote is read back.
 struct Scratch {
     /// Quantized depth, by position then lane.
-    depth: [[i32; LANES]; POSITIONS],
+    depth: [[i32; MAX_LANES]; POSITIONS],
     /// The screen-space weights of the three corners, by position then lane.
-    weights: [[[f32; LANES]; POSITIONS]; 3],
-    /// Gouraud's fragments that passed: (color pixel, lane + LANES * position).
-    notes: [(u32, u32); LANES * POSITIONS],
+    weights: [[[f32; MAX_LANES]; POSITIONS]; 3],
+    /// Gouraud's fragments that passed: (color pixel, lane + MAX_LANES * position).
+    notes: [(u32, u32); MAX_LANES * POSITIONS],
+}
+
+/// What steps 1 and 2 of a draw leave for steps 3 and 4, lane by lane.
+struct Boxes {
+    /// The covered positions of each lane's box, a bit each (position `dy * 8 + dx`).
+    masks: [u64; MAX_LANES],
+    /// Each lane's box's first pixel center.
+    xs: [i32; MAX_LANES],
+    ys: [i32; MAX_LANES],
+    /// -1 where the lane's corners 1 and 2 were swapped (clockwise), else 0.
+    swaps: [i32; MAX_LANES],
+    /// Each lane's corners' 1/w, in setup order.
+    inv_ws: [[f32; MAX_LANES]; 3],
 }
 
 /// How a packet's triangles are colored.
@@ -83,31 +104,39 @@ pub enum Colors<'a> {
 }
 
 impl Default for Packet {
+    /// An AVX2 packet.
     fn default() -> Packet {
-        Packet {
-            n: 0,
-            ids: [[0; LANES]; 3],
-            flat: [0; LANES],
-            scratch: Box::new(Scratch {
-                depth: [[0; LANES]; POSITIONS],
-                weights: [[[0.0; LANES]; POSITIONS]; 3],
-                notes: [(0, 0); LANES * POSITIONS],
-            }),
-        }
+        Packet::new(false)
     }
 }
 
 impl Packet {
+    /// A packet of [`MAX_LANES`] triangles drawn with AVX-512 (`wide`; the CPU must
+    /// have AVX-512F when it is drawn), or of [`LANES`] drawn with AVX2.
+    pub fn new(wide: bool) -> Packet {
+        Packet {
+            n: 0,
+            lanes: if wide { MAX_LANES } else { LANES },
+            ids: [[0; MAX_LANES]; 3],
+            flat: [0; MAX_LANES],
+            scratch: Box::new(Scratch {
+                depth: [[0; MAX_LANES]; POSITIONS],
+                weights: [[[0.0; MAX_LANES]; POSITIONS]; 3],
+                notes: [(0, 0); MAX_LANES * POSITIONS],
+            }),
+        }
+    }
+
     pub fn is_full(&self) -> bool {
-        self.n == LANES
+        self.n == self.lanes
     }
 
     /// Adds a triangle (vertex indices in the original order, and its flat color).
     /// The caller draws the packet when it is full.
     #[inline(always)]
     pub fn push(&mut self, ids: [u32; 3], flat: [u8; 4]) {
-        debug_assert!(self.n < LANES);
-        let t = self.n.min(LANES - 1);
+        debug_assert!(self.n < self.lanes);
+        let t = self.n.min(self.lanes - 1);
         for (lanes, id) in self.ids.iter_mut().zip(ids) {
             // in i32 for the gathers: the band loop takes packets only for meshes
             // whose indices fit (`takes`); `draw` skips a negative one
@@ -126,7 +155,8 @@ impl Packet {
     /// their colors in `varyings`); a triangle that is not is skipped.
     ///
     /// # Safety
-    /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+    /// The CPU must support AVX2 and FMA (every [`super::fast::Width`] has them) and,
+    /// for a packet made with `new(true)`, AVX-512F.
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn draw(&mut self, verts: &[VertexOut], colors: Colors, band: &mut Band) -> u64 {
         let n = std::mem::take(&mut self.n);
@@ -153,27 +183,33 @@ impl Packet {
             },
         };
         let limit = _mm256_set1_epi32(limit as i32); // at most `verts.len()`: an i32
-        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let mut valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(n as i32), lane);
-        let mut ids = [_mm256_setzero_si256(); 3];
-        for (c, ids) in ids.iter_mut().enumerate() {
-            *ids = _mm256_loadu_si256(self.ids[c].as_ptr().cast());
-            let inside = _mm256_andnot_si256(
-                _mm256_cmpgt_epi32(_mm256_setzero_si256(), *ids),
-                _mm256_cmpgt_epi32(limit, *ids),
+                                                     // (an 8-lane register at a time; lane 0's indices replace a bad lane's)
+        let first = [0, 1, 2].map(|c| _mm256_set1_epi32(self.ids[c][0]));
+        let mut live = [0i32; MAX_LANES];
+        for half in 0..self.lanes / LANES {
+            let lane = _mm256_add_epi32(
+                _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+                _mm256_set1_epi32((half * LANES) as i32),
             );
-            valid = _mm256_and_si256(valid, inside);
+            let mut valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(n as i32), lane);
+            let mut ids = [_mm256_setzero_si256(); 3];
+            for (c, ids) in ids.iter_mut().enumerate() {
+                *ids = _mm256_loadu_si256(self.ids[c][half * LANES..].as_ptr().cast());
+                let inside = _mm256_andnot_si256(
+                    _mm256_cmpgt_epi32(_mm256_setzero_si256(), *ids),
+                    _mm256_cmpgt_epi32(limit, *ids),
+                );
+                valid = _mm256_and_si256(valid, inside);
+            }
+            if half == 0 && _mm256_movemask_epi8(valid) & 0xf != 0xf {
+                return 0; // lane 0 is not drawable (never)
+            }
+            for (c, ids) in ids.iter().enumerate() {
+                let kept = _mm256_blendv_epi8(first[c], *ids, valid);
+                _mm256_storeu_si256(self.ids[c][half * LANES..].as_mut_ptr().cast(), kept);
+            }
+            _mm256_storeu_si256(live[half * LANES..].as_mut_ptr().cast(), valid);
         }
-        if _mm256_movemask_epi8(valid) & 0xf != 0xf {
-            return 0; // lane 0 is not drawable (never)
-        }
-        for (c, ids) in ids.iter().enumerate() {
-            let first = _mm256_permutevar8x32_epi32(*ids, _mm256_setzero_si256());
-            let kept = _mm256_blendv_epi8(first, *ids, valid);
-            _mm256_storeu_si256(self.ids[c].as_mut_ptr().cast(), kept);
-        }
-        let mut live = [0i32; LANES];
-        _mm256_storeu_si256(live.as_mut_ptr().cast(), valid);
         match colors {
             Colors::Flat => self.draw_with::<false>(verts, colors, band, n, &live),
             Colors::Gouraud { varyings, .. } if takes(verts.len(), varyings.len()) => {
@@ -183,6 +219,7 @@ impl Packet {
         }
     }
 
+    /// Steps 1 and 2 with the packet's ISA, then 3 and 4.
     #[target_feature(enable = "avx2,fma")]
     unsafe fn draw_with<const GOURAUD: bool>(
         &mut self,
@@ -190,134 +227,49 @@ impl Packet {
         colors: Colors,
         band: &mut Band,
         n: usize,
-        live: &[i32; LANES],
+        live: &[i32; MAX_LANES],
     ) -> u64 {
-        // 1. corners, orientation, boxes
-        let mut x = [_mm256_setzero_si256(); 3];
-        let mut y = [_mm256_setzero_si256(); 3];
-        let mut z = [_mm256_setzero_ps(); 3];
-        let mut inv_w = [_mm256_setzero_ps(); 3];
-        for c in 0..3 {
-            let at = vertex_words(_mm256_loadu_si256(self.ids[c].as_ptr().cast()));
-            // SAFETY: every index is a vertex of `verts` (checked in `draw`).
-            let field = |offset: usize| gather_field(verts, at, offset);
-            x[c] = field(std::mem::offset_of!(VertexOut, fx));
-            y[c] = field(std::mem::offset_of!(VertexOut, fy));
-            z[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, z)));
-            inv_w[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
+        let boxes = if self.lanes == MAX_LANES {
+            // SAFETY: a wide packet is made for a CPU with AVX-512F (`new`).
+            avx512::boxes::<GOURAUD>(&self.ids, &mut self.scratch, verts, band, live)
+        } else {
+            boxes_avx2::<GOURAUD>(&self.ids, &mut self.scratch, verts, band, live)
+        };
+        match boxes {
+            Some(boxes) => self.finish::<GOURAUD>(&boxes, colors, band, n),
+            None => 0,
         }
-        // twice the signed area: exact in 32 bits for boxes this small (every
-        // difference is below (MAX_W + 1) pixels, 2^12 units)
-        let dxb = _mm256_sub_epi32(x[1], x[0]);
-        let dyb = _mm256_sub_epi32(y[1], y[0]);
-        let dxc = _mm256_sub_epi32(x[2], x[0]);
-        let dyc = _mm256_sub_epi32(y[2], y[0]);
-        let area = _mm256_sub_epi32(_mm256_mullo_epi32(dxb, dyc), _mm256_mullo_epi32(dxc, dyb));
-        // clockwise: corners 1 and 2 swapped, as `raster::setup`
-        let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
-        let area = _mm256_abs_epi32(area);
-        let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
-        swap_12(&mut x, swap);
-        swap_12(&mut y, swap);
-        (z[1], z[2]) = (pickf(z[1], z[2]), pickf(z[2], z[1]));
-        (inv_w[1], inv_w[2]) = (pickf(inv_w[1], inv_w[2]), pickf(inv_w[2], inv_w[1]));
-        let live_v = _mm256_and_si256(
-            _mm256_loadu_si256(live.as_ptr().cast()),
-            // (zero area never reaches here; skipped if it did)
-            _mm256_cmpgt_epi32(area, _mm256_setzero_si256()),
-        );
-        // the box of pixel centers inside the band
-        let (x_start, x_end) = centers(&x, 0, band.width as i32);
-        let (y_start, y_end) = centers(&y, band.y0 as i32, (band.y0 + band.rows) as i32);
-        // box sizes; a lane that is not live (or has no center in the band) is 0 wide
-        let wx = _mm256_and_si256(_mm256_sub_epi32(x_end, x_start), live_v);
-        let wy = _mm256_and_si256(_mm256_sub_epi32(y_end, y_start), live_v);
-        let wx = _mm256_max_epi32(
-            _mm256_min_epi32(wx, _mm256_set1_epi32(MAX_W as i32)),
-            _mm256_setzero_si256(),
-        );
-        let wy = _mm256_max_epi32(
-            _mm256_min_epi32(wy, _mm256_set1_epi32(MAX_H as i32)),
-            _mm256_setzero_si256(),
-        );
-        let (w_max, h_max) = (hmax(wx), hmax(wy));
-        if w_max == 0 || h_max == 0 {
-            return 0;
-        }
+    }
 
-        // the edge functions at each box's first pixel center (`small_box`'s)
-        let Edges {
-            e: mut e_row,
-            biased: mut biased_row,
-            step_x,
-            step_y,
-        } = edges(&x, &y, x_start, y_start);
-        let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_cvtepi32_ps(area));
-
-        // 2. every position of the packet's box: coverage (as bits of a mask per
-        // lane), quantized depth, and for Gouraud the screen-space weights
+    /// Steps 3 and 4 of a draw, from `boxes`.
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn finish<const GOURAUD: bool>(
+        &mut self,
+        boxes: &Boxes,
+        colors: Colors,
+        band: &mut Band,
+        n: usize,
+    ) -> u64 {
+        let Boxes {
+            masks,
+            xs,
+            ys,
+            swaps,
+            inv_ws,
+        } = boxes;
         let Scratch {
             depth: depth_at,
             weights,
             notes,
         } = &mut *self.scratch;
-        // positions 0..32 (rows 0 to 3) and 32..64 (rows 4 to 7), a bit each
-        let mut bits = [_mm256_setzero_si256(); 2];
-        for dy in 0..h_max {
-            let (mut e, mut biased) = (e_row, biased_row);
-            let in_rows = _mm256_cmpgt_epi32(wy, _mm256_set1_epi32(dy));
-            let word = &mut bits[(dy / 4) as usize];
-            for dx in 0..w_max {
-                let p = (dy * MAX_W as i32 + dx) as usize;
-                let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
-                let in_box =
-                    _mm256_and_si256(in_rows, _mm256_cmpgt_epi32(wx, _mm256_set1_epi32(dx)));
-                let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
-                let bit = _mm256_set1_epi32(1 << (p % 32));
-                *word = _mm256_or_si256(*word, _mm256_and_si256(covered, bit));
-                let mut b = [_mm256_setzero_ps(); 3];
-                for k in 0..3 {
-                    b[k] = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
-                }
-                let zw = _mm256_add_ps(
-                    _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
-                    _mm256_mul_ps(b[2], z[2]),
-                );
-                _mm256_storeu_si256(
-                    depth_at[p].as_mut_ptr().cast(),
-                    super::small::quantize_depth(zw),
-                );
-                if GOURAUD {
-                    for k in 0..3 {
-                        _mm256_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
-                    }
-                }
-                for k in 0..3 {
-                    e[k] = _mm256_add_epi32(e[k], step_x[k]);
-                    biased[k] = _mm256_add_epi32(biased[k], step_x[k]);
-                }
-            }
-            for k in 0..3 {
-                e_row[k] = _mm256_add_epi32(e_row[k], step_y[k]);
-                biased_row[k] = _mm256_add_epi32(biased_row[k], step_y[k]);
-            }
-        }
-        let mut masks = [[0u32; LANES]; 2];
-        let mut xs = [0i32; LANES];
-        let mut ys = [0i32; LANES];
-        _mm256_storeu_si256(masks[0].as_mut_ptr().cast(), bits[0]);
-        _mm256_storeu_si256(masks[1].as_mut_ptr().cast(), bits[1]);
-        _mm256_storeu_si256(xs.as_mut_ptr().cast(), x_start);
-        _mm256_storeu_si256(ys.as_mut_ptr().cast(), y_start);
-
         // 3. in order: the depth test and writes
         let width = band.width as usize;
         let (y0, rows) = (band.y0 as usize, band.rows as usize);
         let mut shaded = 0;
-        // Gouraud's fragments that passed: (color pixel, lane + LANES * position)
+        // Gouraud's fragments that passed: (color pixel, lane + MAX_LANES * position)
         let mut noted = 0;
         for t in 0..n {
-            let mut m = masks[0][t] as u64 | (masks[1][t] as u64) << 32;
+            let mut m = masks[t];
             while m != 0 {
                 let p = m.trailing_zeros() as usize;
                 m &= m - 1;
@@ -333,7 +285,7 @@ impl Packet {
                     shaded += 1;
                     let c = (y0 + rows - 1 - py) * width + px;
                     if GOURAUD {
-                        notes[noted] = (c as u32, (t + LANES * p) as u32);
+                        notes[noted] = (c as u32, (t + MAX_LANES * p) as u32);
                         noted += 1;
                     } else if let Some(rgba) = band.color.get_mut(c * 4..c * 4 + 4) {
                         rgba.copy_from_slice(&self.flat[t].to_ne_bytes());
@@ -353,12 +305,6 @@ impl Packet {
             },
         ) = (GOURAUD, colors)
         {
-            let mut swaps = [0i32; LANES];
-            let mut inv_ws = [[0f32; LANES]; 3];
-            _mm256_storeu_si256(swaps.as_mut_ptr().cast(), swap);
-            for c in 0..3 {
-                _mm256_storeu_ps(inv_ws[c].as_mut_ptr(), inv_w[c]);
-            }
             let vbase = varyings.as_ptr();
             let mut start = 0;
             while start < noted {
@@ -368,7 +314,7 @@ impl Packet {
                 for j in 0..8 {
                     let (_, s) = notes[start + j.min(count - 1)];
                     slot[j] = s as i32;
-                    lane[j] = s as i32 % LANES as i32;
+                    lane[j] = s as i32 % MAX_LANES as i32;
                 }
                 let slot = _mm256_loadu_si256(slot.as_ptr().cast());
                 let lane = _mm256_loadu_si256(lane.as_ptr().cast());
@@ -442,6 +388,355 @@ impl Packet {
             }
         }
         shaded
+    }
+}
+
+/// Steps 1 and 2 of [`Packet::draw`] with AVX2, eight triangles: corners,
+/// orientation and boxes; then at every position of the packet's box, coverage,
+/// quantized depth and (Gouraud) the screen-space weights, into `scratch`. `None`
+/// where no box has a pixel center.
+#[target_feature(enable = "avx2,fma")]
+unsafe fn boxes_avx2<const GOURAUD: bool>(
+    ids: &[[i32; MAX_LANES]; 3],
+    scratch: &mut Scratch,
+    verts: &[VertexOut],
+    band: &Band,
+    live: &[i32; MAX_LANES],
+) -> Option<Boxes> {
+    // 1. corners, orientation, boxes
+    let mut x = [_mm256_setzero_si256(); 3];
+    let mut y = [_mm256_setzero_si256(); 3];
+    let mut z = [_mm256_setzero_ps(); 3];
+    let mut inv_w = [_mm256_setzero_ps(); 3];
+    for c in 0..3 {
+        let at = vertex_words(_mm256_loadu_si256(ids[c].as_ptr().cast()));
+        // SAFETY: every index is a vertex of `verts` (checked in `draw`).
+        let field = |offset: usize| gather_field(verts, at, offset);
+        x[c] = field(std::mem::offset_of!(VertexOut, fx));
+        y[c] = field(std::mem::offset_of!(VertexOut, fy));
+        z[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, z)));
+        inv_w[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
+    }
+    // twice the signed area: exact in 32 bits for boxes this small (every
+    // difference is below (MAX_W + 1) pixels, 2^12 units)
+    let dxb = _mm256_sub_epi32(x[1], x[0]);
+    let dyb = _mm256_sub_epi32(y[1], y[0]);
+    let dxc = _mm256_sub_epi32(x[2], x[0]);
+    let dyc = _mm256_sub_epi32(y[2], y[0]);
+    let area = _mm256_sub_epi32(_mm256_mullo_epi32(dxb, dyc), _mm256_mullo_epi32(dxc, dyb));
+    // clockwise: corners 1 and 2 swapped, as `raster::setup`
+    let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
+    let area = _mm256_abs_epi32(area);
+    let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
+    swap_12(&mut x, swap);
+    swap_12(&mut y, swap);
+    (z[1], z[2]) = (pickf(z[1], z[2]), pickf(z[2], z[1]));
+    (inv_w[1], inv_w[2]) = (pickf(inv_w[1], inv_w[2]), pickf(inv_w[2], inv_w[1]));
+    let live_v = _mm256_and_si256(
+        _mm256_loadu_si256(live.as_ptr().cast()),
+        // (zero area never reaches here; skipped if it did)
+        _mm256_cmpgt_epi32(area, _mm256_setzero_si256()),
+    );
+    // the box of pixel centers inside the band
+    let (x_start, x_end) = centers(&x, 0, band.width as i32);
+    let (y_start, y_end) = centers(&y, band.y0 as i32, (band.y0 + band.rows) as i32);
+    // box sizes; a lane that is not live (or has no center in the band) is 0 wide
+    let wx = _mm256_and_si256(_mm256_sub_epi32(x_end, x_start), live_v);
+    let wy = _mm256_and_si256(_mm256_sub_epi32(y_end, y_start), live_v);
+    let wx = _mm256_max_epi32(
+        _mm256_min_epi32(wx, _mm256_set1_epi32(MAX_W as i32)),
+        _mm256_setzero_si256(),
+    );
+    let wy = _mm256_max_epi32(
+        _mm256_min_epi32(wy, _mm256_set1_epi32(MAX_H as i32)),
+        _mm256_setzero_si256(),
+    );
+    let (w_max, h_max) = (hmax(wx), hmax(wy));
+    if w_max == 0 || h_max == 0 {
+        return None;
+    }
+
+    // the edge functions at each box's first pixel center (`small_box`'s)
+    let Edges {
+        e: mut e_row,
+        biased: mut biased_row,
+        step_x,
+        step_y,
+    } = edges(&x, &y, x_start, y_start);
+    let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_cvtepi32_ps(area));
+
+    // 2. every position of the packet's box: coverage (as bits of a mask per
+    // lane), quantized depth, and for Gouraud the screen-space weights
+    let Scratch {
+        depth: depth_at,
+        weights,
+        ..
+    } = scratch;
+    // positions 0..32 (rows 0 to 3) and 32..64 (rows 4 to 7), a bit each
+    let mut bits = [_mm256_setzero_si256(); 2];
+    for dy in 0..h_max {
+        let (mut e, mut biased) = (e_row, biased_row);
+        let in_rows = _mm256_cmpgt_epi32(wy, _mm256_set1_epi32(dy));
+        let word = &mut bits[(dy / 4) as usize];
+        for dx in 0..w_max {
+            let p = (dy * MAX_W as i32 + dx) as usize;
+            let or = _mm256_or_si256(_mm256_or_si256(biased[0], biased[1]), biased[2]);
+            let in_box = _mm256_and_si256(in_rows, _mm256_cmpgt_epi32(wx, _mm256_set1_epi32(dx)));
+            let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
+            let bit = _mm256_set1_epi32(1 << (p % 32));
+            *word = _mm256_or_si256(*word, _mm256_and_si256(covered, bit));
+            let mut b = [_mm256_setzero_ps(); 3];
+            for k in 0..3 {
+                b[k] = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
+            }
+            let zw = _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
+                _mm256_mul_ps(b[2], z[2]),
+            );
+            _mm256_storeu_si256(
+                depth_at[p].as_mut_ptr().cast(),
+                super::small::quantize_depth(zw),
+            );
+            if GOURAUD {
+                for k in 0..3 {
+                    _mm256_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
+                }
+            }
+            for k in 0..3 {
+                e[k] = _mm256_add_epi32(e[k], step_x[k]);
+                biased[k] = _mm256_add_epi32(biased[k], step_x[k]);
+            }
+        }
+        for k in 0..3 {
+            e_row[k] = _mm256_add_epi32(e_row[k], step_y[k]);
+            biased_row[k] = _mm256_add_epi32(biased_row[k], step_y[k]);
+        }
+    }
+    let mut halves = [[0u32; LANES]; 2];
+    _mm256_storeu_si256(halves[0].as_mut_ptr().cast(), bits[0]);
+    _mm256_storeu_si256(halves[1].as_mut_ptr().cast(), bits[1]);
+    let mut boxes = Boxes {
+        // (lanes past the eighth: none covered)
+        masks: std::array::from_fn(|t| match t < LANES {
+            true => halves[0][t] as u64 | (halves[1][t] as u64) << 32,
+            false => 0,
+        }),
+        xs: [0; MAX_LANES],
+        ys: [0; MAX_LANES],
+        swaps: [0; MAX_LANES],
+        inv_ws: [[0.0; MAX_LANES]; 3],
+    };
+    _mm256_storeu_si256(boxes.xs.as_mut_ptr().cast(), x_start);
+    _mm256_storeu_si256(boxes.ys.as_mut_ptr().cast(), y_start);
+    _mm256_storeu_si256(boxes.swaps.as_mut_ptr().cast(), swap);
+    for (out, v) in boxes.inv_ws.iter_mut().zip(inv_w) {
+        _mm256_storeu_ps(out.as_mut_ptr(), v);
+    }
+    Some(boxes)
+}
+
+/// Steps 1 and 2 of [`Packet::draw`] with AVX-512F, sixteen triangles a register:
+/// the arithmetic of [`boxes_avx2`] lane by lane (so of [`super::small`] and the
+/// scalar path), with mask registers for its compares.
+mod avx512 {
+    use super::{Band, Boxes, Scratch, VertexOut, MAX_H, MAX_LANES, MAX_W, ONE};
+    use std::arch::x86_64::*;
+
+    /// See the module. `None` where no box has a pixel center.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F; every index in `ids` must be a vertex of
+    /// `verts` (as [`super::Packet::draw`] checks).
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) unsafe fn boxes<const GOURAUD: bool>(
+        ids: &[[i32; MAX_LANES]; 3],
+        scratch: &mut Scratch,
+        verts: &[VertexOut],
+        band: &Band,
+        live: &[i32; MAX_LANES],
+    ) -> Option<Boxes> {
+        const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
+        let set1 = _mm512_set1_epi32;
+        let zero = _mm512_setzero_si512();
+        // 1. corners, orientation, boxes
+        let mut x = [zero; 3];
+        let mut y = [zero; 3];
+        let mut z = [_mm512_setzero_ps(); 3];
+        let mut inv_w = [_mm512_setzero_ps(); 3];
+        for c in 0..3 {
+            let at = _mm512_mullo_epi32(_mm512_loadu_si512(ids[c].as_ptr().cast()), set1(WORDS));
+            // SAFETY: every index is a vertex of `verts` (checked in `draw`).
+            let field = |offset: usize| {
+                let at = _mm512_add_epi32(at, set1((offset / 4) as i32));
+                _mm512_i32gather_epi32::<4>(at, verts.as_ptr().cast())
+            };
+            x[c] = field(std::mem::offset_of!(VertexOut, fx));
+            y[c] = field(std::mem::offset_of!(VertexOut, fy));
+            z[c] = _mm512_castsi512_ps(field(std::mem::offset_of!(VertexOut, z)));
+            inv_w[c] = _mm512_castsi512_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
+        }
+        let dxb = _mm512_sub_epi32(x[1], x[0]);
+        let dyb = _mm512_sub_epi32(y[1], y[0]);
+        let dxc = _mm512_sub_epi32(x[2], x[0]);
+        let dyc = _mm512_sub_epi32(y[2], y[0]);
+        let area = _mm512_sub_epi32(_mm512_mullo_epi32(dxb, dyc), _mm512_mullo_epi32(dxc, dyb));
+        // clockwise: corners 1 and 2 swapped, as `raster::setup`
+        let swap = _mm512_cmplt_epi32_mask(area, zero);
+        let area = _mm512_abs_epi32(area);
+        (x[1], x[2]) = (
+            _mm512_mask_blend_epi32(swap, x[1], x[2]),
+            _mm512_mask_blend_epi32(swap, x[2], x[1]),
+        );
+        (y[1], y[2]) = (
+            _mm512_mask_blend_epi32(swap, y[1], y[2]),
+            _mm512_mask_blend_epi32(swap, y[2], y[1]),
+        );
+        (z[1], z[2]) = (
+            _mm512_mask_blend_ps(swap, z[1], z[2]),
+            _mm512_mask_blend_ps(swap, z[2], z[1]),
+        );
+        (inv_w[1], inv_w[2]) = (
+            _mm512_mask_blend_ps(swap, inv_w[1], inv_w[2]),
+            _mm512_mask_blend_ps(swap, inv_w[2], inv_w[1]),
+        );
+        let live = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(live.as_ptr().cast()), zero)
+            // (zero area never reaches here; skipped if it did)
+            & _mm512_cmpgt_epi32_mask(area, zero);
+        // the box of pixel centers inside the band
+        let (x_start, x_end) = centers(&x, 0, band.width as i32);
+        let (y_start, y_end) = centers(&y, band.y0 as i32, (band.y0 + band.rows) as i32);
+        // box sizes; a lane that is not live (or has no center in the band) is 0 wide
+        let clamp =
+            |v: __m512i, max: i64| _mm512_max_epi32(_mm512_min_epi32(v, set1(max as i32)), zero);
+        let wx = clamp(_mm512_maskz_sub_epi32(live, x_end, x_start), MAX_W);
+        let wy = clamp(_mm512_maskz_sub_epi32(live, y_end, y_start), MAX_H);
+        let (w_max, h_max) = (_mm512_reduce_max_epi32(wx), _mm512_reduce_max_epi32(wy));
+        if w_max == 0 || h_max == 0 {
+            return None;
+        }
+
+        // the edge functions at each box's first pixel center (`small_box`'s)
+        let px = _mm512_add_epi32(
+            _mm512_mullo_epi32(x_start, set1(ONE as i32)),
+            set1(ONE as i32 / 2),
+        );
+        let py = _mm512_add_epi32(
+            _mm512_mullo_epi32(y_start, set1(ONE as i32)),
+            set1(ONE as i32 / 2),
+        );
+        let mut e_row = [zero; 3];
+        let mut biased_row = [zero; 3];
+        let mut step_x = [zero; 3];
+        let mut step_y = [zero; 3];
+        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let dx = _mm512_sub_epi32(x[j], x[i]);
+            let dy = _mm512_sub_epi32(y[j], y[i]);
+            // the fill rule: an edge going down, or right along a row, is inclusive
+            let inclusive = _mm512_cmplt_epi32_mask(dy, zero)
+                | (_mm512_cmpeq_epi32_mask(dy, zero) & _mm512_cmpgt_epi32_mask(dx, zero));
+            e_row[k] = _mm512_sub_epi32(
+                _mm512_mullo_epi32(dx, _mm512_sub_epi32(py, y[i])),
+                _mm512_mullo_epi32(dy, _mm512_sub_epi32(px, x[i])),
+            );
+            // bias -1 where not inclusive
+            biased_row[k] = _mm512_mask_sub_epi32(e_row[k], !inclusive, e_row[k], set1(1));
+            step_x[k] = _mm512_mullo_epi32(_mm512_sub_epi32(zero, dy), set1(ONE as i32));
+            step_y[k] = _mm512_mullo_epi32(dx, set1(ONE as i32));
+        }
+        let inv_area = _mm512_div_ps(_mm512_set1_ps(1.0), _mm512_cvtepi32_ps(area));
+
+        // 2. every position of the packet's box: coverage (as bits of a mask per
+        // lane), quantized depth, and for Gouraud the screen-space weights
+        let Scratch {
+            depth: depth_at,
+            weights,
+            ..
+        } = scratch;
+        // positions 0..32 (rows 0 to 3) and 32..64 (rows 4 to 7), a bit each
+        let mut bits = [zero; 2];
+        for dy in 0..h_max {
+            let (mut e, mut biased) = (e_row, biased_row);
+            let in_rows = _mm512_cmpgt_epi32_mask(wy, set1(dy));
+            let word = &mut bits[(dy / 4) as usize];
+            for dx in 0..w_max {
+                let p = (dy * MAX_W as i32 + dx) as usize;
+                let or = _mm512_or_si512(_mm512_or_si512(biased[0], biased[1]), biased[2]);
+                let in_box = in_rows & _mm512_cmpgt_epi32_mask(wx, set1(dx));
+                let covered = _mm512_mask_cmpge_epi32_mask(in_box, or, zero);
+                *word = _mm512_mask_or_epi32(*word, covered, *word, set1(1 << (p % 32)));
+                let b: [__m512; 3] =
+                    std::array::from_fn(|k| _mm512_mul_ps(_mm512_cvtepi32_ps(e[k]), inv_area));
+                let zw = _mm512_add_ps(
+                    _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
+                    _mm512_mul_ps(b[2], z[2]),
+                );
+                _mm512_storeu_si512(depth_at[p].as_mut_ptr().cast(), quantize_depth(zw));
+                if GOURAUD {
+                    for k in 0..3 {
+                        _mm512_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
+                    }
+                }
+                for k in 0..3 {
+                    e[k] = _mm512_add_epi32(e[k], step_x[k]);
+                    biased[k] = _mm512_add_epi32(biased[k], step_x[k]);
+                }
+            }
+            for k in 0..3 {
+                e_row[k] = _mm512_add_epi32(e_row[k], step_y[k]);
+                biased_row[k] = _mm512_add_epi32(biased_row[k], step_y[k]);
+            }
+        }
+        let mut halves = [[0u32; MAX_LANES]; 2];
+        _mm512_storeu_si512(halves[0].as_mut_ptr().cast(), bits[0]);
+        _mm512_storeu_si512(halves[1].as_mut_ptr().cast(), bits[1]);
+        let mut boxes = Boxes {
+            masks: std::array::from_fn(|t| halves[0][t] as u64 | (halves[1][t] as u64) << 32),
+            xs: [0; MAX_LANES],
+            ys: [0; MAX_LANES],
+            swaps: [0; MAX_LANES],
+            inv_ws: [[0.0; MAX_LANES]; 3],
+        };
+        _mm512_storeu_si512(boxes.xs.as_mut_ptr().cast(), x_start);
+        _mm512_storeu_si512(boxes.ys.as_mut_ptr().cast(), y_start);
+        _mm512_storeu_si512(
+            boxes.swaps.as_mut_ptr().cast(),
+            _mm512_maskz_mov_epi32(swap, set1(-1)),
+        );
+        for (out, v) in boxes.inv_ws.iter_mut().zip(inv_w) {
+            _mm512_storeu_ps(out.as_mut_ptr(), v);
+        }
+        Some(boxes)
+    }
+
+    /// [`super::centers`] in sixteen lanes.
+    #[inline(always)]
+    unsafe fn centers(c: &[__m512i; 3], lo: i32, hi: i32) -> (__m512i, __m512i) {
+        const _: () = assert!(ONE == 256);
+        let half = ONE as i32 / 2;
+        let min = _mm512_min_epi32(_mm512_min_epi32(c[0], c[1]), c[2]);
+        let max = _mm512_max_epi32(_mm512_max_epi32(c[0], c[1]), c[2]);
+        let first = _mm512_srai_epi32::<8>(_mm512_add_epi32(min, _mm512_set1_epi32(half - 1)));
+        let last = _mm512_srai_epi32::<8>(_mm512_sub_epi32(max, _mm512_set1_epi32(half)));
+        (
+            _mm512_max_epi32(first, _mm512_set1_epi32(lo)),
+            _mm512_min_epi32(
+                _mm512_add_epi32(last, _mm512_set1_epi32(1)),
+                _mm512_set1_epi32(hi),
+            ),
+        )
+    }
+
+    /// [`super::super::small::quantize_depth`] in sixteen lanes.
+    #[inline(always)]
+    unsafe fn quantize_depth(z: __m512) -> __m512i {
+        use super::super::raster::{DEPTH_BASE, DEPTH_MAX};
+        let c = _mm512_min_ps(_mm512_max_ps(z, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
+        let v = _mm512_mul_ps(c, _mm512_set1_ps(DEPTH_MAX as f32));
+        let t = _mm512_cvttps_epi32(v);
+        let frac = _mm512_sub_ps(v, _mm512_cvtepi32_ps(t));
+        let up = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(frac, _mm512_set1_ps(0.5));
+        let q = _mm512_mask_add_epi32(t, up, t, _mm512_set1_epi32(1));
+        _mm512_add_epi32(q, _mm512_set1_epi32(DEPTH_BASE as i32))
     }
 }
 
@@ -840,15 +1135,28 @@ mod tests {
         crate::render::small::tests::reference(&s, band, paint)
     }
 
-    /// Runs of up to eight random tiny triangles, overlapping each other (so that
+    /// Runs of up to eight (AVX2) random tiny triangles, overlapping each other (so that
     /// the order of the depth test and of the colors matters), over and across a
     /// band's edges, flat and Gouraud (one- and two-sided): the bytes and the count
     /// of drawing them one at a time the scalar way.
     #[test]
     fn packets_give_the_scalar_bytes() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            return;
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            packets_match_the_scalar_path(false);
         }
+    }
+
+    /// The same with AVX-512's packets of up to sixteen.
+    #[test]
+    fn wide_packets_give_the_scalar_bytes() {
+        if crate::render::fast::Width::detect(None).is_some_and(|w| w.is_avx512()) {
+            packets_match_the_scalar_path(true);
+        }
+    }
+
+    fn packets_match_the_scalar_path(wide: bool) {
+        let lanes = if wide { MAX_LANES } else { LANES };
         let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
         let (width, height, rows, y0) = (24u32, 120u32, 32u32, 32u32);
         let n = (width * rows) as usize;
@@ -886,7 +1194,7 @@ mod tests {
             // the triangles the primitive stage would mark
             let mut tris = Vec::new();
             for _ in 0..200 {
-                if tris.len() == 1 + trial % LANES {
+                if tris.len() == 1 + trial % lanes {
                     break;
                 }
                 let ids = [0; 3].map(|_| (rng.next() % 12) as u32);
@@ -919,7 +1227,7 @@ mod tests {
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
             let (mut d2, mut c2) = (depth0.clone(), color0.clone());
             let mut want = 0;
-            let mut packet = Packet::default();
+            let mut packet = Packet::new(wide);
             for &(ids, flat) in &tris {
                 let mut band = Band {
                     depth: &mut d1,
@@ -938,7 +1246,8 @@ mod tests {
                 y0,
                 rows,
             };
-            // SAFETY: AVX2 checked above.
+            // SAFETY: AVX2 and FMA, and for a wide packet AVX-512F, checked by the
+            // callers.
             let got = unsafe { packet.draw(&verts, colors, &mut band) };
             assert_eq!(got, want, "trial {trial}: count");
             assert!(d1 == d2, "trial {trial}: depth");
