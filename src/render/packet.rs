@@ -305,7 +305,50 @@ impl Packet {
             },
         ) = (GOURAUD, colors)
         {
+            // What each lane's fragments share, a register of lanes (two for a packet
+            // of sixteen): its 1/w, its orientation and its vertices' colors (of the
+            // face it shows), gathered once a packet and picked for each fragment by
+            // a permute, where gathering them for every fragment cost 28 gathers
+            // for each eight.
             let vbase = varyings.as_ptr();
+            let halves = if noted == 0 { 0 } else { n.div_ceil(LANES) };
+            let mut lane_inv_w = [[_mm256_setzero_ps(); 3]; 2];
+            let mut lane_swap = [_mm256_setzero_ps(); 2];
+            let mut lane_colors = [[[_mm256_setzero_ps(); 7]; 3]; 2];
+            for h in 0..halves {
+                let at8 = h * LANES;
+                for k in 0..3 {
+                    lane_inv_w[h][k] = _mm256_loadu_ps(inv_ws[k][at8..].as_ptr());
+                }
+                let swapped = _mm256_loadu_si256(swaps[at8..].as_ptr().cast());
+                lane_swap[h] = _mm256_castsi256_ps(swapped);
+                // each triangle's colors: front, or back for a back face when
+                // two-sided (a clockwise triangle is back-facing)
+                let at = match back {
+                    Some(b) => _mm256_blendv_epi8(
+                        _mm256_set1_epi32(front as i32),
+                        _mm256_set1_epi32(b as i32),
+                        swapped,
+                    ),
+                    None => _mm256_set1_epi32(front as i32),
+                };
+                for (c, ids) in self.ids.iter().enumerate() {
+                    let id = _mm256_loadu_si256(ids[at8..].as_ptr().cast());
+                    let vat = _mm256_add_epi32(
+                        _mm256_mullo_epi32(id, _mm256_set1_epi32(stride as i32)),
+                        at,
+                    );
+                    for (i, ch) in lane_colors[h][c].iter_mut().enumerate() {
+                        // SAFETY: each vertex's varyings hold both color sets (checked
+                        // in `draw`; lanes past `n` repeat lane 0), so
+                        // `id * stride + at + i` is inside `varyings`.
+                        *ch = _mm256_i32gather_ps::<4>(
+                            vbase,
+                            _mm256_add_epi32(vat, _mm256_set1_epi32(i as i32)),
+                        );
+                    }
+                }
+            }
             let mut start = 0;
             while start < noted {
                 let count = (noted - start).min(8);
@@ -318,16 +361,27 @@ impl Packet {
                 }
                 let slot = _mm256_loadu_si256(slot.as_ptr().cast());
                 let lane = _mm256_loadu_si256(lane.as_ptr().cast());
-                // SAFETY: slots index the position arrays (position < POSITIONS), lanes
-                // the lane arrays.
+                // each fragment's lane's value of a register of lanes per half
+                let in_half = _mm256_and_si256(lane, _mm256_set1_epi32(LANES as i32 - 1));
+                let upper = _mm256_castsi256_ps(_mm256_cmpgt_epi32(
+                    lane,
+                    _mm256_set1_epi32(LANES as i32 - 1),
+                ));
+                let pick = |v: [__m256; 2]| {
+                    let lo = _mm256_permutevar8x32_ps(v[0], in_half);
+                    match halves {
+                        2 => _mm256_blendv_ps(lo, _mm256_permutevar8x32_ps(v[1], in_half), upper),
+                        _ => lo,
+                    }
+                };
+                // SAFETY: slots index the position arrays (position < POSITIONS).
                 let mut p = [_mm256_setzero_ps(); 3];
                 for k in 0..3 {
                     let b = _mm256_i32gather_ps::<4>(weights[k].as_ptr().cast(), slot);
-                    let w = _mm256_i32gather_ps::<4>(inv_ws[k].as_ptr(), lane);
+                    let w = pick([lane_inv_w[0][k], lane_inv_w[1][k]]);
                     p[k] = _mm256_mul_ps(b, w);
                 }
-                let swapped =
-                    _mm256_castsi256_ps(_mm256_i32gather_epi32::<4>(swaps.as_ptr(), lane));
+                let swapped = pick(lane_swap);
                 let inv_sum = _mm256_div_ps(
                     _mm256_set1_ps(1.0),
                     _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]),
@@ -339,35 +393,9 @@ impl Packet {
                     F32x8(_mm256_blendv_ps(wc[1], wc[2], swapped)),
                     F32x8(_mm256_blendv_ps(wc[2], wc[1], swapped)),
                 ];
-                // each fragment's colors: front, or back for a back face when
-                // two-sided (a clockwise triangle is back-facing)
-                let at = match back {
-                    Some(b) => _mm256_blendv_epi8(
-                        _mm256_set1_epi32(front as i32),
-                        _mm256_set1_epi32(b as i32),
-                        _mm256_castps_si256(swapped),
-                    ),
-                    None => _mm256_set1_epi32(front as i32),
-                };
-                let mut vat = [_mm256_setzero_si256(); 3];
-                for (vat, ids) in vat.iter_mut().zip(&self.ids) {
-                    let id = _mm256_i32gather_epi32::<4>(ids.as_ptr(), lane);
-                    *vat = _mm256_add_epi32(
-                        _mm256_mullo_epi32(id, _mm256_set1_epi32(stride as i32)),
-                        at,
-                    );
-                }
                 let mut ch = [F32x8(_mm256_setzero_ps()); 7];
                 for (i, ch) in ch.iter_mut().enumerate() {
-                    let off = _mm256_set1_epi32(i as i32);
-                    // SAFETY: each vertex's varyings hold both color sets (checked in
-                    // `draw`), so `id * stride + at + i` is inside `varyings`.
-                    let v = |c: usize| {
-                        F32x8(_mm256_i32gather_ps::<4>(
-                            vbase,
-                            _mm256_add_epi32(vat[c], off),
-                        ))
-                    };
+                    let v = |c: usize| F32x8(pick([lane_colors[0][c][i], lane_colors[1][c][i]]));
                     // `fast::gouraud_channels`' sum, in the original vertex order
                     *ch = v(0) * w[0] + v(1) * w[1] + v(2) * w[2];
                 }
