@@ -88,6 +88,20 @@ struct Boxes {
     inv_ws: [[f32; MAX_LANES]; 3],
 }
 
+impl Boxes {
+    /// The masks from the two words of coverage bits a lane (rows 0 to 3, rows 4 to
+    /// 7), the rest zero for the steps to fill.
+    fn with_masks(halves: &[[u32; MAX_LANES]; 2]) -> Boxes {
+        Boxes {
+            masks: std::array::from_fn(|t| halves[0][t] as u64 | (halves[1][t] as u64) << 32),
+            xs: [0; MAX_LANES],
+            ys: [0; MAX_LANES],
+            swaps: [0; MAX_LANES],
+            inv_ws: [[0.0; MAX_LANES]; 3],
+        }
+    }
+}
+
 /// How a packet's triangles are colored.
 #[derive(Clone, Copy)]
 pub enum Colors<'a> {
@@ -540,20 +554,11 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
             biased_row[k] = _mm256_add_epi32(biased_row[k], step_y[k]);
         }
     }
-    let mut halves = [[0u32; LANES]; 2];
+    // (lanes past the eighth: none covered)
+    let mut halves = [[0u32; MAX_LANES]; 2];
     _mm256_storeu_si256(halves[0].as_mut_ptr().cast(), bits[0]);
     _mm256_storeu_si256(halves[1].as_mut_ptr().cast(), bits[1]);
-    let mut boxes = Boxes {
-        // (lanes past the eighth: none covered)
-        masks: std::array::from_fn(|t| match t < LANES {
-            true => halves[0][t] as u64 | (halves[1][t] as u64) << 32,
-            false => 0,
-        }),
-        xs: [0; MAX_LANES],
-        ys: [0; MAX_LANES],
-        swaps: [0; MAX_LANES],
-        inv_ws: [[0.0; MAX_LANES]; 3],
-    };
+    let mut boxes = Boxes::with_masks(&halves);
     _mm256_storeu_si256(boxes.xs.as_mut_ptr().cast(), x_start);
     _mm256_storeu_si256(boxes.ys.as_mut_ptr().cast(), y_start);
     _mm256_storeu_si256(boxes.swaps.as_mut_ptr().cast(), swap);
@@ -717,13 +722,7 @@ mod avx512 {
         let mut halves = [[0u32; MAX_LANES]; 2];
         _mm512_storeu_si512(halves[0].as_mut_ptr().cast(), bits[0]);
         _mm512_storeu_si512(halves[1].as_mut_ptr().cast(), bits[1]);
-        let mut boxes = Boxes {
-            masks: std::array::from_fn(|t| halves[0][t] as u64 | (halves[1][t] as u64) << 32),
-            xs: [0; MAX_LANES],
-            ys: [0; MAX_LANES],
-            swaps: [0; MAX_LANES],
-            inv_ws: [[0.0; MAX_LANES]; 3],
-        };
+        let mut boxes = Boxes::with_masks(&halves);
         _mm512_storeu_si512(boxes.xs.as_mut_ptr().cast(), x_start);
         _mm512_storeu_si512(boxes.ys.as_mut_ptr().cast(), y_start);
         _mm512_storeu_si512(
