@@ -156,7 +156,8 @@ pub trait Real:
 }
 
 /// An exponent shared by every lane of a [`Real::pow_by`], with what its squaring
-/// needs worked out once (per material or light, not per group of lanes).
+/// needs worked out once for all of them (a spot exponent once per light, in
+/// `EyeLight`; a shininess once per call of `lighting::shade_lanes`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Power {
     e: f32,
