@@ -492,23 +492,8 @@ unsafe fn push_run_avx512(
             ),
             _mm512_mul_ps(b[2], ps(s.z[2])),
         );
-        // raster::quantize_depth: f32::clamp (NaN stays NaN), scale, to f64, + 0.5,
-        // truncate (NaN to 0)
-        let z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, ps(0.0)), z, ps(0.0));
-        let z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_GT_OQ>(z, ps(1.0)), z, ps(1.0));
-        let v = _mm512_mul_ps(z, ps(super::raster::DEPTH_MAX as f32));
-        let half = _mm512_set1_pd(0.5);
-        let lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
-        let hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
-            _mm512_castps_pd(v),
-        )));
-        let depth = _mm512_inserti64x4::<1>(
-            _mm512_castsi256_si512(_mm512_cvttpd_epu32(_mm512_add_pd(lo, half))),
-            _mm512_cvttpd_epu32(_mm512_add_pd(hi, half)),
-        );
-        let depth = _mm512_maskz_mov_epi32(_mm512_cmp_ps_mask::<_CMP_ORD_Q>(v, v), depth);
-        // stored plus DEPTH_BASE
-        let depth = _mm512_add_epi32(depth, _mm512_set1_epi32(super::raster::DEPTH_BASE as i32));
+        // raster::quantize_depth, stored plus DEPTH_BASE
+        let depth = super::small::quantize_depth_16(z);
         // the depth test, LESS, and the depth write where it passes
         // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`; lanes
         // past the run are masked off, and masked lanes are not accessed.
@@ -636,22 +621,8 @@ unsafe fn push_run_avx2(
             ),
             _mm256_mul_ps(b[2], ps(s.z[2])),
         );
-        let z = _mm256_blendv_ps(z, ps(0.0), _mm256_cmp_ps::<_CMP_LT_OQ>(z, ps(0.0)));
-        let z = _mm256_blendv_ps(z, ps(1.0), _mm256_cmp_ps::<_CMP_GT_OQ>(z, ps(1.0)));
-        let v = _mm256_mul_ps(z, ps(super::raster::DEPTH_MAX as f32));
-        let half = _mm256_set1_pd(0.5);
-        let lo = _mm256_cvttpd_epi32(_mm256_add_pd(
-            _mm256_cvtps_pd(_mm256_castps256_ps128(v)),
-            half,
-        ));
-        let hi = _mm256_cvttpd_epi32(_mm256_add_pd(
-            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v)),
-            half,
-        ));
-        let ordered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_ORD_Q>(v, v));
-        let depth = _mm256_and_si256(_mm256_set_m128i(hi, lo), ordered);
-        // stored plus DEPTH_BASE
-        let depth = _mm256_add_epi32(depth, _mm256_set1_epi32(super::raster::DEPTH_BASE as i32));
+        // raster::quantize_depth, stored plus DEPTH_BASE
+        let depth = super::small::quantize_depth(z);
         // SAFETY (of the pointer): as in push_run_avx512; masked lanes are not accessed.
         let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
         let old = _mm256_maskload_epi32(at.cast(), covered);

@@ -703,7 +703,10 @@ mod avx512 {
                     _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
                     _mm512_mul_ps(b[2], z[2]),
                 );
-                _mm512_storeu_si512(depth_at[p].as_mut_ptr().cast(), quantize_depth(zw));
+                _mm512_storeu_si512(
+                    depth_at[p].as_mut_ptr().cast(),
+                    super::super::small::quantize_depth_16(zw),
+                );
                 if GOURAUD {
                     for k in 0..3 {
                         _mm512_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
@@ -751,19 +754,6 @@ mod avx512 {
                 _mm512_set1_epi32(hi),
             ),
         )
-    }
-
-    /// [`super::super::small::quantize_depth`] in sixteen lanes.
-    #[inline(always)]
-    unsafe fn quantize_depth(z: __m512) -> __m512i {
-        use super::super::raster::{DEPTH_BASE, DEPTH_MAX};
-        let c = _mm512_min_ps(_mm512_max_ps(z, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
-        let v = _mm512_mul_ps(c, _mm512_set1_ps(DEPTH_MAX as f32));
-        let t = _mm512_cvttps_epi32(v);
-        let frac = _mm512_sub_ps(v, _mm512_cvtepi32_ps(t));
-        let up = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(frac, _mm512_set1_ps(0.5));
-        let q = _mm512_mask_add_epi32(t, up, t, _mm512_set1_epi32(1));
-        _mm512_add_epi32(q, _mm512_set1_epi32(DEPTH_BASE as i32))
     }
 }
 

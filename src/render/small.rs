@@ -300,7 +300,8 @@ unsafe fn register(
 /// is truncated and one added where the fraction is at least one half.
 #[inline(always)]
 pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
-    // clamp as f32::clamp: max then min (the weights are finite, so no NaN here)
+    // clamp as f32::clamp: max then min (a NaN becomes 0 here, as the scalar
+    // code's conversion to u32 makes it 0)
     let c = _mm256_min_ps(_mm256_max_ps(z, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
     let v = _mm256_mul_ps(c, _mm256_set1_ps(DEPTH_MAX as f32));
     let t = _mm256_cvttps_epi32(v);
@@ -309,6 +310,21 @@ pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
     // the compare's all-ones lanes are -1; stored plus DEPTH_BASE
     let q = _mm256_sub_epi32(t, _mm256_castps_si256(up));
     _mm256_add_epi32(q, _mm256_set1_epi32(super::raster::DEPTH_BASE as i32))
+}
+
+/// [`quantize_depth`] in sixteen lanes (AVX-512F).
+///
+/// # Safety
+/// Only for functions compiled for AVX-512F.
+#[inline(always)]
+pub(crate) unsafe fn quantize_depth_16(z: __m512) -> __m512i {
+    let c = _mm512_min_ps(_mm512_max_ps(z, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
+    let v = _mm512_mul_ps(c, _mm512_set1_ps(DEPTH_MAX as f32));
+    let t = _mm512_cvttps_epi32(v);
+    let frac = _mm512_sub_ps(v, _mm512_cvtepi32_ps(t));
+    let up = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(frac, _mm512_set1_ps(0.5));
+    let q = _mm512_mask_add_epi32(t, up, t, _mm512_set1_epi32(1));
+    _mm512_add_epi32(q, _mm512_set1_epi32(super::raster::DEPTH_BASE as i32))
 }
 
 /// The perspective-correct weights of the original vertices 0, 1, 2 from the
