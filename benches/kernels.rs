@@ -92,7 +92,7 @@ fn tiny_triangles(c: &mut Criterion) {
 fn tiny_triangles_simd(c: &mut Criterion) {
     use polyshade::render::raster::DEPTH_CLEAR;
     use polyshade::render::small::{draw, Band, Paint};
-    if !std::arch::is_x86_feature_detected!("avx2") {
+    if !polyshade::lanes::avx2::available() {
         return;
     }
     let tris = tiny_setups();
@@ -114,7 +114,7 @@ fn tiny_triangles_simd(c: &mut Criterion) {
                 };
                 let mut n = 0u64;
                 for s in &tris {
-                    // SAFETY: AVX2 checked above.
+                    // SAFETY: AVX2 and FMA checked above.
                     n += unsafe { draw(black_box(s), &mut band, Paint::Flat([1, 2, 3, 4])) }
                         .expect("inside the band");
                 }

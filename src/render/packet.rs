@@ -1286,7 +1286,7 @@ mod tests {
     fn classify_is_the_per_triangle_tests() {
         use crate::render::{culled, signed_area2};
         use crate::scene::Cull;
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !crate::lanes::avx2::available() {
             return;
         }
         let mut rng = crate::test_rng::XorShift64(0x0123_4567_89ab_cdef);
@@ -1321,7 +1321,7 @@ mod tests {
                 .map(|_| [0; 3].map(|_| (next() % 10) as u32))
                 .collect();
             let cull = [Cull::None, Cull::Back, Cull::Front][trial % 3];
-            // SAFETY: AVX2 checked above.
+            // SAFETY: AVX2 and FMA checked above.
             let got = unsafe { classify(&tris, &verts, width, height, cull) };
             for (t, tri) in tris.iter().enumerate() {
                 let c = tri.map(|i| &verts[i as usize]);

@@ -392,7 +392,7 @@ pub(crate) mod tests {
     /// same depth, colors and count as the scalar path, or `None` and nothing touched.
     #[test]
     fn small_triangles_give_the_scalar_bytes() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !crate::lanes::avx2::available() {
             return;
         }
         let mut rng = crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15);
@@ -448,7 +448,7 @@ pub(crate) mod tests {
                 y0,
                 rows,
             };
-            // SAFETY: AVX2 checked above. (As the band loop calls them.)
+            // SAFETY: AVX2 and FMA checked above. (As the band loop calls them.)
             let drawn = unsafe {
                 draw(&s, &mut target, paint).or_else(|| draw_wide(&s, &mut target, paint))
             };
