@@ -117,13 +117,6 @@ pub enum Colors<'a> {
     },
 }
 
-impl Default for Packet {
-    /// An AVX2 packet.
-    fn default() -> Packet {
-        Packet::new(false)
-    }
-}
-
 impl Packet {
     /// A packet of [`MAX_LANES`] triangles drawn with AVX-512 (`wide`; the CPU must
     /// have AVX-512F when it is drawn), or of [`LANES`] drawn with AVX2.
