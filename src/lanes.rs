@@ -135,23 +135,25 @@ pub trait Real:
         if p.n == 0 {
             return self.pow(Self::splat(p.e));
         }
-        let mut n = p.n;
+        let n = p.n;
         let mut base = Self::select(self.gt(Self::splat(p.floor)), self, Self::splat(0.0));
-        let mut acc: Option<Self> = None;
-        loop {
-            if n & 1 == 1 {
-                acc = Some(match acc {
-                    None => base,
-                    Some(a) => a * base,
-                });
-            }
-            n >>= 1;
-            if n == 0 {
+        // the product of base^(2^i) over the set bits i of n; starting from 1 (1 x
+        // base is exact), the bits unrolled (n < 2^11): a compare and a branch each,
+        // no counter
+        let mut acc = match n & 1 {
+            0 => Self::splat(1.0),
+            _ => base,
+        };
+        for i in 1..11 {
+            if n >> i == 0 {
                 break;
             }
             base = base * base;
+            if (n >> i) & 1 == 1 {
+                acc = acc * base;
+            }
         }
-        acc.unwrap_or(Self::splat(1.0))
+        acc
     }
 }
 

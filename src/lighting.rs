@@ -407,6 +407,11 @@ pub struct ShadeLanes<R> {
 /// The lighting equation for several points at once (one per lane of `R`); with
 /// `R = f32` it is [`shade`]. Every lane follows the same operations as the scalar
 /// code, so the SIMD instantiations give the same bits.
+///
+/// It is [`MaterialTerms::start`], [`MaterialTerms::light`] for each light and
+/// [`MaterialTerms::end`]: a caller with many lanes can also run each light over
+/// all of them before the next (the sums between lights are f32 either way, so the
+/// bits are the same).
 #[inline(always)]
 pub fn shade_lanes<R: Real>(
     material: &Material,
@@ -414,26 +419,109 @@ pub fn shade_lanes<R: Real>(
     pos_eye: V3<R>,
     normal: V3<R>,
 ) -> ShadeLanes<R> {
-    let zero = R::splat(0.0);
-    let ambient_m = V3::<R>::splat(material.ambient.xyz());
-    let diffuse_m = material.diffuse.xyz();
-    let specular_m = material.specular.xyz();
-    let shininess_odd = material.shininess.fract() == 0.0 && material.shininess % 2.0 == 1.0;
-    // the Blinn-Phong lobe raises cos^2 (see below)
-    let shininess = match lighting.specular {
-        Specular::BlinnPhong if !shininess_odd => Power::new(0.5 * material.shininess),
-        _ => Power::new(material.shininess),
-    };
-    let v = if lighting.local_viewer {
-        pos_eye.neg().normalize_or_zero()
-    } else {
-        V3::splat(Vec3::Z)
-    };
-
-    let mut primary = V3::<R>::splat(material.emission.xyz())
-        .add(ambient_m.mul(V3::splat(lighting.scene_ambient)));
-    let mut secondary = V3::splat(Vec3::ZERO);
+    let terms = MaterialTerms::new(material, lighting);
+    let (v, mut sums) = terms.start(pos_eye);
     for light in &lighting.lights {
+        sums = terms.light(&terms.colors(light), light, pos_eye, normal, v, sums);
+    }
+    terms.end(sums)
+}
+
+/// A light's colors times a material's: the same for every lane
+/// ([`MaterialTerms::colors`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LightColors {
+    pub ambient: Vec3,
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+}
+
+/// The running sums of the lighting equation: primary and secondary colors.
+#[derive(Clone, Copy, Debug)]
+pub struct Sums<R> {
+    pub primary: V3<R>,
+    pub secondary: V3<R>,
+}
+
+/// What the lighting equation takes from a material and the light model once for
+/// every lane and light.
+#[derive(Clone, Copy, Debug)]
+pub struct MaterialTerms<'a> {
+    material: &'a Material,
+    lighting: &'a Lighting,
+    /// An odd integral shininess (Blinn-Phong raises the cosine, not its square).
+    shininess_odd: bool,
+    shininess: Power,
+}
+
+impl<'a> MaterialTerms<'a> {
+    #[inline(always)]
+    pub fn new(material: &'a Material, lighting: &'a Lighting) -> MaterialTerms<'a> {
+        let shininess_odd = material.shininess.fract() == 0.0 && material.shininess % 2.0 == 1.0;
+        // the Blinn-Phong lobe raises cos^2 (see `light`)
+        let shininess = match lighting.specular {
+            Specular::BlinnPhong if !shininess_odd => Power::new(0.5 * material.shininess),
+            _ => Power::new(material.shininess),
+        };
+        MaterialTerms {
+            material,
+            lighting,
+            shininess_odd,
+            shininess,
+        }
+    }
+
+    /// The direction to the viewer, and the sums before any light: emission plus
+    /// the scene's ambient light on the material.
+    #[inline(always)]
+    pub fn start<R: Real>(&self, pos_eye: V3<R>) -> (V3<R>, Sums<R>) {
+        let (material, lighting) = (self.material, self.lighting);
+        let ambient_m = V3::<R>::splat(material.ambient.xyz());
+        let v = if lighting.local_viewer {
+            pos_eye.neg().normalize_or_zero()
+        } else {
+            V3::splat(Vec3::Z)
+        };
+        let primary = V3::<R>::splat(material.emission.xyz())
+            .add(ambient_m.mul(V3::splat(lighting.scene_ambient)));
+        let secondary = V3::splat(Vec3::ZERO);
+        (v, Sums { primary, secondary })
+    }
+
+    /// The material's colors times `light`'s.
+    #[inline(always)]
+    pub fn colors(&self, light: &EyeLight) -> LightColors {
+        let m = self.material;
+        LightColors {
+            ambient: m.ambient.xyz() * light.ambient,
+            diffuse: m.diffuse.xyz() * light.diffuse,
+            specular: m.specular.xyz() * light.specular,
+        }
+    }
+
+    /// The sums with `light`'s terms added, at `pos_eye` with unit `normal` and
+    /// viewer direction `v` (from [`MaterialTerms::start`]); `colors` is
+    /// [`MaterialTerms::colors`] of the light. It is [`MaterialTerms::incidence`]
+    /// then [`MaterialTerms::reflect`].
+    #[inline(always)]
+    pub fn light<R: Real>(
+        &self,
+        colors: &LightColors,
+        light: &EyeLight,
+        pos_eye: V3<R>,
+        normal: V3<R>,
+        v: V3<R>,
+        sums: Sums<R>,
+    ) -> Sums<R> {
+        let (to_light, k) = self.incidence(light, pos_eye);
+        self.reflect(colors, to_light, k, normal, v, sums)
+    }
+
+    /// The unit vector from `pos_eye` to `light` (zero at the light itself) and the
+    /// light's attenuation times its spot factor there.
+    #[inline(always)]
+    pub fn incidence<R: Real>(&self, light: &EyeLight, pos_eye: V3<R>) -> (V3<R>, R) {
+        let zero = R::splat(0.0);
         let (to_light, att) = if light.is_positional() {
             let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
             let d2 = d.dot_fused(d);
@@ -464,16 +552,36 @@ pub fn shade_lanes<R: Real>(
                 R::select(inside, f, zero)
             }
         };
-        let k = att * spot;
+        (to_light, att * spot)
+    }
+
+    /// The sums with the terms of a light of `colors` added, whose unit direction
+    /// and attenuation times spot factor are `to_light` and `k`
+    /// ([`MaterialTerms::incidence`]), for unit `normal` and viewer direction `v`.
+    #[inline(always)]
+    pub fn reflect<R: Real>(
+        &self,
+        colors: &LightColors,
+        to_light: V3<R>,
+        k: R,
+        normal: V3<R>,
+        v: V3<R>,
+        sums: Sums<R>,
+    ) -> Sums<R> {
+        let lighting = self.lighting;
+        let Sums {
+            mut primary,
+            mut secondary,
+        } = sums;
+        let zero = R::splat(0.0);
         let lit = R::not(k.eq(zero));
         if !R::any(lit) {
-            continue;
+            return sums;
         }
         let n_dot_l = normal.dot_fused(to_light);
-        // the material's colors times the light's: the same for every lane
-        let ambient = V3::<R>::splat(material.ambient.xyz() * light.ambient);
-        let diffuse = V3::<R>::splat(diffuse_m * light.diffuse);
-        let specular = V3::<R>::splat(specular_m * light.specular);
+        let ambient = V3::<R>::splat(colors.ambient);
+        let diffuse = V3::<R>::splat(colors.diffuse);
+        let specular = V3::<R>::splat(colors.specular);
         let f = match lighting.specular {
             Specular::BlinnPhong => {
                 // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for
@@ -483,11 +591,11 @@ pub fn shade_lanes<R: Real>(
                 let h_dot_h = h.dot_fused(h);
                 let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
                 let cos2 = R::select(up, n_dot_h * n_dot_h / h_dot_h, zero);
-                if shininess_odd {
+                if self.shininess_odd {
                     // an odd integral exponent: s/2 is not, so back to the cosine
-                    cos2.sqrt().pow_by(&shininess)
+                    cos2.sqrt().pow_by(&self.shininess)
                 } else {
-                    cos2.pow_by(&shininess)
+                    cos2.pow_by(&self.shininess)
                 }
             }
             Specular::Phong => {
@@ -495,7 +603,7 @@ pub fn shade_lanes<R: Real>(
                 let r = normal
                     .scale(R::splat(2.0) * to_light.dot_fused(normal))
                     .sub(to_light);
-                r.dot_fused(v).max(zero).pow_by(&shininess)
+                r.dot_fused(v).max(zero).pow_by(&self.shininess)
             }
         };
         let f = R::select(n_dot_l.gt(zero), f, zero);
@@ -511,11 +619,17 @@ pub fn shade_lanes<R: Real>(
         } else {
             primary = keep_unlit(specular.mul_add(fk, ad), primary);
         }
+        Sums { primary, secondary }
     }
-    ShadeLanes {
-        primary: primary.clamp01(),
-        secondary: secondary.clamp01(),
-        alpha: material.diffuse.w.clamp(0.0, 1.0),
+
+    /// The sums clamped, with the material's alpha.
+    #[inline(always)]
+    pub fn end<R: Real>(&self, sums: Sums<R>) -> ShadeLanes<R> {
+        ShadeLanes {
+            primary: sums.primary.clamp01(),
+            secondary: sums.secondary.clamp01(),
+            alpha: self.material.diffuse.w.clamp(0.0, 1.0),
+        }
     }
 }
 

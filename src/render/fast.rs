@@ -8,7 +8,7 @@
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
 use super::raster::{Run, Setup};
-use crate::lighting::{shade_lanes, Lighting, Material};
+use crate::lighting::{shade_lanes, Lighting, Material, MaterialTerms, Sums};
 use crate::scene::Object;
 use glam::Vec3;
 
@@ -78,22 +78,24 @@ fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::a
     )
 }
 
-/// Independent chains a Phong batch is shaded in: the lighting is one long chain of
-/// dependent operations per light (sqrt, divide, the power), so the core is kept
-/// busy by shading several register-wide groups of fragments side by side
-/// ([`crate::lanes::X2`]). Measured on the 1080p grid with four point lights, one
-/// thread: 1, 2 and 4 chains of AVX-512 took about 74, 62 and 56 ms a frame; of
-/// AVX2 about 103, 78 and 66 ms. With the power by squaring ([`crate::lanes::Power`])
-/// 2, 4 and 8 chains of AVX-512 took 33.5, 28.2 and 29.9 ms.
-pub const CHAINS: usize = 4;
-
-/// The most fragments in a batch (four chains of AVX-512's sixteen lanes).
-pub const MAX_LANES: usize = CHAINS * 16;
+/// The most Phong fragments shaded together. A batch is shaded light by light,
+/// and each light in two passes over its fragments, a register at a time: its
+/// direction and attenuation ([`MaterialTerms::incidence`]: square root,
+/// division), then its terms ([`MaterialTerms::reflect`]: division, power); the
+/// sums wait in the batch between lights. Every register's work in a pass is then
+/// independent of the one before, so the core overlaps several registers' chains
+/// by itself, with the light's constants in registers. Shading each register
+/// through every light in turn needed four registers side by side (`X2<X2<_>>`)
+/// to hide those chains, and spilled. Measured on the 1080p grid with four point
+/// lights, one thread, AVX-512: 26.3 ms a frame that way, 26.3 light by light in
+/// one pass, 24.1 in two (and 41 with two registers side by side, which spill).
+/// Width 8 (AVX2): 39.5 and 37.2.
+pub const BATCH: usize = 256;
 
 /// Room for a batch and one register of fragments past it: a row of pixels is
 /// appended a register at a time ([`Fragments::push_run`]), and what goes beyond
 /// the batch waits for the next.
-const SLOTS: usize = MAX_LANES + 16;
+const SLOTS: usize = BATCH + 16;
 
 /// A SIMD width whose instructions this CPU has been checked to run. Only
 /// [`Width::detect`] makes one, so holding one is the proof that the functions
@@ -142,9 +144,9 @@ impl Width {
         }
     }
 
-    /// The most fragments a Phong batch holds: [`CHAINS`] registers' worth.
+    /// The most fragments a Phong batch holds.
     pub fn batch(self) -> usize {
-        CHAINS * self.lanes()
+        BATCH
     }
 }
 
@@ -160,6 +162,13 @@ pub struct Fragments {
     at: [u32; SLOTS],
     pos: [[f32; SLOTS]; 3],
     normal: [[f32; SLOTS]; 3],
+    /// While shading: the direction to the viewer and the sums between lights.
+    view: [[f32; SLOTS]; 3],
+    primary: [[f32; SLOTS]; 3],
+    secondary: [[f32; SLOTS]; 3],
+    /// While shading: one light's direction and attenuation times spot factor.
+    to_light: [[f32; SLOTS]; 3],
+    k: [f32; SLOTS],
 }
 
 /// The shortest row run [`Fragments::push_run`] is used for (shorter ones go a
@@ -186,6 +195,11 @@ impl Fragments {
             at: [0; SLOTS],
             pos: [[0.0; SLOTS]; 3],
             normal: [[0.0; SLOTS]; 3],
+            view: [[0.0; SLOTS]; 3],
+            primary: [[0.0; SLOTS]; 3],
+            secondary: [[0.0; SLOTS]; 3],
+            to_light: [[0.0; SLOTS]; 3],
+            k: [0.0; SLOTS],
         }
     }
 
@@ -276,7 +290,7 @@ impl Fragments {
             // A fixed-size copy of the sixteen slots past the batch, inlined: with
             // `copy_within` the call to the C library's memmove (its AVX-512 version
             // on this machine) made the AVX2 kernel after it about 25% slower.
-            fn front<T: Copy + Default>(lane: &mut [T; SLOTS], cap: usize) {
+            fn front<T: Copy>(lane: &mut [T; SLOTS], cap: usize) {
                 let tail: [T; 16] = std::array::from_fn(|i| lane[cap + i]);
                 lane[..16].copy_from_slice(&tail);
             }
@@ -347,50 +361,96 @@ pub(crate) fn shade_rgba8<L: crate::lanes::Lanes>(
 }
 
 /// The Phong fragment shader over `L`'s lanes: normalize, negate for back-lit,
-/// [`shade_lanes`], clamp and quantize, as `fragment_color` and `to_rgba8` do one
-/// fragment at a time, for the first `len` waiting fragments. Unused lanes repeat
-/// the last fragment and are not written (when `len < L::N` nothing waits past
-/// `len`, so that overwrites nothing).
+/// the lighting equation, clamp and quantize, as `fragment_color` and `to_rgba8` do
+/// one fragment at a time, for the first `n` waiting fragments, light by light
+/// ([`BATCH`]; [`MaterialTerms`] gives the same bits as `shade_lanes`). The lanes
+/// past `n` in the last register repeat fragment `n - 1` and are not written
+/// (nothing waits past `n` unless `n` is a whole number of registers).
 #[inline(always)]
 fn shade_fragments<L: crate::lanes::Lanes>(
     f: &mut Fragments,
-    len: usize,
+    n: usize,
     object: &Object,
     lighting: &Lighting,
     color: &mut [u8],
 ) {
     use crate::lanes::V3;
-    debug_assert!(len >= 1 && len <= L::N && (len == L::N || len == f.len));
+    debug_assert!((1..=BATCH).contains(&n) && n <= f.len);
+    let end = n.div_ceil(L::N) * L::N;
     for lane in f.pos.iter_mut().chain(f.normal.iter_mut()) {
-        let last = lane[len - 1];
-        lane[len..L::N].fill(last);
+        let last = lane[n - 1];
+        lane[n..end].fill(last);
     }
-    let load = |v: &[[f32; SLOTS]; 3]| {
-        V3::new(
-            L::load_lanes(&v[0]),
-            L::load_lanes(&v[1]),
-            L::load_lanes(&v[2]),
-        )
-    };
-    let pos_eye = load(&f.pos);
-    let mut normal = load(&f.normal).normalize_or_zero();
     let material: &Material = if f.back_lit {
-        normal = normal.neg();
         &object.back_material
     } else {
         &object.material
     };
-    let s = shade_lanes::<L>(material, lighting, pos_eye, normal);
-    let mut px = [0u32; MAX_LANES];
-    shade_rgba8(&s, &mut px);
-    for (&at, px) in f.at[..len].iter().zip(px) {
-        let at = at as usize * 4;
-        color[at..at + 4].copy_from_slice(&px.to_le_bytes());
+    let terms = MaterialTerms::new(material, lighting);
+    // the secondary sums stay zero without separate specular
+    let separate = lighting.separate_specular;
+    fn load<L: crate::lanes::Lanes>(v: &[[f32; SLOTS]; 3], i: usize) -> V3<L> {
+        V3::new(
+            L::load_lanes(&v[0][i..]),
+            L::load_lanes(&v[1][i..]),
+            L::load_lanes(&v[2][i..]),
+        )
+    }
+    fn store<L: crate::lanes::Lanes>(v: &mut [[f32; SLOTS]; 3], i: usize, x: V3<L>) {
+        x.x.store_lanes(&mut v[0][i..]);
+        x.y.store_lanes(&mut v[1][i..]);
+        x.z.store_lanes(&mut v[2][i..]);
+    }
+    let sums = |f: &Fragments, i: usize| Sums {
+        primary: load::<L>(&f.primary, i),
+        secondary: if separate {
+            load::<L>(&f.secondary, i)
+        } else {
+            V3::splat(glam::Vec3::ZERO)
+        },
+    };
+    for i in (0..end).step_by(L::N) {
+        let mut normal = load::<L>(&f.normal, i).normalize_or_zero();
+        if f.back_lit {
+            normal = normal.neg();
+        }
+        let (view, sums) = terms.start(load::<L>(&f.pos, i));
+        store(&mut f.normal, i, normal);
+        store(&mut f.view, i, view);
+        store(&mut f.primary, i, sums.primary);
+        if separate {
+            store(&mut f.secondary, i, sums.secondary);
+        }
+    }
+    for light in &lighting.lights {
+        let colors = terms.colors(light);
+        // the light's direction and attenuation, then its terms: two shorter chains
+        for i in (0..end).step_by(L::N) {
+            let (to_light, k) = terms.incidence(light, load::<L>(&f.pos, i));
+            store(&mut f.to_light, i, to_light);
+            k.store_lanes(&mut f.k[i..]);
+        }
+        for i in (0..end).step_by(L::N) {
+            let (to_light, k) = (load(&f.to_light, i), L::load_lanes(&f.k[i..]));
+            let (normal, view) = (load(&f.normal, i), load(&f.view, i));
+            let s = terms.reflect(&colors, to_light, k, normal, view, sums(f, i));
+            store(&mut f.primary, i, s.primary);
+            if separate {
+                store(&mut f.secondary, i, s.secondary);
+            }
+        }
+    }
+    for i in (0..end).step_by(L::N) {
+        let mut px = [0u32; 16];
+        shade_rgba8(&terms.end(sums(f, i)), &mut px);
+        for (&at, px) in f.at[i..n.min(i + L::N)].iter().zip(px) {
+            let at = at as usize * 4;
+            color[at..at + 4].copy_from_slice(&px.to_le_bytes());
+        }
     }
 }
 
-/// [`shade_fragments`] with AVX2: one, two or four chains of eight lanes, the
-/// fewest that hold the batch (a partial batch costs no more than it needs).
+/// [`shade_fragments`] with AVX2, eight lanes a register.
 ///
 /// # Safety
 /// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
@@ -403,16 +463,10 @@ unsafe fn flush_phong_avx2(
     lighting: &Lighting,
     color: &mut [u8],
 ) {
-    use crate::lanes::{avx2::F32x8, X2};
-    match n {
-        0..=8 => shade_fragments::<F32x8>(f, n, object, lighting, color),
-        9..=16 => shade_fragments::<X2<F32x8>>(f, n, object, lighting, color),
-        _ => shade_fragments::<X2<X2<F32x8>>>(f, n, object, lighting, color),
-    }
+    shade_fragments::<crate::lanes::avx2::F32x8>(f, n, object, lighting, color)
 }
 
-/// [`shade_fragments`] with AVX-512: one, two or four chains of sixteen lanes, the
-/// fewest that hold the batch.
+/// [`shade_fragments`] with AVX-512, sixteen lanes a register.
 ///
 /// # Safety
 /// The CPU must support AVX-512F ([`crate::lanes::avx512::available`]).
@@ -425,12 +479,7 @@ unsafe fn flush_phong_avx512(
     lighting: &Lighting,
     color: &mut [u8],
 ) {
-    use crate::lanes::{avx512::F32x16, X2};
-    match n {
-        0..=16 => shade_fragments::<F32x16>(f, n, object, lighting, color),
-        17..=32 => shade_fragments::<X2<F32x16>>(f, n, object, lighting, color),
-        _ => shade_fragments::<X2<X2<F32x16>>>(f, n, object, lighting, color),
-    }
+    shade_fragments::<crate::lanes::avx512::F32x16>(f, n, object, lighting, color)
 }
 
 /// [`Fragments::push_run`] with AVX-512F, sixteen pixels at a time: coverage, depth,
