@@ -427,13 +427,15 @@ pub fn shade_lanes<R: Real>(
     terms.end(sums)
 }
 
-/// A light's colors times a material's: the same for every lane
-/// ([`MaterialTerms::colors`]).
+/// What one light's terms take from it and the material, the same for every lane
+/// ([`MaterialTerms::colors`]): the light's colors times the material's, and
+/// `1 / kc`.
 #[derive(Clone, Copy, Debug)]
 pub struct LightColors {
     pub ambient: Vec3,
     pub diffuse: Vec3,
     pub specular: Vec3,
+    pub inv_kc: f32,
 }
 
 /// The running sums of the lighting equation: primary and secondary colors.
@@ -496,6 +498,7 @@ impl<'a> MaterialTerms<'a> {
             ambient: m.ambient.xyz() * light.ambient,
             diffuse: m.diffuse.xyz() * light.diffuse,
             specular: m.specular.xyz() * light.specular,
+            inv_kc: 1.0 / light.attenuation[0],
         }
     }
 
@@ -513,14 +516,20 @@ impl<'a> MaterialTerms<'a> {
         v: V3<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
-        let (to_light, k) = self.incidence(light, pos_eye);
+        let (to_light, k) = self.incidence(colors, light, pos_eye);
         self.reflect(colors, to_light, k, normal, v, sums)
     }
 
     /// The unit vector from `pos_eye` to `light` (zero at the light itself) and the
-    /// light's attenuation times its spot factor there.
+    /// light's attenuation times its spot factor there (`colors`: as for
+    /// [`MaterialTerms::light`]).
     #[inline(always)]
-    pub fn incidence<R: Real>(&self, light: &EyeLight, pos_eye: V3<R>) -> (V3<R>, R) {
+    pub fn incidence<R: Real>(
+        &self,
+        colors: &LightColors,
+        light: &EyeLight,
+        pos_eye: V3<R>,
+    ) -> (V3<R>, R) {
         let zero = R::splat(0.0);
         let (to_light, att) = if light.is_positional() {
             let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
@@ -529,13 +538,13 @@ impl<'a> MaterialTerms<'a> {
             let far = dist.gt(zero);
             let k = light.attenuation;
             let (inv_dist, att) = if k[1] == 0.0 && k[2] == 0.0 {
-                (R::splat(1.0) / dist, R::splat(1.0 / k[0]))
+                (R::splat(1.0) / dist, R::splat(colors.inv_kc))
             } else {
                 // 1/d and 1/(kc + kl d + kq d^2) from one division:
                 // r = 1/(d q), then 1/d = r q and 1/q = r d
                 let q = R::splat(k[2]).mul_add(d2, R::splat(k[1]).mul_add(dist, R::splat(k[0])));
                 let r = R::splat(1.0) / (dist * q);
-                (r * q, R::select(far, r * dist, R::splat(1.0 / k[0])))
+                (r * q, R::select(far, r * dist, R::splat(colors.inv_kc)))
             };
             // one reciprocal, three products (as GL implementations normalize)
             let to_light = V3::select(far, d.scale(inv_dist), V3::splat(Vec3::ZERO));

@@ -426,7 +426,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
         let colors = terms.colors(light);
         // the light's direction and attenuation, then its terms: two shorter chains
         for i in (0..end).step_by(L::N) {
-            let (to_light, k) = terms.incidence(light, load::<L>(&f.pos, i));
+            let (to_light, k) = terms.incidence(&colors, light, load::<L>(&f.pos, i));
             store(&mut f.to_light, i, to_light);
             k.store_lanes(&mut f.k[i..]);
         }
