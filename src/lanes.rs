@@ -595,134 +595,6 @@ impl Lanes for avx2::F32x8 {
     }
 }
 
-/// Two lane groups side by side: each operation is done on both halves, which have
-/// no dependency on each other, so an out-of-order core runs the two chains of a
-/// latency-bound kernel at once. The bits per lane are those of `R` (and so of f32).
-#[derive(Clone, Copy, Debug)]
-pub struct X2<R>(pub R, pub R);
-
-macro_rules! x2_binop {
-    ($tr:ident, $f:ident) => {
-        impl<R: Real> $tr for X2<R> {
-            type Output = X2<R>;
-            #[inline(always)]
-            fn $f(self, o: X2<R>) -> X2<R> {
-                X2($tr::$f(self.0, o.0), $tr::$f(self.1, o.1))
-            }
-        }
-    };
-}
-x2_binop!(Add, add);
-x2_binop!(Sub, sub);
-x2_binop!(Mul, mul);
-x2_binop!(Div, div);
-
-impl<R: Real> Neg for X2<R> {
-    type Output = X2<R>;
-    #[inline(always)]
-    fn neg(self) -> X2<R> {
-        X2(-self.0, -self.1)
-    }
-}
-
-impl<R: Real> Real for X2<R> {
-    type Mask = (R::Mask, R::Mask);
-    #[inline(always)]
-    fn splat(v: f32) -> Self {
-        X2(R::splat(v), R::splat(v))
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        X2(self.0.sqrt(), self.1.sqrt())
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        X2(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        X2(self.0.max(o.0), self.1.max(o.1))
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        X2(self.0.min(o.0), self.1.min(o.1))
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> Self::Mask {
-        (self.0.gt(o.0), self.1.gt(o.1))
-    }
-    #[inline(always)]
-    fn le(self, o: Self) -> Self::Mask {
-        (self.0.le(o.0), self.1.le(o.1))
-    }
-    #[inline(always)]
-    fn eq(self, o: Self) -> Self::Mask {
-        (self.0.eq(o.0), self.1.eq(o.1))
-    }
-    #[inline(always)]
-    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask {
-        (R::and(a.0, b.0), R::and(a.1, b.1))
-    }
-    #[inline(always)]
-    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask {
-        (R::or(a.0, b.0), R::or(a.1, b.1))
-    }
-    #[inline(always)]
-    fn not(a: Self::Mask) -> Self::Mask {
-        (R::not(a.0), R::not(a.1))
-    }
-    #[inline(always)]
-    fn select(mask: Self::Mask, a: Self, b: Self) -> Self {
-        X2(R::select(mask.0, a.0, b.0), R::select(mask.1, a.1, b.1))
-    }
-    #[inline(always)]
-    fn all(mask: Self::Mask) -> bool {
-        R::all(mask.0) && R::all(mask.1)
-    }
-    #[inline(always)]
-    fn any(mask: Self::Mask) -> bool {
-        R::any(mask.0) || R::any(mask.1)
-    }
-    #[inline(always)]
-    fn round(self) -> Self {
-        X2(self.0.round(), self.1.round())
-    }
-    #[inline(always)]
-    fn exp2_int(n: Self) -> Self {
-        X2(R::exp2_int(n.0), R::exp2_int(n.1))
-    }
-    #[inline(always)]
-    fn frexp(self) -> (Self, Self) {
-        let (e0, m0) = self.0.frexp();
-        let (e1, m1) = self.1.frexp();
-        (X2(e0, e1), X2(m0, m1))
-    }
-    #[inline(always)]
-    fn is_finite(self) -> Self::Mask {
-        (self.0.is_finite(), self.1.is_finite())
-    }
-}
-
-impl<R: Lanes> Lanes for X2<R> {
-    const N: usize = 2 * R::N;
-    #[inline(always)]
-    fn load_lanes(s: &[f32]) -> Self {
-        X2(R::load_lanes(&s[..R::N]), R::load_lanes(&s[R::N..2 * R::N]))
-    }
-    #[inline(always)]
-    fn store_lanes(self, s: &mut [f32]) {
-        let (a, b) = s[..2 * R::N].split_at_mut(R::N);
-        self.0.store_lanes(a);
-        self.1.store_lanes(b);
-    }
-    #[inline(always)]
-    fn pack_rgba8(r: Self, g: Self, b: Self, a: Self, out: &mut [u32]) {
-        let (lo, hi) = out[..2 * R::N].split_at_mut(R::N);
-        R::pack_rgba8(r.0, g.0, b.0, a.0, lo);
-        R::pack_rgba8(r.1, g.1, b.1, a.1, hi);
-    }
-}
-
 #[cfg(target_arch = "x86_64")]
 pub mod avx512 {
     //! Sixteen f32 lanes in an AVX-512 register, with `__mmask16` masks. It uses
@@ -1134,18 +1006,6 @@ mod tests {
         let (xs, es) = special_inputs(8 * 4000);
         // SAFETY: AVX2 was detected above.
         compare_lanes::<F32x8>(&xs, &es, |x, e| unsafe { run(x, e) });
-        #[target_feature(enable = "avx2,fma")]
-        fn run_x2(xs: &[f32], es: &[f32]) -> Vec<f32> {
-            type L = X2<F32x8>;
-            let r = every_operation(L::load_lanes(xs), L::load_lanes(es));
-            let mut out = vec![0.0; r.len() * 16];
-            for (v, o) in r.iter().zip(out.chunks_exact_mut(16)) {
-                v.store_lanes(o);
-            }
-            out
-        }
-        // SAFETY: AVX2 was detected above.
-        compare_lanes::<X2<F32x8>>(&xs, &es, |x, e| unsafe { run_x2(x, e) });
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -1168,19 +1028,6 @@ mod tests {
         let (xs, es) = special_inputs(16 * 4000);
         // SAFETY: AVX-512F was detected above.
         compare_lanes::<F32x16>(&xs, &es, |x, e| unsafe { run(x, e) });
-        // and four chains side by side, as the Phong batches run
-        #[target_feature(enable = "avx512f")]
-        fn run_x4(xs: &[f32], es: &[f32]) -> Vec<f32> {
-            type L = X2<X2<F32x16>>;
-            let r = every_operation(L::load_lanes(xs), L::load_lanes(es));
-            let mut out = vec![0.0; r.len() * 64];
-            for (v, o) in r.iter().zip(out.chunks_exact_mut(64)) {
-                v.store_lanes(o);
-            }
-            out
-        }
-        // SAFETY: AVX-512F was detected above.
-        compare_lanes::<X2<X2<F32x16>>>(&xs, &es, |x, e| unsafe { run_x4(x, e) });
 
         // the masks' all/any and the RGBA packing
         #[target_feature(enable = "avx512f")]

@@ -1,7 +1,8 @@
-//! The SIMD fragment stage: per-pixel Phong shading up to 64 fragments at a time
-//! with AVX-512 (four chains of 16 lanes) or 32 with AVX2 (four of 8), through the
-//! same [`crate::lighting::shade_lanes`] code as the scalar reference, so the bytes
-//! are the same (tests say so); and Gouraud's vertex lighting and fragments with AVX2.
+//! The SIMD fragment stage: per-pixel Phong shading of batches of up to 256
+//! fragments, light by light, 16 lanes a register with AVX-512 or 8 with AVX2,
+//! through the same [`crate::lighting::MaterialTerms`] code as the scalar reference
+//! ([`crate::lighting::shade_lanes`]), so the bytes are the same (tests say so); and
+//! Gouraud's vertex lighting and fragments with AVX2.
 //!
 //! Phong fragments are gathered across triangles ([`Fragments`]): their eye-space
 //! position and normal are interpolated when they are pushed, in the scalar
