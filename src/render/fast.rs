@@ -559,15 +559,11 @@ unsafe fn push_run_avx512(
             for k in 0..3 {
                 w[s.order[k] as usize] = _mm512_mul_ps(p[k], inv_sum);
             }
-            // a * w0 + b * w1 + c * w2, per component
+            // a w0 + b w1 + c w2 per component, as `raster::interpolate`
             let interp = |c: &[Vec3; 3], i: usize| {
-                _mm512_add_ps(
-                    _mm512_add_ps(
-                        _mm512_mul_ps(ps(c[0][i]), w[0]),
-                        _mm512_mul_ps(ps(c[1][i]), w[1]),
-                    ),
-                    _mm512_mul_ps(ps(c[2][i]), w[2]),
-                )
+                let first = _mm512_mul_ps(ps(c[0][i]), w[0]);
+                let two = _mm512_fmadd_ps(ps(c[1][i]), w[1], first);
+                _mm512_fmadd_ps(ps(c[2][i]), w[2], two)
             };
             let k = f.len;
             // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
@@ -689,13 +685,9 @@ unsafe fn push_run_avx2(
                 w[s.order[k] as usize] = _mm256_mul_ps(p[k], inv_sum);
             }
             let interp = |c: &[Vec3; 3], i: usize| {
-                _mm256_add_ps(
-                    _mm256_add_ps(
-                        _mm256_mul_ps(ps(c[0][i]), w[0]),
-                        _mm256_mul_ps(ps(c[1][i]), w[1]),
-                    ),
-                    _mm256_mul_ps(ps(c[2][i]), w[2]),
-                )
+                let first = _mm256_mul_ps(ps(c[0][i]), w[0]);
+                let two = _mm256_fmadd_ps(ps(c[1][i]), w[1], first);
+                _mm256_fmadd_ps(ps(c[2][i]), w[2], two)
             };
             let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[bits] as i64));
             let k = f.len;

@@ -1723,8 +1723,8 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 raster::scan_run(&tri.setup, t.inv_area, run, test, |f| {
                     // interpolated as `fragment_color` does (normalized in the batch)
                     let w = &f.weights;
-                    let pos_eye = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
-                    let normal = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
+                    let pos_eye = raster::interpolate(p, w);
+                    let normal = raster::interpolate(n, w);
                     let at = color_row + f.x as usize;
                     batch.push(at, pos_eye, normal, object, lighting, color);
                     shaded += 1;
@@ -1900,10 +1900,8 @@ fn fragment_color(
         }
         Shading::Phong => {
             let interp = |at: usize| {
-                let a = Vec3::from_slice(&vary[0][at..at + 3]);
-                let b = Vec3::from_slice(&vary[1][at..at + 3]);
-                let c = Vec3::from_slice(&vary[2][at..at + 3]);
-                a * wt[0] + b * wt[1] + c * wt[2]
+                let c = [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
+                raster::interpolate(&c, wt)
             };
             let pos_eye = interp(POS_EYE);
             let mut normal = interp(NORMAL_EYE).normalize_or_zero();

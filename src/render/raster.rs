@@ -299,6 +299,15 @@ pub fn perspective_weights(s: &Setup, b: [f32; 3]) -> [f32; 3] {
     weights
 }
 
+/// A vertex quantity of the triangle's vertices 0, 1, 2 (`c`) at the perspective
+/// weights `w`: `c0 w0 + c1 w1 + c2 w2` per component, as the first product and two
+/// fused multiply-adds onto it (the order the SIMD rows use, so the bits are theirs).
+#[inline(always)]
+pub fn interpolate(c: &[glam::Vec3; 3], w: &[f32; 3]) -> glam::Vec3 {
+    let f = |i: usize| c[2][i].mul_add(w[2], c[1][i].mul_add(w[1], c[0][i] * w[0]));
+    glam::Vec3::new(f(0), f(1), f(2))
+}
+
 /// The covered pixels of one run through the depth test `test` and, where it
 /// passes, with their weights, to `frag` ([`scan_tested`] for one row).
 #[inline(always)]
@@ -530,6 +539,31 @@ mod tests {
                 }
             }
             assert_eq!(got, want, "trial {trial}");
+        }
+    }
+
+    #[test]
+    fn interpolate_is_exact_at_the_corners_and_within_rounding_between() {
+        use glam::Vec3;
+        let c = [
+            Vec3::new(1.5, -2.0, 0.25),
+            Vec3::new(-3.0, 4.0, 8.0),
+            Vec3::new(0.1, 0.2, -0.3),
+        ];
+        for (k, corner) in c.iter().enumerate() {
+            let mut w = [0.0; 3];
+            w[k] = 1.0;
+            assert_eq!(interpolate(&c, &w), *corner);
+        }
+        let mut rng = crate::test_rng::XorShift64(7);
+        for _ in 0..1000 {
+            let (a, b) = (rng.unit(), rng.unit());
+            let w = [a * (1.0 - b), (1.0 - a) * (1.0 - b), b];
+            let got = interpolate(&c, &w);
+            for i in 0..3 {
+                let exact: f64 = (0..3).map(|v| c[v][i] as f64 * w[v] as f64).sum();
+                assert!((got[i] as f64 - exact).abs() <= 4e-7 * 8.0, "{got} {exact}");
+            }
         }
     }
 
