@@ -320,10 +320,14 @@ pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
 pub(crate) unsafe fn quantize_depth_16(z: __m512) -> __m512i {
     let c = _mm512_min_ps(_mm512_max_ps(z, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
     let v = _mm512_mul_ps(c, _mm512_set1_ps(DEPTH_MAX as f32));
-    let t = _mm512_cvttps_epi32(v);
-    let frac = _mm512_sub_ps(v, _mm512_cvtepi32_ps(t));
-    let up = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(frac, _mm512_set1_ps(0.5));
-    let q = _mm512_mask_add_epi32(t, up, t, _mm512_set1_epi32(1));
+    // floor(v + 1/2) for v >= 0: the sum rounded down is exact or the floor of the
+    // exact sum (where it is not exact, v >= 2^23 is an integer and v + 1/2 lies
+    // between v and v + 1), and the conversion truncates
+    let up = _mm512_add_round_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(
+        v,
+        _mm512_set1_ps(0.5),
+    );
+    let q = _mm512_cvttps_epi32(up);
     _mm512_add_epi32(q, _mm512_set1_epi32(super::raster::DEPTH_BASE as i32))
 }
 
@@ -390,6 +394,89 @@ pub(crate) mod tests {
     /// Random small and not so small triangles, everywhere in a band and across its
     /// edges (the right column, the first and last rows), over random depths: the
     /// same depth, colors and count as the scalar path, or `None` and nothing touched.
+    /// The eight- and sixteen-lane depth quantizers give `raster::quantize_depth`'s
+    /// values: exact halves below 2^23 (rounded up), the odd integers from 2^23 up
+    /// (where `v + 1/2` is not a float), both ends, outside [0, 1], NaN and random
+    /// depths.
+    #[test]
+    fn the_lane_quantizers_are_the_scalar_one() {
+        if !crate::lanes::avx2::available() {
+            eprintln!("no AVX2 and FMA on this CPU: the lane quantizers were not checked");
+            return;
+        }
+        let max = DEPTH_MAX as f32;
+        let mut zs: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 2.0, f32::NAN, f32::INFINITY, 1e-30];
+        for q in [
+            0u32,
+            1,
+            2,
+            1000,
+            (1 << 22) - 1,
+            1 << 22,
+            (1 << 23) - 1,
+            1 << 23,
+            (1 << 23) + 1,
+        ] {
+            // depths whose product with DEPTH_MAX lands on or next to q + 1/2
+            let z = (q as f32 + 0.5) / max;
+            zs.extend([
+                z,
+                f32::from_bits(z.to_bits() + 1),
+                f32::from_bits(z.to_bits() - 1),
+            ]);
+        }
+        for k in 0..4000u32 {
+            // the top of the range, where the product is an integer or a half
+            zs.push(1.0 - k as f32 * f32::EPSILON / 2.0);
+        }
+        let mut rng = crate::test_rng::XorShift64(3);
+        zs.extend((0..4000).map(|_| rng.unit()));
+        while zs.len() % 16 != 0 {
+            zs.push(0.5);
+        }
+        #[target_feature(enable = "avx2,fma")]
+        fn eight(z: &[f32]) -> [u32; 8] {
+            let mut out = [0u32; 8];
+            // SAFETY: eight floats in and out; AVX2 checked by the caller.
+            unsafe {
+                let q = super::quantize_depth(_mm256_loadu_ps(z.as_ptr()));
+                _mm256_storeu_si256(out.as_mut_ptr().cast(), q);
+            }
+            out
+        }
+        #[target_feature(enable = "avx512f")]
+        fn sixteen(z: &[f32]) -> [u32; 16] {
+            let mut out = [0u32; 16];
+            // SAFETY: sixteen floats in and out; AVX-512F checked by the caller.
+            unsafe {
+                let q = quantize_depth_16(_mm512_loadu_ps(z.as_ptr()));
+                _mm512_storeu_si512(out.as_mut_ptr().cast(), q);
+            }
+            out
+        }
+        let wide = crate::lanes::avx512::available();
+        for z in zs.chunks_exact(16) {
+            let want: Vec<u32> = z
+                .iter()
+                .map(|&z| crate::render::raster::quantize_depth(z))
+                .collect();
+            // SAFETY: AVX2 and FMA checked above.
+            let got8: Vec<u32> = z
+                .chunks_exact(8)
+                .flat_map(|z| unsafe { eight(z) })
+                .collect();
+            assert_eq!(got8, want, "eight lanes, depths {z:?}");
+            if wide {
+                // SAFETY: AVX-512F checked.
+                assert_eq!(
+                    unsafe { sixteen(z) }.to_vec(),
+                    want,
+                    "sixteen lanes, depths {z:?}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn small_triangles_give_the_scalar_bytes() {
         if !crate::lanes::avx2::available() {
