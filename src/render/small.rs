@@ -431,7 +431,7 @@ pub(crate) mod tests {
         }
         let mut rng = crate::test_rng::XorShift64(3);
         zs.extend((0..4000).map(|_| rng.unit()));
-        while zs.len() % 16 != 0 {
+        while !zs.len().is_multiple_of(16) {
             zs.push(0.5);
         }
         #[target_feature(enable = "avx2,fma")]
