@@ -422,16 +422,16 @@ pub fn shade_lanes<R: Real>(
     let terms = MaterialTerms::new(material, lighting);
     let (v, mut sums) = terms.start(pos_eye);
     for light in &lighting.lights {
-        sums = terms.light(&terms.colors(light), light, pos_eye, normal, v, sums);
+        sums = terms.light(&terms.light_terms(light), light, pos_eye, normal, v, sums);
     }
     terms.end(sums)
 }
 
 /// What one light's terms take from it and the material, the same for every lane
-/// ([`MaterialTerms::colors`]): the light's colors times the material's, and
+/// ([`MaterialTerms::light_terms`]): the light's colors times the material's, and
 /// `1 / kc`.
 #[derive(Clone, Copy, Debug)]
-pub struct LightColors {
+pub struct LightTerms {
     pub ambient: Vec3,
     pub diffuse: Vec3,
     pub specular: Vec3,
@@ -460,7 +460,7 @@ impl<'a> MaterialTerms<'a> {
     #[inline(always)]
     pub fn new(material: &'a Material, lighting: &'a Lighting) -> MaterialTerms<'a> {
         let shininess_odd = material.shininess.fract() == 0.0 && material.shininess % 2.0 == 1.0;
-        // the Blinn-Phong lobe raises cos^2 (see `light`)
+        // the Blinn-Phong lobe raises cos^2 (see `reflect`)
         let shininess = match lighting.specular {
             Specular::BlinnPhong if !shininess_odd => Power::new(0.5 * material.shininess),
             _ => Power::new(material.shininess),
@@ -490,11 +490,11 @@ impl<'a> MaterialTerms<'a> {
         (v, Sums { primary, secondary })
     }
 
-    /// The material's colors times `light`'s.
+    /// What `light`'s terms take from it and the material.
     #[inline(always)]
-    pub fn colors(&self, light: &EyeLight) -> LightColors {
+    pub fn light_terms(&self, light: &EyeLight) -> LightTerms {
         let m = self.material;
-        LightColors {
+        LightTerms {
             ambient: m.ambient.xyz() * light.ambient,
             diffuse: m.diffuse.xyz() * light.diffuse,
             specular: m.specular.xyz() * light.specular,
@@ -503,30 +503,30 @@ impl<'a> MaterialTerms<'a> {
     }
 
     /// The sums with `light`'s terms added, at `pos_eye` with unit `normal` and
-    /// viewer direction `v` (from [`MaterialTerms::start`]); `colors` is
-    /// [`MaterialTerms::colors`] of the light. It is [`MaterialTerms::incidence`]
+    /// viewer direction `v` (from [`MaterialTerms::start`]); `light_terms` is
+    /// [`MaterialTerms::light_terms`] of the light. It is [`MaterialTerms::incidence`]
     /// then [`MaterialTerms::reflect`].
     #[inline(always)]
     pub fn light<R: Real>(
         &self,
-        colors: &LightColors,
+        light_terms: &LightTerms,
         light: &EyeLight,
         pos_eye: V3<R>,
         normal: V3<R>,
         v: V3<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
-        let (to_light, k) = self.incidence(colors, light, pos_eye);
-        self.reflect(colors, to_light, k, normal, v, sums)
+        let (to_light, k) = self.incidence(light_terms, light, pos_eye);
+        self.reflect(light_terms, to_light, k, normal, v, sums)
     }
 
     /// The unit vector from `pos_eye` to `light` (zero at the light itself) and the
-    /// light's attenuation times its spot factor there (`colors`: as for
+    /// light's attenuation times its spot factor there (`light_terms`: as for
     /// [`MaterialTerms::light`]).
     #[inline(always)]
     pub fn incidence<R: Real>(
         &self,
-        colors: &LightColors,
+        light_terms: &LightTerms,
         light: &EyeLight,
         pos_eye: V3<R>,
     ) -> (V3<R>, R) {
@@ -538,13 +538,16 @@ impl<'a> MaterialTerms<'a> {
             let far = dist.gt(zero);
             let k = light.attenuation;
             let (inv_dist, att) = if k[1] == 0.0 && k[2] == 0.0 {
-                (R::splat(1.0) / dist, R::splat(colors.inv_kc))
+                (R::splat(1.0) / dist, R::splat(light_terms.inv_kc))
             } else {
                 // 1/d and 1/(kc + kl d + kq d^2) from one division:
                 // r = 1/(d q), then 1/d = r q and 1/q = r d
                 let q = R::splat(k[2]).mul_add(d2, R::splat(k[1]).mul_add(dist, R::splat(k[0])));
                 let r = R::splat(1.0) / (dist * q);
-                (r * q, R::select(far, r * dist, R::splat(colors.inv_kc)))
+                (
+                    r * q,
+                    R::select(far, r * dist, R::splat(light_terms.inv_kc)),
+                )
             };
             // one reciprocal, three products (as GL implementations normalize)
             let to_light = V3::select(far, d.scale(inv_dist), V3::splat(Vec3::ZERO));
@@ -564,13 +567,13 @@ impl<'a> MaterialTerms<'a> {
         (to_light, att * spot)
     }
 
-    /// The sums with the terms of a light of `colors` added, whose unit direction
+    /// The sums with the terms of a light (`light_terms`) added, whose unit direction
     /// and attenuation times spot factor are `to_light` and `k`
     /// ([`MaterialTerms::incidence`]), for unit `normal` and viewer direction `v`.
     #[inline(always)]
     pub fn reflect<R: Real>(
         &self,
-        colors: &LightColors,
+        light_terms: &LightTerms,
         to_light: V3<R>,
         k: R,
         normal: V3<R>,
@@ -588,9 +591,9 @@ impl<'a> MaterialTerms<'a> {
             return sums;
         }
         let n_dot_l = normal.dot_fused(to_light);
-        let ambient = V3::<R>::splat(colors.ambient);
-        let diffuse = V3::<R>::splat(colors.diffuse);
-        let specular = V3::<R>::splat(colors.specular);
+        let ambient = V3::<R>::splat(light_terms.ambient);
+        let diffuse = V3::<R>::splat(light_terms.diffuse);
+        let specular = V3::<R>::splat(light_terms.specular);
         let f = match lighting.specular {
             Specular::BlinnPhong => {
                 // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for

@@ -390,6 +390,9 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     let terms = MaterialTerms::new(material, lighting);
     // the secondary sums stay zero without separate specular
     let separate = lighting.separate_specular;
+    // (functions, not closures, marked to be inlined: a closure or a function left
+    // out of line is not compiled for the caller's target features)
+    #[inline(always)]
     fn load<L: crate::lanes::Lanes>(v: &[[f32; SLOTS]; 3], i: usize) -> V3<L> {
         V3::new(
             L::load_lanes(&v[0][i..]),
@@ -397,19 +400,23 @@ fn shade_fragments<L: crate::lanes::Lanes>(
             L::load_lanes(&v[2][i..]),
         )
     }
+    #[inline(always)]
     fn store<L: crate::lanes::Lanes>(v: &mut [[f32; SLOTS]; 3], i: usize, x: V3<L>) {
         x.x.store_lanes(&mut v[0][i..]);
         x.y.store_lanes(&mut v[1][i..]);
         x.z.store_lanes(&mut v[2][i..]);
     }
-    let sums = |f: &Fragments, i: usize| Sums {
-        primary: load::<L>(&f.primary, i),
-        secondary: if separate {
-            load::<L>(&f.secondary, i)
-        } else {
-            V3::splat(glam::Vec3::ZERO)
-        },
-    };
+    #[inline(always)]
+    fn sums<L: crate::lanes::Lanes>(f: &Fragments, i: usize, separate: bool) -> Sums<L> {
+        Sums {
+            primary: load::<L>(&f.primary, i),
+            secondary: if separate {
+                load::<L>(&f.secondary, i)
+            } else {
+                V3::splat(glam::Vec3::ZERO)
+            },
+        }
+    }
     for i in (0..end).step_by(L::N) {
         let mut normal = load::<L>(&f.normal, i).normalize_or_zero();
         if f.back_lit {
@@ -424,17 +431,24 @@ fn shade_fragments<L: crate::lanes::Lanes>(
         }
     }
     for light in &lighting.lights {
-        let colors = terms.colors(light);
+        let light_terms = terms.light_terms(light);
         // the light's direction and attenuation, then its terms: two shorter chains
         for i in (0..end).step_by(L::N) {
-            let (to_light, k) = terms.incidence(&colors, light, load::<L>(&f.pos, i));
+            let (to_light, k) = terms.incidence(&light_terms, light, load::<L>(&f.pos, i));
             store(&mut f.to_light, i, to_light);
             k.store_lanes(&mut f.k[i..]);
         }
         for i in (0..end).step_by(L::N) {
             let (to_light, k) = (load(&f.to_light, i), L::load_lanes(&f.k[i..]));
             let (normal, view) = (load(&f.normal, i), load(&f.view, i));
-            let s = terms.reflect(&colors, to_light, k, normal, view, sums(f, i));
+            let s = terms.reflect(
+                &light_terms,
+                to_light,
+                k,
+                normal,
+                view,
+                sums(f, i, separate),
+            );
             store(&mut f.primary, i, s.primary);
             if separate {
                 store(&mut f.secondary, i, s.secondary);
@@ -443,7 +457,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     }
     for i in (0..end).step_by(L::N) {
         let mut px = [0u32; 16];
-        shade_rgba8(&terms.end(sums(f, i)), &mut px);
+        shade_rgba8(&terms.end(sums::<L>(f, i, separate)), &mut px);
         for (&at, px) in f.at[i..n.min(i + L::N)].iter().zip(px) {
             let at = at as usize * 4;
             color[at..at + 4].copy_from_slice(&px.to_le_bytes());
