@@ -934,12 +934,31 @@ mod tests {
                 ..Light::point(Vec3::ZERO, Vec3::new(0.9, 0.7, 0.5))
             })
             .collect();
-        let model = LightModel {
-            local_viewer: true,
-            two_side: true,
-            ..LightModel::default()
-        };
-        let lighting = Lighting::new(&model, &lights, &glam::Mat4::IDENTITY, Specular::BlinnPhong);
+        // the batch shader's kinds of light, specular models and sums: the three
+        // lights above under Blinn-Phong and a local viewer; none; two of them (a
+        // constant attenuation on one) under Phong's model, an infinite viewer and
+        // separate specular
+        let mut constant = lights[1];
+        constant.attenuation = [0.7, 0.0, 0.0];
+        let models = [
+            (lights.clone(), true, false, Specular::BlinnPhong),
+            (Vec::new(), true, false, Specular::BlinnPhong),
+            (vec![lights[2], constant], false, true, Specular::Phong),
+        ];
+        for (lights, local_viewer, separate_specular, specular) in models {
+            let model = LightModel {
+                local_viewer,
+                two_side: true,
+                separate_specular,
+                ..LightModel::default()
+            };
+            let lighting = Lighting::new(&model, &lights, &glam::Mat4::IDENTITY, specular);
+            check_batches(&lighting, &mut v3);
+        }
+    }
+
+    /// [`every_batch_length_gives_the_scalar_bytes`] under one lighting.
+    fn check_batches(lighting: &Lighting, v3: &mut impl FnMut(f32) -> Vec3) {
         let material = Material {
             specular: Vec4::new(0.8, 0.6, 0.4, 1.0),
             shininess: 37.0,
@@ -970,23 +989,23 @@ mod tests {
                         .collect();
                     let mut color = vec![0u8; 4 * len];
                     let mut batch = Fragments::new(width);
-                    batch.set_back_lit(back_lit, &object, &lighting, &mut color);
+                    batch.set_back_lit(back_lit, &object, lighting, &mut color);
                     for (k, &(p, n)) in frags.iter().enumerate() {
-                        batch.push(k, p, n, &object, &lighting, &mut color);
+                        batch.push(k, p, n, &object, lighting, &mut color);
                     }
-                    batch.flush(&object, &lighting, &mut color);
+                    batch.flush(&object, lighting, &mut color);
                     for (k, &(p, n)) in frags.iter().enumerate() {
                         let n = n.normalize_or_zero();
                         let s = if back_lit {
-                            shade(&object.back_material, &lighting, p, -n)
+                            shade(&object.back_material, lighting, p, -n)
                         } else {
-                            shade(&object.material, &lighting, p, n)
+                            shade(&object.material, lighting, p, n)
                         };
                         let want = super::super::to_rgba8(s.color());
                         assert_eq!(
                             color[4 * k..4 * k + 4],
                             want,
-                            "{width:?}, {len} fragments, back {back_lit}, fragment {k}"
+                            "{width:?}, {len} fragments, back {back_lit}, fragment {k}, {lighting:?}"
                         );
                     }
                 }
