@@ -86,7 +86,8 @@ fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::a
 /// sums wait in the batch between lights. Every register's work in a pass is then
 /// independent of the one before, so the core overlaps several registers' chains
 /// by itself, with the light's constants in registers. Shading each register
-/// through every light in turn needed four registers side by side (`X2<X2<_>>`)
+/// through every light in turn needed four registers side by side (the lane type
+/// `X2<X2<_>>`, since removed)
 /// to hide those chains, and spilled. Measured on the 1080p grid with four point
 /// lights, one thread, AVX-512: 26.3 ms a frame that way, 26.3 light by light in
 /// one pass, 24.1 in two (and 41 with two registers side by side, which spill).
