@@ -95,7 +95,7 @@ fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::a
 pub const BATCH: usize = 256;
 
 /// Room for a batch and one register of fragments past it: a row of pixels is
-/// appended a register at a time ([`Fragments::push_run`]), and what goes beyond
+/// appended a register at a time ([`Fragments::push_triangle`]), and what goes beyond
 /// the batch waits for the next.
 const SLOTS: usize = BATCH + 16;
 
@@ -173,11 +173,11 @@ pub struct Fragments {
     k: [f32; SLOTS],
 }
 
-/// The shortest row run [`Fragments::push_run`] is used for (shorter ones go a
+/// The shortest row run [`Fragments::push_triangle`] scans a register at a time (shorter ones go a
 /// pixel at a time).
 pub const MIN_SIMD_RUN: u32 = 2;
 
-/// What [`Fragments::push_run`] needs of a Phong triangle.
+/// What [`Fragments::push_triangle`] needs of a Phong triangle.
 pub struct PhongTriangle<'a> {
     pub setup: &'a Setup,
     /// [`super::raster::inv_area`] of the setup.
@@ -186,6 +186,39 @@ pub struct PhongTriangle<'a> {
     /// own order, which the fragments' weights follow).
     pub pos: [Vec3; 3],
     pub normal: [Vec3; 3],
+}
+
+/// The band of the frame a triangle's fragments go to ([`Fragments::push_triangle`]):
+/// `rows` rows of `width` pixels from GL row `y0` up, depth in GL order (row `y0`
+/// first), and color rows in image order (GL row `y0 + rows - 1` first).
+pub struct PhongBand<'a> {
+    pub depth: &'a mut [u32],
+    pub width: usize,
+    pub y0: u32,
+    pub rows: u32,
+}
+
+impl PhongBand<'_> {
+    /// The color buffer index (in pixels) of GL row `y`'s x = 0.
+    #[inline(always)]
+    fn color_row(&self, y: u32) -> usize {
+        (self.y0 + self.rows - 1 - y) as usize * self.width
+    }
+}
+
+/// Where a register at a time may scan `run`: at least [`MIN_SIMD_RUN`] long, with
+/// every edge value along it in i32, inside its depth row (`depth_len` long), and
+/// with every color index below 2^32.
+#[inline(always)]
+fn simd_run(run: &Run, depth_len: usize, color_row: usize) -> bool {
+    // the edge functions are linear along the row: both ends in range means
+    // every pixel of it is
+    let last = (run.hi - 1 - run.lo) as i64;
+    let fits = |v: i64| (i32::MIN as i64..=i32::MAX as i64).contains(&v);
+    run.hi - run.lo >= MIN_SIMD_RUN
+        && (0..3).all(|k| fits(run.e[k]) && fits(run.e[k] + last * run.step_x[k]))
+        && run.hi as usize <= depth_len
+        && color_row + (run.hi as usize) <= u32::MAX as usize
 }
 
 impl Fragments {
@@ -234,15 +267,43 @@ impl Fragments {
         }
     }
 
-    /// The fragments of a row run of `t` ([`super::raster::scan_run`]'s, with the depth
-    /// test against `depth_row`, the row's depth buffer indexed by x), a register of
-    /// pixels at a time; `color_row` is the color buffer index (in pixels) of the
-    /// row's x = 0. Flushes as batches fill. Returns how many fragments passed, or
-    /// `None` (having done nothing) where the run's edge values do not all fit in
-    /// i32: the caller scans it one pixel at a time then.
+    /// The fragments of `t` inside `rect` ([`super::raster::scan_runs`]'s, with the
+    /// depth test against `band`), a register of pixels at a time where a row's run
+    /// is long enough (and its edge values fit in i32), else one pixel at a time.
+    /// Flushes as batches fill. Returns how many fragments passed.
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    pub fn push_run(
+    pub fn push_triangle(
+        &mut self,
+        t: &PhongTriangle,
+        rect: [u32; 4],
+        band: &mut PhongBand,
+        object: &Object,
+        lighting: &Lighting,
+        color: &mut [u8],
+    ) -> u64 {
+        match self.width.0 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2.
+            Isa::Avx2 => unsafe {
+                push_triangle_avx2(self, t, rect, band, object, lighting, color)
+            },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F.
+            Isa::Avx512 => unsafe {
+                push_triangle_avx512(self, t, rect, band, object, lighting, color)
+            },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("no SIMD width is detected off x86-64"),
+        }
+    }
+
+    /// The fragments of row run `run` of `t` one pixel at a time
+    /// ([`super::raster::scan_run`], with the depth test against `depth_row`, the
+    /// row's depth buffer indexed by x); `color_row` is the color buffer index (in
+    /// pixels) of the row's x = 0. Returns how many passed.
+    #[allow(clippy::too_many_arguments)]
+    fn push_pixels(
         &mut self,
         t: &PhongTriangle,
         run: &Run,
@@ -251,35 +312,33 @@ impl Fragments {
         object: &Object,
         lighting: &Lighting,
         color: &mut [u8],
-    ) -> Option<u64> {
-        // the edge functions are linear along the row: both ends in range means
-        // every pixel of it is
-        let last = (run.hi - 1 - run.lo) as i64;
-        let fits = |v: i64| (i32::MIN as i64..=i32::MAX as i64).contains(&v);
-        let ok = (0..3).all(|k| fits(run.e[k]) && fits(run.e[k] + last * run.step_x[k]));
-        if !ok
-            || run.hi as usize > depth_row.len()
-            || color_row + (run.hi as usize) > u32::MAX as usize
-        {
-            return None;
-        }
-        let passed = match self.width.0 {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2; the run
-            // lies in `depth_row` (checked above).
-            Isa::Avx2 => unsafe {
-                push_run_avx2(self, t, run, depth_row, color_row, object, lighting, color)
-            },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F; the
-            // run lies in `depth_row` (checked above).
-            Isa::Avx512 => unsafe {
-                push_run_avx512(self, t, run, depth_row, color_row, object, lighting, color)
-            },
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => unreachable!("no SIMD width is detected off x86-64"),
+    ) -> u64 {
+        let (p, n) = (&t.pos, &t.normal);
+        let test = |x: u32, _: u32, z: u32| {
+            let d = &mut depth_row[x as usize];
+            let pass = z < *d;
+            if pass {
+                *d = z;
+            }
+            pass
         };
-        Some(passed)
+        let mut passed = 0;
+        super::raster::scan_run(t.setup, t.inv_area, run, test, |f| {
+            // interpolated as `fragment_color` does (normalized in the batch)
+            let w = &f.weights;
+            let pos_eye = super::raster::interpolate(p, w);
+            let normal = super::raster::interpolate(n, w);
+            self.push(
+                color_row + f.x as usize,
+                pos_eye,
+                normal,
+                object,
+                lighting,
+                color,
+            );
+            passed += 1;
+        });
+        passed
     }
 
     /// After appending a register of fragments: shades a full batch, and moves what
@@ -498,113 +557,134 @@ unsafe fn flush_phong_avx512(
     shade_fragments::<crate::lanes::avx512::F32x16>(f, n, object, lighting, color)
 }
 
-/// [`Fragments::push_run`] with AVX-512F, sixteen pixels at a time: coverage, depth,
-/// the depth test and the perspective weights as [`super::raster::scan_run`] computes them
-/// (the same IEEE operations lane by lane; edge values in i32, which the caller
-/// checked they fit), the position and normal interpolated as `fragment_color`
-/// does, and the passing lanes packed onto the batch in pixel order.
+/// [`Fragments::push_triangle`] with AVX-512F, sixteen pixels at a time: coverage,
+/// depth, the depth test and the perspective weights as [`super::raster::scan_run`]
+/// computes them (the same IEEE operations lane by lane; edge values in i32, which
+/// [`simd_run`] checks), the position and normal interpolated as `fragment_color`
+/// does, and the passing lanes packed onto the batch in pixel order. The
+/// triangle's constants are set up once for all its rows.
 ///
 /// # Safety
-/// The CPU must support AVX-512F; `run.hi <= depth_row.len()`.
+/// The CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn push_run_avx512(
+unsafe fn push_triangle_avx512(
     f: &mut Fragments,
     t: &PhongTriangle,
-    run: &Run,
-    depth_row: &mut [u32],
-    color_row: usize,
+    rect: [u32; 4],
+    band: &mut PhongBand,
     object: &Object,
     lighting: &Lighting,
     color: &mut [u8],
 ) -> u64 {
     use std::arch::x86_64::*;
     let s = t.setup;
-    let n = (run.hi - run.lo) as usize;
     let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     let ps = _mm512_set1_ps;
-    // covered where e + bias >= 0, that is e >= -bias
-    let threshold = run.bias.map(|b| _mm512_set1_epi32((-b) as i32));
-    // i32 arithmetic wraps, so e0 + k * step is right wherever the value fits
-    let step = run.step_x.map(|v| _mm512_set1_epi32(v as i32));
+    let (inv_area, z, inv_w) = (ps(t.inv_area), s.z.map(|v| ps(v)), s.inv_w.map(|v| ps(v)));
+    // the corners' values by component, then vertex
+    let corners = |c: &[Vec3; 3]| -> [[__m512; 3]; 3] {
+        std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
+    };
+    let (pos, normal) = (corners(&t.pos), corners(&t.normal));
+    // the edges' bias and step along a row are the triangle's: from its first run
+    let mut edges: Option<([__m512i; 3], [__m512i; 3])> = None;
     let mut passed = 0;
-    let mut x0 = 0;
-    while x0 < n {
-        let valid: __mmask16 = if n - x0 >= 16 {
-            0xffff
-        } else {
-            ((1u32 << (n - x0)) - 1) as u16
-        };
-        let e: [__m512i; 3] = std::array::from_fn(|k| {
-            let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
-            _mm512_add_epi32(_mm512_set1_epi32(at), _mm512_mullo_epi32(lane, step[k]))
+    super::raster::scan_runs(s, rect, |run| {
+        let row = (run.y - band.y0) as usize * band.width;
+        let color_row = band.color_row(run.y);
+        let depth_row = &mut band.depth[row..row + band.width];
+        if !simd_run(run, depth_row.len(), color_row) {
+            passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
+            return;
+        }
+        let (threshold, lane_step) = *edges.get_or_insert_with(|| {
+            // covered where e + bias >= 0, that is e >= -bias; i32 arithmetic
+            // wraps, so e0 + k * step is right wherever the value fits
+            (
+                run.bias.map(|b| _mm512_set1_epi32((-b) as i32)),
+                run.step_x
+                    .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32))),
+            )
         });
-        let covered = valid
-            & _mm512_cmpge_epi32_mask(e[0], threshold[0])
-            & _mm512_cmpge_epi32_mask(e[1], threshold[1])
-            & _mm512_cmpge_epi32_mask(e[2], threshold[2]);
-        if covered == 0 {
-            x0 += 16;
-            continue;
-        }
-        // raster::screen_weights
-        let b = e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), ps(t.inv_area)));
-        let z = _mm512_add_ps(
-            _mm512_add_ps(
-                _mm512_mul_ps(b[0], ps(s.z[0])),
-                _mm512_mul_ps(b[1], ps(s.z[1])),
-            ),
-            _mm512_mul_ps(b[2], ps(s.z[2])),
-        );
-        // raster::quantize_depth, stored plus DEPTH_BASE
-        let depth = super::small::quantize_depth_16(z);
-        // the depth test, LESS, and the depth write where it passes
-        // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`; lanes
-        // past the run are masked off, and masked lanes are not accessed.
-        let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
-        let old = _mm512_maskz_loadu_epi32(covered, at.cast());
-        let pass = _mm512_mask_cmplt_epu32_mask(covered, depth, old);
-        _mm512_mask_storeu_epi32(at.cast(), pass, depth);
-        if pass != 0 {
-            // raster::perspective_weights
-            let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], ps(s.inv_w[k])));
-            let inv_sum = _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
-            let mut w = [inv_sum; 3];
-            for k in 0..3 {
-                w[s.order[k] as usize] = _mm512_mul_ps(p[k], inv_sum);
-            }
-            // a w0 + b w1 + c w2 per component, as `raster::interpolate`
-            let interp = |c: &[Vec3; 3], i: usize| {
-                let first = _mm512_mul_ps(ps(c[0][i]), w[0]);
-                let two = _mm512_fmadd_ps(ps(c[1][i]), w[1], first);
-                _mm512_fmadd_ps(ps(c[2][i]), w[2], two)
+        let n = (run.hi - run.lo) as usize;
+        let mut x0 = 0;
+        while x0 < n {
+            let valid: __mmask16 = if n - x0 >= 16 {
+                0xffff
+            } else {
+                ((1u32 << (n - x0)) - 1) as u16
             };
-            let k = f.len;
-            // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
-            debug_assert!(k + 16 <= SLOTS);
-            for i in 0..3 {
-                let put = |dst: &mut [f32; SLOTS], v: __m512| {
-                    _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_maskz_compress_ps(pass, v))
-                };
-                put(&mut f.pos[i], interp(&t.pos, i));
-                put(&mut f.normal[i], interp(&t.normal, i));
+            let e: [__m512i; 3] = std::array::from_fn(|k| {
+                let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
+                _mm512_add_epi32(_mm512_set1_epi32(at), lane_step[k])
+            });
+            let covered = valid
+                & _mm512_cmpge_epi32_mask(e[0], threshold[0])
+                & _mm512_cmpge_epi32_mask(e[1], threshold[1])
+                & _mm512_cmpge_epi32_mask(e[2], threshold[2]);
+            if covered == 0 {
+                x0 += 16;
+                continue;
             }
-            let pixel = _mm512_add_epi32(
-                _mm512_set1_epi32((color_row + run.lo as usize + x0) as i32),
-                lane,
+            // raster::screen_weights
+            let b = e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area));
+            let depth = _mm512_add_ps(
+                _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
+                _mm512_mul_ps(b[2], z[2]),
             );
-            _mm512_storeu_si512(
-                f.at.as_mut_ptr().add(k).cast(),
-                _mm512_maskz_compress_epi32(pass, pixel),
-            );
-            let count = pass.count_ones() as usize;
-            f.len = k + count;
-            passed += count as u64;
-            f.after_append(object, lighting, color);
+            // raster::quantize_depth, stored plus DEPTH_BASE
+            let depth = super::small::quantize_depth_16(depth);
+            // the depth test, LESS, and the depth write where it passes
+            // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`
+            // (`simd_run`); lanes past the run are masked off, and masked lanes are
+            // not accessed.
+            let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
+            let old = _mm512_maskz_loadu_epi32(covered, at.cast());
+            let pass = _mm512_mask_cmplt_epu32_mask(covered, depth, old);
+            _mm512_mask_storeu_epi32(at.cast(), pass, depth);
+            if pass != 0 {
+                // raster::perspective_weights
+                let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], inv_w[k]));
+                let inv_sum =
+                    _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
+                let mut w = [inv_sum; 3];
+                for k in 0..3 {
+                    w[s.order[k] as usize] = _mm512_mul_ps(p[k], inv_sum);
+                }
+                // a w0 + b w1 + c w2 per component, as `raster::interpolate`
+                let interp = |c: &[__m512; 3]| {
+                    let first = _mm512_mul_ps(c[0], w[0]);
+                    let two = _mm512_fmadd_ps(c[1], w[1], first);
+                    _mm512_fmadd_ps(c[2], w[2], two)
+                };
+                let k = f.len;
+                // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
+                debug_assert!(k + 16 <= SLOTS);
+                for i in 0..3 {
+                    let put = |dst: &mut [f32; SLOTS], v: __m512| {
+                        _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_maskz_compress_ps(pass, v))
+                    };
+                    put(&mut f.pos[i], interp(&pos[i]));
+                    put(&mut f.normal[i], interp(&normal[i]));
+                }
+                let pixel = _mm512_add_epi32(
+                    _mm512_set1_epi32((color_row + run.lo as usize + x0) as i32),
+                    lane,
+                );
+                _mm512_storeu_si512(
+                    f.at.as_mut_ptr().add(k).cast(),
+                    _mm512_maskz_compress_epi32(pass, pixel),
+                );
+                let count = pass.count_ones() as usize;
+                f.len = k + count;
+                passed += count as u64;
+                f.after_append(object, lighting, color);
+            }
+            x0 += 16;
         }
-        x0 += 16;
-    }
+    });
     passed
 }
 
@@ -629,107 +709,126 @@ const PACK8: [u64; 256] = {
     table
 };
 
-/// [`push_run_avx512`] with AVX2, eight pixels at a time.
+/// [`push_triangle_avx512`] with AVX2, eight pixels at a time.
 ///
 /// # Safety
-/// The CPU must support AVX2; `run.hi <= depth_row.len()`.
+/// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn push_run_avx2(
+unsafe fn push_triangle_avx2(
     f: &mut Fragments,
     t: &PhongTriangle,
-    run: &Run,
-    depth_row: &mut [u32],
-    color_row: usize,
+    rect: [u32; 4],
+    band: &mut PhongBand,
     object: &Object,
     lighting: &Lighting,
     color: &mut [u8],
 ) -> u64 {
     use std::arch::x86_64::*;
     let s = t.setup;
-    let n = (run.hi - run.lo) as usize;
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let ps = _mm256_set1_ps;
-    // covered where e + bias >= 0, that is e > -bias - 1
-    let threshold = run.bias.map(|b| _mm256_set1_epi32((-b - 1) as i32));
-    let step = run.step_x.map(|v| _mm256_set1_epi32(v as i32));
+    let (inv_area, z, inv_w) = (ps(t.inv_area), s.z.map(|v| ps(v)), s.inv_w.map(|v| ps(v)));
+    let corners = |c: &[Vec3; 3]| -> [[__m256; 3]; 3] {
+        std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
+    };
+    let (pos, normal) = (corners(&t.pos), corners(&t.normal));
     let sign = _mm256_set1_epi32(i32::MIN);
+    let mut edges: Option<([__m256i; 3], [__m256i; 3])> = None;
     let mut passed = 0;
-    let mut x0 = 0;
-    while x0 < n {
-        let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((n - x0).min(8) as i32), lane);
-        let e: [__m256i; 3] = std::array::from_fn(|k| {
-            let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
-            _mm256_add_epi32(_mm256_set1_epi32(at), _mm256_mullo_epi32(lane, step[k]))
+    super::raster::scan_runs(s, rect, |run| {
+        let row = (run.y - band.y0) as usize * band.width;
+        let color_row = band.color_row(run.y);
+        let depth_row = &mut band.depth[row..row + band.width];
+        if !simd_run(run, depth_row.len(), color_row) {
+            passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
+            return;
+        }
+        let (threshold, lane_step) = *edges.get_or_insert_with(|| {
+            // covered where e + bias >= 0, that is e > -bias - 1
+            (
+                run.bias.map(|b| _mm256_set1_epi32((-b - 1) as i32)),
+                run.step_x
+                    .map(|v| _mm256_mullo_epi32(lane, _mm256_set1_epi32(v as i32))),
+            )
         });
-        let covered = _mm256_and_si256(
-            _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
-            _mm256_and_si256(
-                _mm256_cmpgt_epi32(e[1], threshold[1]),
-                _mm256_cmpgt_epi32(e[2], threshold[2]),
-            ),
-        );
-        if _mm256_testz_si256(covered, covered) != 0 {
-            x0 += 8;
-            continue;
-        }
-        let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), ps(t.inv_area)));
-        let z = _mm256_add_ps(
-            _mm256_add_ps(
-                _mm256_mul_ps(b[0], ps(s.z[0])),
-                _mm256_mul_ps(b[1], ps(s.z[1])),
-            ),
-            _mm256_mul_ps(b[2], ps(s.z[2])),
-        );
-        // raster::quantize_depth, stored plus DEPTH_BASE
-        let depth = super::small::quantize_depth(z);
-        // SAFETY (of the pointer): as in push_run_avx512; masked lanes are not accessed.
-        let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
-        let old = _mm256_maskload_epi32(at.cast(), covered);
-        // unsigned depth < old
-        let less = _mm256_cmpgt_epi32(_mm256_xor_si256(old, sign), _mm256_xor_si256(depth, sign));
-        let pass = _mm256_and_si256(covered, less);
-        _mm256_maskstore_epi32(at.cast(), pass, depth);
-        let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as usize;
-        if bits != 0 {
-            let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], ps(s.inv_w[k])));
-            let inv_sum = _mm256_div_ps(ps(1.0), _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]));
-            let mut w = [inv_sum; 3];
-            for k in 0..3 {
-                w[s.order[k] as usize] = _mm256_mul_ps(p[k], inv_sum);
+        let n = (run.hi - run.lo) as usize;
+        let mut x0 = 0;
+        while x0 < n {
+            let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((n - x0).min(8) as i32), lane);
+            let e: [__m256i; 3] = std::array::from_fn(|k| {
+                let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
+                _mm256_add_epi32(_mm256_set1_epi32(at), lane_step[k])
+            });
+            let covered = _mm256_and_si256(
+                _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
+                _mm256_and_si256(
+                    _mm256_cmpgt_epi32(e[1], threshold[1]),
+                    _mm256_cmpgt_epi32(e[2], threshold[2]),
+                ),
+            );
+            if _mm256_testz_si256(covered, covered) != 0 {
+                x0 += 8;
+                continue;
             }
-            let interp = |c: &[Vec3; 3], i: usize| {
-                let first = _mm256_mul_ps(ps(c[0][i]), w[0]);
-                let two = _mm256_fmadd_ps(ps(c[1][i]), w[1], first);
-                _mm256_fmadd_ps(ps(c[2][i]), w[2], two)
-            };
-            let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[bits] as i64));
-            let k = f.len;
-            // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so eight floats fit.
-            debug_assert!(k + 8 <= SLOTS);
-            for i in 0..3 {
-                let put = |dst: &mut [f32; SLOTS], v: __m256| {
-                    _mm256_storeu_ps(dst.as_mut_ptr().add(k), _mm256_permutevar8x32_ps(v, pack))
+            let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
+            let depth = _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
+                _mm256_mul_ps(b[2], z[2]),
+            );
+            // raster::quantize_depth, stored plus DEPTH_BASE
+            let depth = super::small::quantize_depth(depth);
+            // SAFETY (of the pointer): as in push_triangle_avx512; masked lanes are
+            // not accessed.
+            let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
+            let old = _mm256_maskload_epi32(at.cast(), covered);
+            // unsigned depth < old
+            let less =
+                _mm256_cmpgt_epi32(_mm256_xor_si256(old, sign), _mm256_xor_si256(depth, sign));
+            let pass = _mm256_and_si256(covered, less);
+            _mm256_maskstore_epi32(at.cast(), pass, depth);
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as usize;
+            if bits != 0 {
+                let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], inv_w[k]));
+                let inv_sum =
+                    _mm256_div_ps(ps(1.0), _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]));
+                let mut w = [inv_sum; 3];
+                for k in 0..3 {
+                    w[s.order[k] as usize] = _mm256_mul_ps(p[k], inv_sum);
+                }
+                let interp = |c: &[__m256; 3]| {
+                    let first = _mm256_mul_ps(c[0], w[0]);
+                    let two = _mm256_fmadd_ps(c[1], w[1], first);
+                    _mm256_fmadd_ps(c[2], w[2], two)
                 };
-                put(&mut f.pos[i], interp(&t.pos, i));
-                put(&mut f.normal[i], interp(&t.normal, i));
+                let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[bits] as i64));
+                let k = f.len;
+                // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so eight floats fit.
+                debug_assert!(k + 8 <= SLOTS);
+                for i in 0..3 {
+                    let put = |dst: &mut [f32; SLOTS], v: __m256| {
+                        _mm256_storeu_ps(dst.as_mut_ptr().add(k), _mm256_permutevar8x32_ps(v, pack))
+                    };
+                    put(&mut f.pos[i], interp(&pos[i]));
+                    put(&mut f.normal[i], interp(&normal[i]));
+                }
+                let pixel = _mm256_add_epi32(
+                    _mm256_set1_epi32((color_row + run.lo as usize + x0) as i32),
+                    lane,
+                );
+                _mm256_storeu_si256(
+                    f.at.as_mut_ptr().add(k).cast(),
+                    _mm256_permutevar8x32_epi32(pixel, pack),
+                );
+                let count = bits.count_ones() as usize;
+                f.len = k + count;
+                passed += count as u64;
+                f.after_append(object, lighting, color);
             }
-            let pixel = _mm256_add_epi32(
-                _mm256_set1_epi32((color_row + run.lo as usize + x0) as i32),
-                lane,
-            );
-            _mm256_storeu_si256(
-                f.at.as_mut_ptr().add(k).cast(),
-                _mm256_permutevar8x32_epi32(pixel, pack),
-            );
-            let count = bits.count_ones() as usize;
-            f.len = k + count;
-            passed += count as u64;
-            f.after_append(object, lighting, color);
+            x0 += 8;
         }
-        x0 += 8;
-    }
+    });
     passed
 }
 

@@ -1698,38 +1698,13 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 pos: corners(POS_EYE),
                 normal: corners(NORMAL_EYE),
             };
-            raster::scan_runs(&tri.setup, rect, |run| {
-                let row = (run.y - y0) as usize * width;
-                let depth_row = &mut depth[row..row + width];
-                let color_row = color_at(0, run.y);
-                // a row a register at a time where it is long enough
-                if run.hi - run.lo >= fast::MIN_SIMD_RUN {
-                    if let Some(n) =
-                        batch.push_run(&t, run, depth_row, color_row, object, lighting, color)
-                    {
-                        shaded += n;
-                        return;
-                    }
-                }
-                let (p, n) = (&t.pos, &t.normal);
-                let test = |x: u32, _: u32, z: u32| {
-                    let d = &mut depth_row[x as usize];
-                    let pass = z < *d;
-                    if pass {
-                        *d = z;
-                    }
-                    pass
-                };
-                raster::scan_run(&tri.setup, t.inv_area, run, test, |f| {
-                    // interpolated as `fragment_color` does (normalized in the batch)
-                    let w = &f.weights;
-                    let pos_eye = raster::interpolate(p, w);
-                    let normal = raster::interpolate(n, w);
-                    let at = color_row + f.x as usize;
-                    batch.push(at, pos_eye, normal, object, lighting, color);
-                    shaded += 1;
-                });
-            });
+            let mut band = fast::PhongBand {
+                depth: &mut *depth,
+                width,
+                y0,
+                rows,
+            };
+            shaded += batch.push_triangle(&t, rect, &mut band, object, lighting, color);
             continue;
         }
         let mut test = |x: u32, y: u32, z: u32| {
