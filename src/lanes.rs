@@ -548,7 +548,10 @@ pub mod avx2 {
 
     /// True when this CPU can run the AVX2 paths.
     pub fn available() -> bool {
-        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+        // (POPCNT came before AVX2 on every CPU; the batch code counts mask bits)
+        is_x86_feature_detected!("avx2")
+            && is_x86_feature_detected!("fma")
+            && is_x86_feature_detected!("popcnt")
     }
 }
 

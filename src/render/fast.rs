@@ -567,7 +567,7 @@ unsafe fn flush_phong_avx512(
 /// # Safety
 /// The CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,popcnt")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn push_triangle_avx512(
     f: &mut Fragments,
@@ -714,7 +714,7 @@ const PACK8: [u64; 256] = {
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,popcnt")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn push_triangle_avx2(
     f: &mut Fragments,
