@@ -438,6 +438,16 @@ pub struct LightTerms {
     pub inv_kc: f32,
 }
 
+/// What a light's terms take of the unit vectors at a point
+/// ([`MaterialTerms::cosines`]): `n.L`, and for Blinn-Phong `n.H` and `H.H` with
+/// `H = L + v`, for Phong `r.v` (and 0).
+#[derive(Clone, Copy, Debug)]
+pub struct Cosines<R> {
+    pub n_dot_l: R,
+    pub a: R,
+    pub b: R,
+}
+
 /// The running sums of the lighting equation: primary and secondary colors.
 #[derive(Clone, Copy, Debug)]
 pub struct Sums<R> {
@@ -569,7 +579,8 @@ impl<'a> MaterialTerms<'a> {
 
     /// The sums with the terms of a light (`light_terms`) added, whose unit direction
     /// and attenuation times spot factor are `to_light` and `k`
-    /// ([`MaterialTerms::incidence`]), for unit `normal` and viewer direction `v`.
+    /// ([`MaterialTerms::incidence`]), for unit `normal` and viewer direction `v`:
+    /// [`MaterialTerms::cosines`] then [`MaterialTerms::add_light`].
     #[inline(always)]
     pub fn reflect<R: Real>(
         &self,
@@ -580,6 +591,53 @@ impl<'a> MaterialTerms<'a> {
         v: V3<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
+        if !R::any(R::not(k.eq(R::splat(0.0)))) {
+            return sums;
+        }
+        self.add_light(light_terms, self.cosines(to_light, normal, v), k, sums)
+    }
+
+    /// The products of unit vectors a light's terms take: for a light whose unit
+    /// direction is `to_light`, at unit `normal` and viewer direction `v`.
+    #[inline(always)]
+    pub fn cosines<R: Real>(&self, to_light: V3<R>, normal: V3<R>, v: V3<R>) -> Cosines<R> {
+        let n_dot_l = normal.dot_fused(to_light);
+        match self.lighting.specular {
+            Specular::BlinnPhong => {
+                // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for
+                // H = L + v (with n.H > 0): no square root, one division
+                let h = to_light.add(v);
+                Cosines {
+                    n_dot_l,
+                    a: normal.dot_fused(h),
+                    b: h.dot_fused(h),
+                }
+            }
+            Specular::Phong => {
+                // r = 2(L.n)n - L
+                let r = normal
+                    .scale(R::splat(2.0) * to_light.dot_fused(normal))
+                    .sub(to_light);
+                Cosines {
+                    n_dot_l,
+                    a: r.dot_fused(v),
+                    b: R::splat(0.0),
+                }
+            }
+        }
+    }
+
+    /// The sums with the terms of a light (`light_terms`) added, of
+    /// [`MaterialTerms::cosines`] `c` and attenuation times spot factor `k`
+    /// ([`MaterialTerms::incidence`]).
+    #[inline(always)]
+    pub fn add_light<R: Real>(
+        &self,
+        light_terms: &LightTerms,
+        c: Cosines<R>,
+        k: R,
+        sums: Sums<R>,
+    ) -> Sums<R> {
         let lighting = self.lighting;
         let Sums {
             mut primary,
@@ -587,20 +645,13 @@ impl<'a> MaterialTerms<'a> {
         } = sums;
         let zero = R::splat(0.0);
         let lit = R::not(k.eq(zero));
-        if !R::any(lit) {
-            return sums;
-        }
-        let n_dot_l = normal.dot_fused(to_light);
+        let n_dot_l = c.n_dot_l;
         let ambient = V3::<R>::splat(light_terms.ambient);
         let diffuse = V3::<R>::splat(light_terms.diffuse);
         let specular = V3::<R>::splat(light_terms.specular);
         let f = match lighting.specular {
             Specular::BlinnPhong => {
-                // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for
-                // H = L + v (with n.H > 0): no square root, one division
-                let h = to_light.add(v);
-                let n_dot_h = normal.dot_fused(h);
-                let h_dot_h = h.dot_fused(h);
+                let (n_dot_h, h_dot_h) = (c.a, c.b);
                 let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
                 let cos2 = R::select(up, n_dot_h * n_dot_h / h_dot_h, zero);
                 if self.shininess_odd {
@@ -610,13 +661,7 @@ impl<'a> MaterialTerms<'a> {
                     cos2.pow_by(&self.shininess)
                 }
             }
-            Specular::Phong => {
-                // r = 2(L.n)n - L
-                let r = normal
-                    .scale(R::splat(2.0) * to_light.dot_fused(normal))
-                    .sub(to_light);
-                r.dot_fused(v).max(zero).pow_by(&self.shininess)
-            }
+            Specular::Phong => c.a.max(zero).pow_by(&self.shininess),
         };
         let f = R::select(n_dot_l.gt(zero), f, zero);
         // primary + ambient k + diffuse (n.L) k, fused

@@ -9,7 +9,7 @@
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
 use super::raster::{Run, Setup};
-use crate::lighting::{shade_lanes, Lighting, Material, MaterialTerms, Sums};
+use crate::lighting::{shade_lanes, Cosines, Lighting, Material, MaterialTerms, Sums};
 use crate::scene::Object;
 use glam::Vec3;
 
@@ -168,13 +168,14 @@ pub struct Fragments {
     view: [[f32; SLOTS]; 3],
     primary: [[f32; SLOTS]; 3],
     secondary: [[f32; SLOTS]; 3],
-    /// While shading: one light's direction and attenuation times spot factor.
-    to_light: [[f32; SLOTS]; 3],
-    k: [f32; SLOTS],
+    /// While shading: one light's cosines (`n.L` and the two for its specular
+    /// term) and attenuation times spot factor.
+    cosines: [[[f32; SLOTS]; 3]; 2],
+    k: [[f32; SLOTS]; 2],
 }
 
-/// The shortest row run [`Fragments::push_triangle`] scans a register at a time (shorter ones go a
-/// pixel at a time).
+/// The shortest row run [`Fragments::push_triangle`] scans a register at a time
+/// (shorter ones go a pixel at a time).
 pub const MIN_SIMD_RUN: u32 = 2;
 
 /// What [`Fragments::push_triangle`] needs of a Phong triangle.
@@ -233,8 +234,8 @@ impl Fragments {
             view: [[0.0; SLOTS]; 3],
             primary: [[0.0; SLOTS]; 3],
             secondary: [[0.0; SLOTS]; 3],
-            to_light: [[0.0; SLOTS]; 3],
-            k: [0.0; SLOTS],
+            cosines: [[[0.0; SLOTS]; 3]; 2],
+            k: [[0.0; SLOTS]; 2],
         }
     }
 
@@ -490,28 +491,70 @@ fn shade_fragments<L: crate::lanes::Lanes>(
             store(&mut f.secondary, i, sums.secondary);
         }
     }
-    for light in &lighting.lights {
-        let light_terms = terms.light_terms(light);
-        // the light's direction and attenuation, then its terms: two shorter chains
-        for i in (0..end).step_by(L::N) {
-            let (to_light, k) = terms.incidence(&light_terms, light, load::<L>(&f.pos, i));
-            store(&mut f.to_light, i, to_light);
-            k.store_lanes(&mut f.k[i..]);
+    // Light j's terms go with light j + 1's incidence in one loop: the divider's
+    // work beside the other units' (each light's cosines and attenuation in one
+    // of two buffers).
+    #[inline(always)]
+    fn incidence<L: crate::lanes::Lanes>(
+        f: &mut Fragments,
+        terms: &MaterialTerms,
+        light_terms: &crate::lighting::LightTerms,
+        light: &crate::lighting::EyeLight,
+        slot: usize,
+        i: usize,
+    ) {
+        let (to_light, k) = terms.incidence(light_terms, light, load::<L>(&f.pos, i));
+        let (normal, view) = (load(&f.normal, i), load(&f.view, i));
+        let c = terms.cosines(to_light, normal, view);
+        store(&mut f.cosines[slot], i, V3::new(c.n_dot_l, c.a, c.b));
+        k.store_lanes(&mut f.k[slot][i..]);
+    }
+    #[inline(always)]
+    fn add<L: crate::lanes::Lanes>(
+        f: &mut Fragments,
+        terms: &MaterialTerms,
+        light_terms: &crate::lighting::LightTerms,
+        slot: usize,
+        i: usize,
+        separate: bool,
+    ) {
+        let k = L::load_lanes(&f.k[slot][i..]);
+        if !L::any(L::not(k.eq(L::splat(0.0)))) {
+            return;
         }
+        let c = load::<L>(&f.cosines[slot], i);
+        let c = Cosines {
+            n_dot_l: c.x,
+            a: c.y,
+            b: c.z,
+        };
+        let s = terms.add_light(light_terms, c, k, sums(f, i, separate));
+        store(&mut f.primary, i, s.primary);
+        if separate {
+            store(&mut f.secondary, i, s.secondary);
+        }
+    }
+    let lights = &lighting.lights;
+    if let Some(first) = lights.first() {
+        let first_terms = terms.light_terms(first);
         for i in (0..end).step_by(L::N) {
-            let (to_light, k) = (load(&f.to_light, i), L::load_lanes(&f.k[i..]));
-            let (normal, view) = (load(&f.normal, i), load(&f.view, i));
-            let s = terms.reflect(
-                &light_terms,
-                to_light,
-                k,
-                normal,
-                view,
-                sums(f, i, separate),
-            );
-            store(&mut f.primary, i, s.primary);
-            if separate {
-                store(&mut f.secondary, i, s.secondary);
+            incidence::<L>(f, &terms, &first_terms, first, 0, i);
+        }
+        for (j, light) in lights.iter().enumerate() {
+            let light_terms = terms.light_terms(light);
+            match lights.get(j + 1) {
+                Some(next) => {
+                    let next_terms = terms.light_terms(next);
+                    for i in (0..end).step_by(L::N) {
+                        incidence::<L>(f, &terms, &next_terms, next, (j + 1) % 2, i);
+                        add::<L>(f, &terms, &light_terms, j % 2, i, separate);
+                    }
+                }
+                None => {
+                    for i in (0..end).step_by(L::N) {
+                        add::<L>(f, &terms, &light_terms, j % 2, i, separate);
+                    }
+                }
             }
         }
     }
@@ -1035,14 +1078,16 @@ mod tests {
             })
             .collect();
         // the batch shader's kinds of light, specular models and sums: the three
-        // lights above under Blinn-Phong and a local viewer; none; two of them (a
-        // constant attenuation on one) under Phong's model, an infinite viewer and
-        // separate specular
+        // lights above under Blinn-Phong and a local viewer; none; one (so no light
+        // is paired with the next one's incidence); two of them (a constant
+        // attenuation on one) under Phong's model, an infinite viewer and separate
+        // specular
         let mut constant = lights[1];
         constant.attenuation = [0.7, 0.0, 0.0];
         let models = [
             (lights.clone(), true, false, Specular::BlinnPhong),
             (Vec::new(), true, false, Specular::BlinnPhong),
+            (vec![lights[1]], true, false, Specular::BlinnPhong),
             (vec![lights[2], constant], false, true, Specular::Phong),
         ];
         for (lights, local_viewer, separate_specular, specular) in models {
