@@ -156,6 +156,34 @@ fn shading_a_tile(c: &mut Criterion) {
             acc
         })
     });
+    // the same tile through the SIMD fragment stage: batches of 256 fragments,
+    // light by light, colors written into a 64x64 RGBA8 tile
+    let Some(width) = polyshade::render::fast::Width::detect(None) else {
+        return;
+    };
+    let object = polyshade::scene::Object::new(
+        std::sync::Arc::new(polyshade::Mesh::default()),
+        material,
+        polyshade::scene::Shading::Phong,
+    );
+    let name = format!(
+        "shade a 64x64 tile, 4 point lights, {} lanes, batches",
+        width.lanes()
+    );
+    let mut color = vec![0u8; 64 * 64 * 4];
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let mut batch = polyshade::render::fast::Fragments::new(width);
+            for y in 0..64 {
+                for x in 0..64 {
+                    let p = Vec3::new(x as f32 / 32.0 - 1.0, y as f32 / 32.0 - 1.0, -3.0);
+                    batch.push(y * 64 + x, p, Vec3::Z, &object, &lighting, &mut color);
+                }
+            }
+            batch.flush(&object, &lighting, &mut color);
+            color[0]
+        })
+    });
 }
 
 fn frames(c: &mut Criterion) {
