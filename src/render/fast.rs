@@ -631,6 +631,9 @@ unsafe fn push_triangle_avx512(
         std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
     };
     let (pos, normal) = (corners(&t.pos), corners(&t.normal));
+    // the setup keeps the vertices' order or swaps vertices 1 and 2
+    debug_assert!(s.order == [0, 1, 2] || s.order == [0, 2, 1]);
+    let swapped = s.order[1] == 2;
     // the edges' bias and step along a row are the triangle's: from its first run
     let mut edges: Option<([__m512i; 3], [__m512i; 3])> = None;
     let mut passed = 0;
@@ -692,10 +695,9 @@ unsafe fn push_triangle_avx512(
                 let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], inv_w[k]));
                 let inv_sum =
                     _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
-                let mut w = [inv_sum; 3];
-                for k in 0..3 {
-                    w[s.order[k] as usize] = _mm512_mul_ps(p[k], inv_sum);
-                }
+                let q: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(p[k], inv_sum));
+                // in the vertices' order (registers chosen, not indexed)
+                let w = if swapped { [q[0], q[2], q[1]] } else { q };
                 // a w0 + b w1 + c w2 per component, as `raster::interpolate`
                 let interp = |c: &[__m512; 3]| {
                     let first = _mm512_mul_ps(c[0], w[0]);
@@ -777,6 +779,9 @@ unsafe fn push_triangle_avx2(
         std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
     };
     let (pos, normal) = (corners(&t.pos), corners(&t.normal));
+    // the setup keeps the vertices' order or swaps vertices 1 and 2
+    debug_assert!(s.order == [0, 1, 2] || s.order == [0, 2, 1]);
+    let swapped = s.order[1] == 2;
     let sign = _mm256_set1_epi32(i32::MIN);
     let mut edges: Option<([__m256i; 3], [__m256i; 3])> = None;
     let mut passed = 0;
@@ -836,10 +841,9 @@ unsafe fn push_triangle_avx2(
                 let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], inv_w[k]));
                 let inv_sum =
                     _mm256_div_ps(ps(1.0), _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]));
-                let mut w = [inv_sum; 3];
-                for k in 0..3 {
-                    w[s.order[k] as usize] = _mm256_mul_ps(p[k], inv_sum);
-                }
+                let q: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(p[k], inv_sum));
+                // in the vertices' order (registers chosen, not indexed)
+                let w = if swapped { [q[0], q[2], q[1]] } else { q };
                 let interp = |c: &[__m256; 3]| {
                     let first = _mm256_mul_ps(c[0], w[0]);
                     let two = _mm256_fmadd_ps(c[1], w[1], first);
