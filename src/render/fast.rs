@@ -81,9 +81,11 @@ fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::a
 
 /// The most Phong fragments shaded together. A batch is shaded light by light,
 /// and each light in two passes over its fragments, a register at a time: its
-/// direction and attenuation ([`MaterialTerms::incidence`]: square root,
-/// division), then its terms ([`MaterialTerms::reflect`]: division, power); the
-/// sums wait in the batch between lights. Every register's work in a pass is then
+/// direction, attenuation and cosines ([`MaterialTerms::incidence`] and
+/// [`MaterialTerms::cosines`]: square root, division), then its terms
+/// ([`MaterialTerms::add_light`]: division, power), the second pass of light j in
+/// the loop of light j + 1's first; the sums wait in the batch between lights.
+/// Every register's work in a pass is then
 /// independent of the one before, so the core overlaps several registers' chains
 /// by itself, with the light's constants in registers. Shading each register
 /// through every light in turn needed four registers side by side (the lane type
@@ -285,12 +287,14 @@ impl Fragments {
     ) -> u64 {
         match self.width.0 {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2.
+            // SAFETY: `Width(Isa::Avx2)` is only made after detecting AVX2, FMA and
+            // POPCNT (`avx2::available`).
             Isa::Avx2 => unsafe {
                 push_triangle_avx2(self, t, rect, band, object, lighting, color)
             },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F.
+            // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F and
+            // what `avx2::available` checks (POPCNT among it).
             Isa::Avx512 => unsafe {
                 push_triangle_avx512(self, t, rect, band, object, lighting, color)
             },
@@ -608,7 +612,7 @@ unsafe fn flush_phong_avx512(
 /// triangle's constants are set up once for all its rows.
 ///
 /// # Safety
-/// The CPU must support AVX-512F.
+/// The CPU must support AVX-512F and POPCNT.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,popcnt")]
 #[allow(clippy::too_many_arguments)]
@@ -757,7 +761,7 @@ const PACK8: [u64; 256] = {
 /// [`push_triangle_avx512`] with AVX2, eight pixels at a time.
 ///
 /// # Safety
-/// The CPU must support AVX2.
+/// The CPU must support AVX2, FMA and POPCNT.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,popcnt")]
 #[allow(clippy::too_many_arguments)]
