@@ -396,6 +396,46 @@ fn shade_scalar(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal:
     }
 }
 
+/// The lighting equation at a fragment of a Phong-shaded triangle: [`shade`] of
+/// the unit normal and viewer direction of [`unit_normal_and_view`] (so `normal`,
+/// the interpolated one, need not be of unit length), the normal negated for a
+/// back-lit fragment (`back`, whose material the caller passes).
+pub fn shade_fragment(
+    material: &Material,
+    lighting: &Lighting,
+    pos_eye: Vec3,
+    normal: Vec3,
+    back: bool,
+) -> Shade {
+    #[inline(always)]
+    fn scalar(m: &Material, l: &Lighting, p: Vec3, n: Vec3, back: bool) -> Shade {
+        let (n, v) = unit_normal_and_view(V3::<f32>::splat(n), V3::splat(p), l.local_viewer);
+        let n = if back { n.neg() } else { n };
+        let terms = MaterialTerms::new(m, l);
+        let pos = V3::splat(p);
+        let mut sums = terms.sums();
+        for light in &l.lights {
+            sums = terms.light(&terms.light_terms(light), light, pos, n, v, sums);
+        }
+        let s = terms.end(sums);
+        Shade {
+            primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
+            secondary: Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
+        }
+    }
+    // (compiled for FMA where the CPU has it, as `shade`)
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        #[target_feature(enable = "fma")]
+        unsafe fn fma(m: &Material, l: &Lighting, p: Vec3, n: Vec3, back: bool) -> Shade {
+            scalar(m, l, p, n, back)
+        }
+        // SAFETY: FMA was just detected.
+        return unsafe { fma(material, lighting, pos_eye, normal, back) };
+    }
+    scalar(material, lighting, pos_eye, normal, back)
+}
+
 /// [`shade`]'s result for a group of lanes: clamped primary and secondary colors.
 #[derive(Clone, Copy, Debug)]
 pub struct ShadeLanes<R> {
@@ -425,6 +465,53 @@ pub fn shade_lanes<R: Real>(
         sums = terms.light(&terms.light_terms(light), light, pos_eye, normal, v, sums);
     }
     terms.end(sums)
+}
+
+/// The unit normal and the unit vector to the viewer at a fragment, from its
+/// interpolated normal (of any length) and eye-space position, for
+/// [`shade_fragment`]: each normalized as [`V3::normalize_or_zero`] does, but for a
+/// local viewer both from one division, where both lengths are in
+/// `(2^-63, 2^63]` (at every point but degenerate ones, which go the other way):
+/// `r = 1 / (|n| |p|)`, then `1/|n| = r |p|` and `1/|p| = r |n|`. Every such
+/// product and quotient is a normal number, so nothing needs the zero case's
+/// selects. An infinite viewer's direction is `+z`.
+#[inline(always)]
+pub fn unit_normal_and_view<R: Real>(
+    normal: V3<R>,
+    pos_eye: V3<R>,
+    local_viewer: bool,
+) -> (V3<R>, V3<R>) {
+    if !local_viewer {
+        return (normal.normalize_or_zero(), V3::splat(Vec3::Z));
+    }
+    let to_eye = pos_eye.neg();
+    let (ln, lp) = (normal.length(), to_eye.length());
+    // (functions, not closures, marked to be inlined: a closure left out of line
+    // is not compiled for the SIMD caller's target features)
+    #[inline(always)]
+    fn inside<R: Real>(x: R) -> R::Mask {
+        // (2^-63, 2^63] (NaN is not in range)
+        R::and(
+            x.gt(R::splat(2f32.powi(-63))),
+            x.le(R::splat(2f32.powi(63))),
+        )
+    }
+    #[inline(always)]
+    fn shared<R: Real>(normal: V3<R>, to_eye: V3<R>, ln: R, lp: R) -> (V3<R>, V3<R>) {
+        let r = R::splat(1.0) / (ln * lp);
+        (normal.scale(r * lp), to_eye.scale(r * ln))
+    }
+    let in_range = R::and(inside(ln), inside(lp));
+    if R::all(in_range) {
+        return shared(normal, to_eye, ln, lp);
+    }
+    // (the lanes out of range take the divisions one at a time)
+    let (n, v) = shared(normal, to_eye, ln, lp);
+    let (n_alone, v_alone) = (normal.normalize_or_zero(), to_eye.normalize_or_zero());
+    (
+        V3::select(in_range, n, n_alone),
+        V3::select(in_range, v, v_alone),
+    )
 }
 
 /// What one light's terms take from it and the material, the same for every lane
@@ -483,21 +570,28 @@ impl<'a> MaterialTerms<'a> {
         }
     }
 
-    /// The direction to the viewer, and the sums before any light: emission plus
-    /// the scene's ambient light on the material.
+    /// The direction to the viewer, and the sums before any light
+    /// ([`MaterialTerms::sums`]).
     #[inline(always)]
     pub fn start<R: Real>(&self, pos_eye: V3<R>) -> (V3<R>, Sums<R>) {
-        let (material, lighting) = (self.material, self.lighting);
-        let ambient_m = V3::<R>::splat(material.ambient.xyz());
-        let v = if lighting.local_viewer {
+        let v = if self.lighting.local_viewer {
             pos_eye.neg().normalize_or_zero()
         } else {
             V3::splat(Vec3::Z)
         };
+        (v, self.sums())
+    }
+
+    /// The sums before any light: emission plus the scene's ambient light on the
+    /// material.
+    #[inline(always)]
+    pub fn sums<R: Real>(&self) -> Sums<R> {
+        let (material, lighting) = (self.material, self.lighting);
+        let ambient_m = V3::<R>::splat(material.ambient.xyz());
         let primary = V3::<R>::splat(material.emission.xyz())
             .add(ambient_m.mul(V3::splat(lighting.scene_ambient)));
         let secondary = V3::splat(Vec3::ZERO);
-        (v, Sums { primary, secondary })
+        Sums { primary, secondary }
     }
 
     /// What `light`'s terms take from it and the material.
@@ -723,6 +817,67 @@ mod tests {
         two_side: false,
         separate_specular: false,
     };
+
+    /// The shared division of `unit_normal_and_view` against normalizing each
+    /// vector alone: within a few units in the last place in range, the same bits
+    /// out of it (zero, tiny, huge and non-finite lengths), `+z` for an infinite
+    /// viewer. A seeded loop over lengths from 2^-80 to 2^80.
+    #[test]
+    fn the_fragment_normal_and_view_share_a_division_only_in_range() {
+        let mut rng = crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15);
+        let vector = |rng: &mut crate::test_rng::XorShift64| {
+            let v = Vec3::new(rng.unit(), rng.unit(), rng.unit()) - 0.5;
+            let scale = 2f32.powi((rng.next() % 161) as i32 - 80);
+            match rng.next() % 16 {
+                0 => Vec3::ZERO,
+                1 => Vec3::new(f32::NAN, 0.0, 1.0),
+                2 => Vec3::new(f32::INFINITY, 0.0, 0.0),
+                _ => v * scale,
+            }
+        };
+        let ulps = |a: f32, b: f32| (a.to_bits() as i64 - b.to_bits() as i64).abs();
+        for _ in 0..20_000 {
+            let (n, p) = (vector(&mut rng), vector(&mut rng));
+            let (un, uv) = unit_normal_and_view(V3::<f32>::splat(n), V3::splat(p), true);
+            let (un, uv) = (Vec3::new(un.x, un.y, un.z), Vec3::new(uv.x, uv.y, uv.z));
+            let (alone_n, alone_v) = (
+                V3::<f32>::splat(n).normalize_or_zero(),
+                V3::<f32>::splat(-p).normalize_or_zero(),
+            );
+            let (alone_n, alone_v) = (
+                Vec3::new(alone_n.x, alone_n.y, alone_n.z),
+                Vec3::new(alone_v.x, alone_v.y, alone_v.z),
+            );
+            let inside = |v: Vec3| {
+                let l = v.length();
+                l > 2f32.powi(-63) && l <= 2f32.powi(63)
+            };
+            if inside(n) && inside(p) {
+                for (a, b) in [(un, alone_n), (uv, alone_v)] {
+                    for c in 0..3 {
+                        assert!(
+                            ulps(a[c], b[c]) <= 4 || (a[c] - b[c]).abs() < 1e-6,
+                            "{n} {p}: {a} {b}"
+                        );
+                    }
+                }
+            } else {
+                for (a, b) in [(un, alone_n), (uv, alone_v)] {
+                    assert_eq!(
+                        a.to_array().map(f32::to_bits),
+                        b.to_array().map(f32::to_bits),
+                        "{n} {p}"
+                    );
+                }
+            }
+            let (far_n, far_v) = unit_normal_and_view(V3::<f32>::splat(n), V3::splat(p), false);
+            assert_eq!(
+                [far_n.x, far_n.y, far_n.z].map(f32::to_bits),
+                alone_n.to_array().map(f32::to_bits)
+            );
+            assert_eq!((far_v.x, far_v.y, far_v.z), (0.0, 0.0, 1.0));
+        }
+    }
 
     #[test]
     fn emission_and_scene_ambient_without_lights() {

@@ -1,7 +1,7 @@
 //! The SIMD fragment stage: per-pixel Phong shading of batches of up to 256
 //! fragments, light by light, 16 lanes a register with AVX-512 or 8 with AVX2,
 //! through the same [`crate::lighting::MaterialTerms`] code as the scalar reference
-//! ([`crate::lighting::shade_lanes`]), so the bytes are the same (tests say so); and
+//! ([`crate::lighting::shade_fragment`]), so the bytes are the same (tests say so); and
 //! Gouraud's vertex lighting and fragments with AVX2.
 //!
 //! Phong fragments are gathered across triangles ([`Fragments`]): their eye-space
@@ -426,10 +426,12 @@ pub(crate) fn shade_rgba8<L: crate::lanes::Lanes>(
     L::pack_rgba8(q(c.x), q(c.y), q(c.z), a, out);
 }
 
-/// The Phong fragment shader over `L`'s lanes: normalize, negate for back-lit,
-/// the lighting equation, clamp and quantize, as `fragment_color` and `to_rgba8` do
-/// one fragment at a time, for the first `n` waiting fragments, light by light
-/// ([`BATCH`]; [`MaterialTerms`] gives the same bits as `shade_lanes`). The lanes
+/// The Phong fragment shader over `L`'s lanes: normalize (the normal and the view
+/// vector from one division, [`crate::lighting::unit_normal_and_view`]), negate for
+/// back-lit, the lighting equation, clamp and quantize, as `fragment_color`
+/// ([`crate::lighting::shade_fragment`]) and `to_rgba8` do one fragment at a time,
+/// for the first `n` waiting fragments, light by light ([`BATCH`]; [`MaterialTerms`]
+/// gives the same bits as `shade_fragment`). The lanes
 /// past `n` in the last register repeat fragment `n - 1` and are not written
 /// (nothing waits past `n` unless `n` is a whole number of registers).
 #[inline(always)]
@@ -447,6 +449,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
         let last = lane[n - 1];
         lane[n..end].fill(last);
     }
+    let lights = &lighting.lights;
     let material: &Material = if f.back_lit {
         &object.back_material
     } else {
@@ -480,19 +483,6 @@ fn shade_fragments<L: crate::lanes::Lanes>(
             } else {
                 V3::splat(glam::Vec3::ZERO)
             },
-        }
-    }
-    for i in (0..end).step_by(L::N) {
-        let mut normal = load::<L>(&f.normal, i).normalize_or_zero();
-        if f.back_lit {
-            normal = normal.neg();
-        }
-        let (view, sums) = terms.start(load::<L>(&f.pos, i));
-        store(&mut f.normal, i, normal);
-        store(&mut f.view, i, view);
-        store(&mut f.primary, i, sums.primary);
-        if separate {
-            store(&mut f.secondary, i, sums.secondary);
         }
     }
     // Light j's terms go with light j + 1's incidence in one loop: the divider's
@@ -538,26 +528,42 @@ fn shade_fragments<L: crate::lanes::Lanes>(
             store(&mut f.secondary, i, s.secondary);
         }
     }
-    let lights = &lighting.lights;
-    if let Some(first) = lights.first() {
-        let first_terms = terms.light_terms(first);
-        for i in (0..end).step_by(L::N) {
-            incidence::<L>(f, &terms, &first_terms, first, 0, i);
+    // The normal's and the view vector's normalizations (bound by the divider)
+    // go with the first light's incidence.
+    let first = lights.first().map(|l| (l, terms.light_terms(l)));
+    for i in (0..end).step_by(L::N) {
+        let (mut normal, view) = crate::lighting::unit_normal_and_view(
+            load::<L>(&f.normal, i),
+            load::<L>(&f.pos, i),
+            lighting.local_viewer,
+        );
+        if f.back_lit {
+            normal = normal.neg();
         }
-        for (j, light) in lights.iter().enumerate() {
-            let light_terms = terms.light_terms(light);
-            match lights.get(j + 1) {
-                Some(next) => {
-                    let next_terms = terms.light_terms(next);
-                    for i in (0..end).step_by(L::N) {
-                        incidence::<L>(f, &terms, &next_terms, next, (j + 1) % 2, i);
-                        add::<L>(f, &terms, &light_terms, j % 2, i, separate);
-                    }
+        let sums = terms.sums::<L>();
+        store(&mut f.normal, i, normal);
+        store(&mut f.view, i, view);
+        store(&mut f.primary, i, sums.primary);
+        if separate {
+            store(&mut f.secondary, i, sums.secondary);
+        }
+        if let Some((first, first_terms)) = &first {
+            incidence::<L>(f, &terms, first_terms, first, 0, i);
+        }
+    }
+    for (j, light) in lights.iter().enumerate() {
+        let light_terms = terms.light_terms(light);
+        match lights.get(j + 1) {
+            Some(next) => {
+                let next_terms = terms.light_terms(next);
+                for i in (0..end).step_by(L::N) {
+                    incidence::<L>(f, &terms, &next_terms, next, (j + 1) % 2, i);
+                    add::<L>(f, &terms, &light_terms, j % 2, i, separate);
                 }
-                None => {
-                    for i in (0..end).step_by(L::N) {
-                        add::<L>(f, &terms, &light_terms, j % 2, i, separate);
-                    }
+            }
+            None => {
+                for i in (0..end).step_by(L::N) {
+                    add::<L>(f, &terms, &light_terms, j % 2, i, separate);
                 }
             }
         }
@@ -1057,7 +1063,7 @@ pub fn gouraud_channels<R: crate::lanes::Real>(w: [R; 3], vary: &[&[f32]; 3], at
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lighting::{shade, Light, LightModel, Specular};
+    use crate::lighting::{shade_fragment, Light, LightModel, Specular};
     use glam::{Vec3, Vec4};
 
     /// Every batch length of every width here (so each of the one-, two- and
@@ -1136,8 +1142,19 @@ mod tests {
                 for back_lit in [false, true] {
                     let frags: Vec<(Vec3, Vec3)> = (0..len)
                         .map(|k| {
-                            let n = if k % 11 == 5 { Vec3::ZERO } else { v3(3.0) };
-                            (v3(4.0) - Vec3::Z * 2.0, n)
+                            // (zero, tiny and huge normals, and a fragment at the eye:
+                            // the normalizations' degenerate lanes)
+                            let n = match k % 11 {
+                                5 => Vec3::ZERO,
+                                7 => v3(3.0) * 1e-25,
+                                9 => v3(3.0) * 1e25,
+                                _ => v3(3.0),
+                            };
+                            let p = match k % 13 {
+                                6 => Vec3::ZERO,
+                                _ => v3(4.0) - Vec3::Z * 2.0,
+                            };
+                            (p, n)
                         })
                         .collect();
                     let mut color = vec![0u8; 4 * len];
@@ -1148,12 +1165,11 @@ mod tests {
                     }
                     batch.flush(&object, lighting, &mut color);
                     for (k, &(p, n)) in frags.iter().enumerate() {
-                        let n = n.normalize_or_zero();
-                        let s = if back_lit {
-                            shade(&object.back_material, lighting, p, -n)
-                        } else {
-                            shade(&object.material, lighting, p, n)
+                        let material = match back_lit {
+                            true => &object.back_material,
+                            false => &object.material,
                         };
+                        let s = shade_fragment(material, lighting, p, n, back_lit);
                         let want = super::super::to_rgba8(s.color());
                         assert_eq!(
                             color[4 * k..4 * k + 4],

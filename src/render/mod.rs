@@ -1879,10 +1879,11 @@ fn fragment_color(
                 raster::interpolate(&c, wt)
             };
             let pos_eye = interp(POS_EYE);
-            let mut normal = interp(NORMAL_EYE).normalize_or_zero();
+            let normal = interp(NORMAL_EYE);
             // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
             // refraction, anisotropic highlights. Objects without optics skip this.
             if let Some(s) = surface {
+                let normal = normal.normalize_or_zero();
                 let tangent = if vary[0].len() > TANGENT_EYE {
                     interp(TANGENT_EYE)
                 } else {
@@ -1899,12 +1900,12 @@ fn fragment_color(
             }
             // ---- end of optics
             let material: &Material = if tri.back_lit {
-                normal = -normal;
                 &object.back_material
             } else {
                 &object.material
             };
-            shade(material, lighting, pos_eye, normal).color()
+            crate::lighting::shade_fragment(material, lighting, pos_eye, normal, tri.back_lit)
+                .color()
         }
     }
 }
