@@ -548,25 +548,52 @@ pub struct Sums<R> {
 pub struct MaterialTerms<'a> {
     material: &'a Material,
     lighting: &'a Lighting,
+    exponent: SpecularExponent,
+}
+
+/// The specular exponent the lighting equation raises its cosine to, worked out
+/// once for a material's shininess ([`SpecularExponent::new`]; its [`Power`] takes
+/// a call of the C library's `exp2`, which a caller shading many batches of one
+/// material keeps instead of redoing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpecularExponent {
     /// An odd integral shininess (Blinn-Phong raises the cosine, not its square).
-    shininess_odd: bool,
-    shininess: Power,
+    odd: bool,
+    power: Power,
+}
+
+impl SpecularExponent {
+    pub fn new(shininess: f32, specular: Specular) -> SpecularExponent {
+        let odd = shininess.fract() == 0.0 && shininess % 2.0 == 1.0;
+        // the Blinn-Phong lobe raises cos^2 (see `add_light`)
+        let power = match specular {
+            Specular::BlinnPhong if !odd => Power::new(0.5 * shininess),
+            _ => Power::new(shininess),
+        };
+        SpecularExponent { odd, power }
+    }
 }
 
 impl<'a> MaterialTerms<'a> {
     #[inline(always)]
     pub fn new(material: &'a Material, lighting: &'a Lighting) -> MaterialTerms<'a> {
-        let shininess_odd = material.shininess.fract() == 0.0 && material.shininess % 2.0 == 1.0;
-        // the Blinn-Phong lobe raises cos^2 (see `reflect`)
-        let shininess = match lighting.specular {
-            Specular::BlinnPhong if !shininess_odd => Power::new(0.5 * material.shininess),
-            _ => Power::new(material.shininess),
-        };
+        let exponent = SpecularExponent::new(material.shininess, lighting.specular);
+        MaterialTerms::with_exponent(material, lighting, exponent)
+    }
+
+    /// [`MaterialTerms::new`] with the material's exponent already worked out
+    /// (`exponent` must be [`SpecularExponent::new`] of its shininess and the
+    /// lighting's specular model).
+    #[inline(always)]
+    pub fn with_exponent(
+        material: &'a Material,
+        lighting: &'a Lighting,
+        exponent: SpecularExponent,
+    ) -> MaterialTerms<'a> {
         MaterialTerms {
             material,
             lighting,
-            shininess_odd,
-            shininess,
+            exponent,
         }
     }
 
@@ -748,14 +775,14 @@ impl<'a> MaterialTerms<'a> {
                 let (n_dot_h, h_dot_h) = (c.a, c.b);
                 let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
                 let cos2 = R::select(up, n_dot_h * n_dot_h / h_dot_h, zero);
-                if self.shininess_odd {
+                if self.exponent.odd {
                     // an odd integral exponent: s/2 is not, so back to the cosine
-                    cos2.sqrt().pow_by(&self.shininess)
+                    cos2.sqrt().pow_by(&self.exponent.power)
                 } else {
-                    cos2.pow_by(&self.shininess)
+                    cos2.pow_by(&self.exponent.power)
                 }
             }
-            Specular::Phong => c.a.max(zero).pow_by(&self.shininess),
+            Specular::Phong => c.a.max(zero).pow_by(&self.exponent.power),
         };
         let f = R::select(n_dot_l.gt(zero), f, zero);
         // primary + ambient k + diffuse (n.L) k, fused

@@ -9,7 +9,9 @@
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
 use super::raster::{Run, Setup};
-use crate::lighting::{shade_lanes, Cosines, Lighting, Material, MaterialTerms, Sums};
+use crate::lighting::{
+    shade_lanes, Cosines, Lighting, Material, MaterialTerms, SpecularExponent, Sums,
+};
 use crate::scene::Object;
 use glam::Vec3;
 
@@ -174,6 +176,9 @@ pub struct Fragments {
     /// term) and attenuation times spot factor.
     cosines: [[[f32; SLOTS]; 3]; 2],
     k: [[f32; SLOTS]; 2],
+    /// The front and back materials' specular exponents, worked out at the first
+    /// batch (every batch of a `Fragments` is of one object and lighting).
+    exponents: Option<[SpecularExponent; 2]>,
 }
 
 /// The shortest row run [`Fragments::push_triangle`] scans a register at a time
@@ -238,6 +243,7 @@ impl Fragments {
             secondary: [[0.0; SLOTS]; 3],
             cosines: [[[0.0; SLOTS]; 3]; 2],
             k: [[0.0; SLOTS]; 2],
+            exponents: None,
         }
     }
 
@@ -455,7 +461,11 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     } else {
         &object.material
     };
-    let terms = MaterialTerms::new(material, lighting);
+    let exponents = *f.exponents.get_or_insert_with(|| {
+        [&object.material, &object.back_material]
+            .map(|m| SpecularExponent::new(m.shininess, lighting.specular))
+    });
+    let terms = MaterialTerms::with_exponent(material, lighting, exponents[f.back_lit as usize]);
     // the secondary sums stay zero without separate specular
     let separate = lighting.separate_specular;
     // (functions, not closures, marked to be inlined: a closure or a function left
