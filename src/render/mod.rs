@@ -1663,6 +1663,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             let drawn = unsafe {
                 small::draw(&tri.setup, &mut target, paint)
                     .or_else(|| small::draw_wide(&tri.setup, &mut target, paint))
+                    .or_else(|| small::draw_runs(&tri.setup, &mut target, paint))
             };
             if let Some(n) = drawn {
                 shaded += n;

@@ -1,22 +1,26 @@
-//! Small flat and Gouraud triangles, their rows eight pixels a register with AVX2:
+//! Flat and Gouraud triangles, their rows eight pixels a register with AVX2:
 //! coverage, depth, the depth test and the color of triangles whose bounding box
 //! is at most [`MAX_WIDTH`] pixels wide and [`MAX_SPAN`] units a side (nearly all
-//! of a dense mesh's: the 1M-triangle bench sphere's cover one or two pixels each).
+//! of a dense mesh's: the 1M-triangle bench sphere's cover one or two pixels each)
+//! in [`draw`] and [`draw_wide`], and of bigger ones row run by row run in
+//! [`draw_runs`].
 //!
 //! It computes what [`super::raster::scan_tested`] and the scalar fragment code
 //! compute, in the same arithmetic, so the bytes are the same (tests say so):
 //!
 //! - the edge functions are exact integers; here they are 32-bit, which holds them
-//!   for triangles of at most [`MAX_SPAN`] fixed-point units a side (checked);
+//!   for triangles of at most [`MAX_SPAN`] fixed-point units a side (checked), and
+//!   in [`draw_runs`] 32-bit or f64 (exact below 2^53) run by run;
 //! - the screen-space weights `e * (1 / area2)` and the depth `b0 z0 + b1 z1 + b2 z2`
 //!   are the same multiplies and adds, in the same order (no fused multiply-add);
 //! - depth is quantized as [`super::raster::quantize_depth`] does, by truncating and
 //!   rounding the fraction up from one half, which is exact below 2^24;
 //! - Gouraud colors go through [`super::fast::gouraud_rgba`], as the batched path.
 //!
-//! A triangle this path does not take (too big, or touching the band's last pixels,
-//! where a row's last register would pass the end of the buffer) makes [`draw`]
-//! return `None`, and the caller scans it the scalar way.
+//! A triangle [`draw`] or [`draw_wide`] does not take (too big, or touching the
+//! band's last pixels, where a row's last register would pass the end of the
+//! buffer) makes it return `None`, and the caller tries the next; [`draw_runs`]
+//! takes every triangle of a band at least a register wide.
 
 #![cfg(target_arch = "x86_64")]
 
@@ -161,7 +165,7 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         shaded += register(
             s,
             band,
-            paint,
+            &paint,
             inv_area,
             &z,
             x_start as usize,
@@ -217,7 +221,7 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
             let covered = coverage(&bw, _mm256_cmpgt_epi32(left, lane));
             if _mm256_testz_si256(covered, covered) == 0 {
                 let x = x_start as usize + 8 * r as usize;
-                shaded += register(s, band, paint, inv_area, &z, x, j, &ew, covered);
+                shaded += register(s, band, &paint, inv_area, &z, x, j, &ew, covered);
             }
             add(&mut ew, step_8);
             add(&mut bw, step_8);
@@ -226,6 +230,149 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
         add(&mut biased, step_y);
     }
     Some(shaded)
+}
+
+/// The triangles [`draw`] and [`draw_wide`] decline (a box over [`MAX_WIDTH`]
+/// pixels wide, or over [`MAX_SPAN`] units a side): each row's run of the pixels
+/// its edges may cover ([`super::raster::scan_runs`]) eight pixels a register.
+/// A run's edge values are taken in 32 bits where they fit; past that, exactly in
+/// f64 (integers below 2^52, so every sum is exact) and converted to f32 as the
+/// scalar path's `e as f32` is, with the coverage tested on the converted values
+/// (covered is `e >= -bias`, 0 or 1: the conversion keeps every value's sign and
+/// the small integers exact, so the test gives the same answer). A run with
+/// larger values goes a pixel at a time ([`super::raster::scan_run`], with the
+/// band loop's depth test and colors). `None` (nothing touched) for a band
+/// narrower than a register.
+///
+/// # Safety
+/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+#[target_feature(enable = "avx2,fma")]
+pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
+    let width = band.width as i64;
+    if width < 8 {
+        return None;
+    }
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let lane_f64 = [
+        _mm256_setr_pd(0.0, 1.0, 2.0, 3.0),
+        _mm256_setr_pd(4.0, 5.0, 6.0, 7.0),
+    ];
+    let inv_area_1 = super::raster::inv_area(s);
+    let inv_area = _mm256_set1_ps(inv_area_1);
+    let z = s.z.map(|z| _mm256_set1_ps(z));
+    let rect = [0, band.y0, band.width, band.y0 + band.rows];
+    let mut shaded = 0;
+    super::raster::scan_runs(s, rect, |run| {
+        // every register of the run starts at most 8 pixels before lo (a shift back
+        // from the row's end) and ends at most 8 past hi
+        let (first, last) = (run.lo as i64 - 8, run.hi as i64 + 8);
+        let at = |k: usize, x: i64| run.e[k] + (x - run.lo as i64) * run.step_x[k];
+        let within =
+            |bound: i64| (0..3).all(|k| [first, last].iter().all(|&x| at(k, x).abs() < bound));
+        let wide = if within(1 << 31) {
+            false
+        } else if within(1 << 52) {
+            true
+        } else {
+            shaded += run_pixels(s, band, paint, inv_area_1, run);
+            return;
+        };
+        let step = run
+            .step_x
+            .map(|v| _mm256_mullo_epi32(lane, _mm256_set1_epi32(v as i32)));
+        let bias = run.bias.map(|v| _mm256_set1_epi32(v as i32));
+        let step_f64 = run.step_x.map(|v| _mm256_set1_pd(v as f64));
+        let least = run.bias.map(|v| _mm256_set1_ps(-v as f32));
+        let mut x = run.lo as i64;
+        while x < run.hi as i64 {
+            // the register's pixels [xs, xs + 8), shifted back to end inside the row
+            let xs = x.min(width - 8);
+            let first_lane = _mm256_set1_epi32((x - xs) as i32);
+            let end_lane = _mm256_set1_epi32((run.hi as i64 - xs) as i32);
+            let valid = _mm256_andnot_si256(
+                _mm256_cmpgt_epi32(first_lane, lane),
+                _mm256_cmpgt_epi32(end_lane, lane),
+            );
+            let (b, covered) = if wide {
+                let mut covered = _mm256_castsi256_ps(valid);
+                let b: [__m256; 3] = std::array::from_fn(|k| {
+                    let e0 = _mm256_set1_pd(at(k, xs) as f64);
+                    let half =
+                        |h: usize| _mm256_cvtpd_ps(_mm256_fmadd_pd(lane_f64[h], step_f64[k], e0));
+                    let e = _mm256_set_m128(half(1), half(0));
+                    covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least[k]));
+                    _mm256_mul_ps(e, inv_area)
+                });
+                (b, _mm256_castps_si256(covered))
+            } else {
+                let e: [__m256i; 3] = std::array::from_fn(|k| {
+                    _mm256_add_epi32(_mm256_set1_epi32(at(k, xs) as i32), step[k])
+                });
+                let or = _mm256_or_si256(
+                    _mm256_or_si256(
+                        _mm256_add_epi32(e[0], bias[0]),
+                        _mm256_add_epi32(e[1], bias[1]),
+                    ),
+                    _mm256_add_epi32(e[2], bias[2]),
+                );
+                let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), valid);
+                (
+                    e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area)),
+                    covered,
+                )
+            };
+            if _mm256_testz_si256(covered, covered) == 0 {
+                shaded +=
+                    register_weighted(s, band, &paint, &z, xs as usize, run.y as i64, b, covered);
+            }
+            x = xs + 8;
+        }
+    });
+    Some(shaded)
+}
+
+/// The pixels of `run` one at a time: [`super::raster::scan_run`] with the band
+/// loop's depth test and colors (the scalar reference's own code).
+fn run_pixels(
+    s: &Setup,
+    band: &mut Band,
+    paint: Paint,
+    inv_area: f32,
+    run: &super::raster::Run,
+) -> u64 {
+    let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
+    let depth = &mut *band.depth;
+    let color = &mut *band.color;
+    let mut shaded = 0;
+    super::raster::scan_run(
+        s,
+        inv_area,
+        run,
+        |x, y, z| {
+            let d = &mut depth[(y - y0) as usize * width + x as usize];
+            let pass = z < *d;
+            if pass {
+                *d = z;
+            }
+            pass
+        },
+        |f| {
+            let rgba = match paint {
+                Paint::Flat(c) => c,
+                Paint::Gouraud { vary, at } => {
+                    let [a, b, c] = vary.map(|v| super::get_shade(v, at));
+                    let w = f.weights;
+                    super::to_rgba8(
+                        crate::lighting::Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color(),
+                    )
+                }
+            };
+            let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
+            color[at..at + 4].copy_from_slice(&rgba);
+            shaded += 1;
+        },
+    );
+    shaded
 }
 
 /// The edge functions of the box's first row at eight pixels from x_start, without
@@ -251,7 +398,7 @@ unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> ([__m256i; 3], [__m256i; 3]) {
 unsafe fn register(
     s: &Setup,
     band: &mut Band,
-    paint: Paint,
+    paint: &Paint,
     inv_area: __m256,
     z: &[__m256; 3],
     x: usize,
@@ -259,8 +406,24 @@ unsafe fn register(
     e: &[__m256i; 3],
     covered: __m256i,
 ) -> u64 {
-    let width = band.width as usize;
     let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
+    register_weighted(s, band, paint, z, x, j, b, covered)
+}
+
+/// [`register`] from the screen-space weights `b` (`e * (1 / area2)`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+unsafe fn register_weighted(
+    s: &Setup,
+    band: &mut Band,
+    paint: &Paint,
+    z: &[__m256; 3],
+    x: usize,
+    j: i64,
+    b: [__m256; 3],
+    covered: __m256i,
+) -> u64 {
+    let width = band.width as usize;
     let zw = _mm256_add_ps(
         _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
         _mm256_mul_ps(b[2], z[2]),
@@ -280,13 +443,13 @@ unsafe fn register(
     // row, the last in memory, and the last register).
     let cp = band.color.as_mut_ptr().add((row + x) * 4) as *mut i32;
     let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
-    match paint {
+    match *paint {
         Paint::Flat(c) => {
             _mm256_maskstore_epi32(cp, pass, _mm256_set1_epi32(i32::from_ne_bytes(c)))
         }
         // (the Gouraud color is worth a branch)
-        Paint::Gouraud { vary, at } if bits != 0 => {
-            let rgba = super::fast::gouraud_rgba(weights(s, b), &vary, at);
+        Paint::Gouraud { ref vary, at } if bits != 0 => {
+            let rgba = super::fast::gouraud_rgba(weights(s, b), vary, at);
             _mm256_maskstore_epi32(cp, pass, rgba);
         }
         Paint::Gouraud { .. } => {}
@@ -475,6 +638,93 @@ pub(crate) mod tests {
                 );
             }
         }
+    }
+
+    /// Triangles bigger than [`draw_wide`] takes, from a hundred pixels to millions
+    /// across, through [`draw_runs`] over a band whose rows are not a whole number
+    /// of registers (so the last register of a row is shifted back): the same
+    /// depth, colors and count as the scalar path. The sizes give runs of every
+    /// kind, edge values in i32, in f64 and past 2^52 (a pixel at a time), and the
+    /// test checks that each kind came up.
+    #[test]
+    fn big_triangles_give_the_scalar_bytes() {
+        if !crate::lanes::avx2::available() {
+            return;
+        }
+        let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
+        let (width, rows, y0) = (301u32, 24u32, 40u32);
+        let n = (width * rows) as usize;
+        let mut kinds = [0u32; 3];
+        for trial in 0..600 {
+            let size = [100.0, 1000.0, 1e5, 3e6][trial % 4];
+            let mut p: [[f32; 2]; 3] = [0; 3].map(|_| {
+                [
+                    width as f32 / 2.0 + (rng.unit() - 0.5) * size,
+                    (y0 + rows / 2) as f32 + (rng.unit() - 0.5) * size,
+                ]
+            });
+            if trial % 3 == 0 {
+                // a right angle on pixel centers, its legs along a row and a column
+                // of them (where the fill rule decides), the row and column in the
+                // band, the legs' directions either way
+                let c = [
+                    (rng.unit() * width as f32).floor() + 0.5,
+                    (y0 as f32 + rng.unit() * rows as f32).floor() + 0.5,
+                ];
+                let leg = |r: f32| (r - 0.5).signum() * size;
+                p = [
+                    c,
+                    [c[0] + leg(rng.unit()), c[1]],
+                    [c[0], c[1] + leg(rng.unit())],
+                ];
+            }
+            let v = p.map(|p| WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit()));
+            let Some(s) = setup(&v) else { continue };
+            crate::render::raster::scan_runs(&s, [0, y0, width, y0 + rows], |run| {
+                let last = (run.hi - 1 - run.lo) as i64;
+                let most = (0..3)
+                    .map(|k| run.e[k].abs().max((run.e[k] + last * run.step_x[k]).abs()))
+                    .max()
+                    .unwrap_or(0);
+                kinds[(most >= 1 << 31) as usize + (most >= 1 << 52) as usize] += 1;
+            });
+            let depth0: Vec<u32> = (0..n)
+                .map(|i| match i % 3 {
+                    0 => crate::render::raster::DEPTH_CLEAR,
+                    _ => quantize_depth(rng.unit()),
+                })
+                .collect();
+            let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
+            let shades: Vec<Vec<f32>> = (0..3)
+                .map(|_| (0..14).map(|_| rng.unit() * 1.2 - 0.1).collect())
+                .collect();
+            let paint = match trial / 4 % 2 {
+                0 => Paint::Flat([1, 2, 3, 4]),
+                _ => Paint::Gouraud {
+                    vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
+                    at: [0, 7][trial / 8 % 2],
+                },
+            };
+            let band = |depth, color| Band {
+                depth,
+                color,
+                width,
+                y0,
+                rows,
+            };
+            let (mut d1, mut c1) = (depth0.clone(), color0.clone());
+            let want = reference(&s, &mut band(&mut d1, &mut c1), paint);
+            let (mut d2, mut c2) = (depth0.clone(), color0.clone());
+            // SAFETY: AVX2 and FMA checked above.
+            let got = unsafe { draw_runs(&s, &mut band(&mut d2, &mut c2), paint) };
+            assert_eq!(got, Some(want), "trial {trial}: count");
+            assert!(d1 == d2, "trial {trial}: depth");
+            assert!(c1 == c2, "trial {trial}: color");
+        }
+        assert!(
+            kinds.iter().all(|&k| k > 100),
+            "runs of each kind: {kinds:?}"
+        );
     }
 
     #[test]
