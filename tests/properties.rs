@@ -407,7 +407,7 @@ fn simd_and_threads_give_the_scalar_bytes() {
 /// batch holds the same pixel twice (the later must stay); both facings under
 /// two-sided lighting with different back materials, so batches switch between
 /// materials; triangles behind them far bigger than the image (rows whose edge
-/// values outgrow the SIMD rows' i32, shaded a pixel at a time); and one to four
+/// values outgrow the SIMD rows' i32, taken in f64); and one to four
 /// lights of every kind.
 #[test]
 fn phong_batches_across_triangles_give_the_scalar_bytes() {

@@ -214,19 +214,36 @@ impl PhongBand<'_> {
     }
 }
 
-/// Where a register at a time may scan `run`: at least [`MIN_SIMD_RUN`] long, with
-/// every edge value along it in i32, inside its depth row (`depth_len` long), and
-/// with every color index below 2^32.
+/// Whether a register at a time may scan `run`, and how: `Some(false)` with its
+/// edge values in i32, `Some(true)` exactly in f64 (where they do not fit in i32 but
+/// stay below 2^52: see [`wide_edges_avx512`]), `None` a pixel at a time. It must be
+/// at least [`MIN_SIMD_RUN`] long, inside its depth row (`depth_len` long), and with
+/// every color index below 2^32.
 #[inline(always)]
-fn simd_run(run: &Run, depth_len: usize, color_row: usize) -> bool {
-    // the edge functions are linear along the row: both ends in range means
-    // every pixel of it is
+fn simd_run(run: &Run, depth_len: usize, color_row: usize) -> Option<bool> {
+    if run.hi - run.lo < MIN_SIMD_RUN
+        || run.hi as usize > depth_len
+        || color_row + (run.hi as usize) > u32::MAX as usize
+    {
+        return None;
+    }
+    // the edge functions are linear along the row: both ends in range means every
+    // pixel of it is (the lanes past its end are masked off)
     let last = (run.hi - 1 - run.lo) as i64;
-    let fits = |v: i64| (i32::MIN as i64..=i32::MAX as i64).contains(&v);
-    run.hi - run.lo >= MIN_SIMD_RUN
-        && (0..3).all(|k| fits(run.e[k]) && fits(run.e[k] + last * run.step_x[k]))
-        && run.hi as usize <= depth_len
-        && color_row + (run.hi as usize) <= u32::MAX as usize
+    let within = |bound: i64| {
+        (0..3).all(|k| {
+            [run.e[k], run.e[k] + last * run.step_x[k]]
+                .iter()
+                .all(|v| v.abs() < bound)
+        })
+    };
+    if within(1 << 31) {
+        Some(false)
+    } else if within(1 << 52) {
+        Some(true)
+    } else {
+        None
+    }
 }
 
 impl Fragments {
@@ -278,7 +295,8 @@ impl Fragments {
 
     /// The fragments of `t` inside `rect` ([`super::raster::scan_runs`]'s, with the
     /// depth test against `band`), a register of pixels at a time where a row's run
-    /// is long enough (and its edge values fit in i32), else one pixel at a time.
+    /// is long enough (its edge values in i32, or exactly in f64 where they outgrow
+    /// it: [`simd_run`]), else one pixel at a time.
     /// Flushes as batches fill. Returns how many fragments passed.
     #[allow(clippy::too_many_arguments)]
     #[inline]
@@ -620,10 +638,79 @@ unsafe fn flush_phong_avx512(
     shade_fragments::<crate::lanes::avx512::F32x16>(f, n, object, lighting, color)
 }
 
+/// The coverage and screen-space weights of sixteen pixels whose edge values are
+/// `e0 + lane * step` (edge k at the first pixel `e0[k]`, below 2^52 at every
+/// pixel), for the rows of triangles too big for i32 edge values: exactly in f64
+/// (every product and sum is an integer below 2^53), then converted to f32,
+/// which rounds as the scalar path's `e as f32` does. Covered is `e >= least`
+/// (`-bias`, 0 or 1) tested on the converted values: the conversion keeps every
+/// value's sign and the small integers exact, so the answer is the integer test's.
+/// `valid` masks the lanes inside the run.
+///
+/// # Safety
+/// Only for functions compiled for AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn wide_edges_avx512(
+    e0: [i64; 3],
+    step: [std::arch::x86_64::__m512d; 3],
+    least: [std::arch::x86_64::__m512; 3],
+    valid: std::arch::x86_64::__mmask16,
+    inv_area: std::arch::x86_64::__m512,
+) -> (std::arch::x86_64::__mmask16, [std::arch::x86_64::__m512; 3]) {
+    use std::arch::x86_64::*;
+    let low = _mm512_setr_pd(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+    let high = _mm512_setr_pd(8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0);
+    let mut covered = valid;
+    let mut b = [_mm512_setzero_ps(); 3];
+    for k in 0..3 {
+        let start = _mm512_set1_pd(e0[k] as f64);
+        let lo = _mm512_cvtpd_ps(_mm512_fmadd_pd(low, step[k], start));
+        let hi = _mm512_cvtpd_ps(_mm512_fmadd_pd(high, step[k], start));
+        let e = _mm512_castpd_ps(_mm512_insertf64x4::<1>(
+            _mm512_castps_pd(_mm512_castps256_ps512(lo)),
+            _mm256_castps_pd(hi),
+        ));
+        covered &= _mm512_cmp_ps_mask::<_CMP_GE_OQ>(e, least[k]);
+        b[k] = _mm512_mul_ps(e, inv_area);
+    }
+    (covered, b)
+}
+
+/// [`wide_edges_avx512`] in eight lanes (`valid` and the coverage as all-ones
+/// lanes).
+///
+/// # Safety
+/// Only for functions compiled for AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn wide_edges_avx2(
+    e0: [i64; 3],
+    step: [std::arch::x86_64::__m256d; 3],
+    least: [std::arch::x86_64::__m256; 3],
+    valid: std::arch::x86_64::__m256i,
+    inv_area: std::arch::x86_64::__m256,
+) -> (std::arch::x86_64::__m256i, [std::arch::x86_64::__m256; 3]) {
+    use std::arch::x86_64::*;
+    let low = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
+    let high = _mm256_setr_pd(4.0, 5.0, 6.0, 7.0);
+    let mut covered = _mm256_castsi256_ps(valid);
+    let mut b = [_mm256_setzero_ps(); 3];
+    for k in 0..3 {
+        let start = _mm256_set1_pd(e0[k] as f64);
+        let lo = _mm256_cvtpd_ps(_mm256_fmadd_pd(low, step[k], start));
+        let hi = _mm256_cvtpd_ps(_mm256_fmadd_pd(high, step[k], start));
+        let e = _mm256_set_m128(hi, lo);
+        covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least[k]));
+        b[k] = _mm256_mul_ps(e, inv_area);
+    }
+    (_mm256_castps_si256(covered), b)
+}
+
 /// [`Fragments::push_triangle`] with AVX-512F, sixteen pixels at a time: coverage,
 /// depth, the depth test and the perspective weights as [`super::raster::scan_run`]
-/// computes them (the same IEEE operations lane by lane; edge values in i32, which
-/// [`simd_run`] checks), the position and normal interpolated as `fragment_color`
+/// computes them (the same IEEE operations lane by lane; edge values in i32, or in
+/// f64 for big triangles, as [`simd_run`] says), the position and normal interpolated as `fragment_color`
 /// does, and the passing lanes packed onto the batch in pixel order. The
 /// triangle's constants are set up once for all its rows.
 ///
@@ -661,10 +748,10 @@ unsafe fn push_triangle_avx512(
         let row = (run.y - band.y0) as usize * band.width;
         let color_row = band.color_row(run.y);
         let depth_row = &mut band.depth[row..row + band.width];
-        if !simd_run(run, depth_row.len(), color_row) {
+        let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
             passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
             return;
-        }
+        };
         let (threshold, lane_step) = *edges.get_or_insert_with(|| {
             // covered where e + bias >= 0, that is e >= -bias; i32 arithmetic
             // wraps, so e0 + k * step is right wherever the value fits
@@ -674,6 +761,10 @@ unsafe fn push_triangle_avx512(
                     .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32))),
             )
         });
+        let (least, step_f64) = (
+            run.bias.map(|b| ps(-b as f32)),
+            run.step_x.map(|v| _mm512_set1_pd(v as f64)),
+        );
         let n = (run.hi - run.lo) as usize;
         let mut x0 = 0;
         while x0 < n {
@@ -682,20 +773,27 @@ unsafe fn push_triangle_avx512(
             } else {
                 ((1u32 << (n - x0)) - 1) as u16
             };
-            let e: [__m512i; 3] = std::array::from_fn(|k| {
-                let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
-                _mm512_add_epi32(_mm512_set1_epi32(at), lane_step[k])
-            });
-            let covered = valid
-                & _mm512_cmpge_epi32_mask(e[0], threshold[0])
-                & _mm512_cmpge_epi32_mask(e[1], threshold[1])
-                & _mm512_cmpge_epi32_mask(e[2], threshold[2]);
+            let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
+            // raster::screen_weights' `e as f32 * inv_area`, and the coverage
+            let (covered, b) = if wide {
+                wide_edges_avx512(std::array::from_fn(at), step_f64, least, valid, inv_area)
+            } else {
+                let e: [__m512i; 3] = std::array::from_fn(|k| {
+                    _mm512_add_epi32(_mm512_set1_epi32(at(k) as i32), lane_step[k])
+                });
+                let covered = valid
+                    & _mm512_cmpge_epi32_mask(e[0], threshold[0])
+                    & _mm512_cmpge_epi32_mask(e[1], threshold[1])
+                    & _mm512_cmpge_epi32_mask(e[2], threshold[2]);
+                (
+                    covered,
+                    e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area)),
+                )
+            };
             if covered == 0 {
                 x0 += 16;
                 continue;
             }
-            // raster::screen_weights
-            let b = e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area));
             let depth = _mm512_add_ps(
                 _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
                 _mm512_mul_ps(b[2], z[2]),
@@ -809,10 +907,10 @@ unsafe fn push_triangle_avx2(
         let row = (run.y - band.y0) as usize * band.width;
         let color_row = band.color_row(run.y);
         let depth_row = &mut band.depth[row..row + band.width];
-        if !simd_run(run, depth_row.len(), color_row) {
+        let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
             passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
             return;
-        }
+        };
         let (threshold, lane_step) = *edges.get_or_insert_with(|| {
             // covered where e + bias >= 0, that is e > -bias - 1
             (
@@ -821,26 +919,38 @@ unsafe fn push_triangle_avx2(
                     .map(|v| _mm256_mullo_epi32(lane, _mm256_set1_epi32(v as i32))),
             )
         });
+        let (least, step_f64) = (
+            run.bias.map(|b| ps(-b as f32)),
+            run.step_x.map(|v| _mm256_set1_pd(v as f64)),
+        );
         let n = (run.hi - run.lo) as usize;
         let mut x0 = 0;
         while x0 < n {
             let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((n - x0).min(8) as i32), lane);
-            let e: [__m256i; 3] = std::array::from_fn(|k| {
-                let at = (run.e[k] + x0 as i64 * run.step_x[k]) as i32;
-                _mm256_add_epi32(_mm256_set1_epi32(at), lane_step[k])
-            });
-            let covered = _mm256_and_si256(
-                _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
-                _mm256_and_si256(
-                    _mm256_cmpgt_epi32(e[1], threshold[1]),
-                    _mm256_cmpgt_epi32(e[2], threshold[2]),
-                ),
-            );
+            let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
+            // raster::screen_weights' `e as f32 * inv_area`, and the coverage
+            let (covered, b) = if wide {
+                wide_edges_avx2(std::array::from_fn(at), step_f64, least, valid, inv_area)
+            } else {
+                let e: [__m256i; 3] = std::array::from_fn(|k| {
+                    _mm256_add_epi32(_mm256_set1_epi32(at(k) as i32), lane_step[k])
+                });
+                let covered = _mm256_and_si256(
+                    _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
+                    _mm256_and_si256(
+                        _mm256_cmpgt_epi32(e[1], threshold[1]),
+                        _mm256_cmpgt_epi32(e[2], threshold[2]),
+                    ),
+                );
+                (
+                    covered,
+                    e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area)),
+                )
+            };
             if _mm256_testz_si256(covered, covered) != 0 {
                 x0 += 8;
                 continue;
             }
-            let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
             let depth = _mm256_add_ps(
                 _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
                 _mm256_mul_ps(b[2], z[2]),
@@ -1075,6 +1185,145 @@ mod tests {
     use super::*;
     use crate::lighting::{shade_fragment, Light, LightModel, Specular};
     use glam::{Vec3, Vec4};
+
+    /// [`wide_edges_avx512`] on plain values: the coverage bits and the weights.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn wide_lanes_16(
+        e0: [i64; 3],
+        step: [i64; 3],
+        least: [f32; 3],
+        valid: u16,
+        inv_area: f32,
+    ) -> (u16, [[f32; 16]; 3]) {
+        use std::arch::x86_64::*;
+        let (covered, b) = wide_edges_avx512(
+            e0,
+            step.map(|v| _mm512_set1_pd(v as f64)),
+            least.map(|v| _mm512_set1_ps(v)),
+            valid,
+            _mm512_set1_ps(inv_area),
+        );
+        let mut out = [[0.0; 16]; 3];
+        for k in 0..3 {
+            _mm512_storeu_ps(out[k].as_mut_ptr(), b[k]);
+        }
+        (covered, out)
+    }
+
+    /// [`wide_edges_avx2`] on plain values: the coverage bits and the weights.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn wide_lanes_8(
+        e0: [i64; 3],
+        step: [i64; 3],
+        least: [f32; 3],
+        valid: u8,
+        inv_area: f32,
+    ) -> (u8, [[f32; 8]; 3]) {
+        use std::arch::x86_64::*;
+        let bit = |l: i32| -(((valid >> l) & 1) as i32);
+        let valid = _mm256_setr_epi32(
+            bit(0),
+            bit(1),
+            bit(2),
+            bit(3),
+            bit(4),
+            bit(5),
+            bit(6),
+            bit(7),
+        );
+        let (covered, b) = wide_edges_avx2(
+            e0,
+            step.map(|v| _mm256_set1_pd(v as f64)),
+            least.map(|v| _mm256_set1_ps(v)),
+            valid,
+            _mm256_set1_ps(inv_area),
+        );
+        let mut out = [[0.0; 8]; 3];
+        for k in 0..3 {
+            _mm256_storeu_ps(out[k].as_mut_ptr(), b[k]);
+        }
+        let bits = _mm256_movemask_ps(_mm256_castsi256_ps(covered)) as u8;
+        (bits, out)
+    }
+
+    /// The f64 edge lanes of the rows of big triangles give the integer coverage
+    /// test and the scalar path's `e as f32 * inv_area`, lane by lane, at both
+    /// widths: edge values from the fill rule's 0 and 1 (on either side) to 2^51,
+    /// with steps of every sign and size, and every lane mask.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn wide_edge_lanes_are_the_scalar_ones() {
+        if !crate::lanes::avx2::available() {
+            return;
+        }
+        let avx512 = crate::lanes::avx512::available();
+        let mut rng = crate::test_rng::XorShift64(0x5851_f42d_4c95_7f2d);
+        let big = |rng: &mut crate::test_rng::XorShift64| {
+            let v = (rng.next() >> (12 + rng.next() % 52)) as i64;
+            match rng.next() % 2 {
+                0 => -v,
+                _ => v,
+            }
+        };
+        let inv_area = 1.0 / 3.0e9f32;
+        let (mut inside, mut outside) = (0, 0);
+        for trial in 0..4000 {
+            let step: [i64; 3] = std::array::from_fn(|_| match rng.next() % 4 {
+                0 => 0,
+                1 => (rng.next() % 5) as i64 - 2,
+                _ => big(&mut rng) >> 6,
+            });
+            // the first lane where an edge is near zero a few lanes on (so that
+            // the fill rule decides inside the register), or anywhere
+            let e0: [i64; 3] = std::array::from_fn(|k| match rng.next() % 3 {
+                0 => -step[k] * (rng.next() % 16) as i64 + (rng.next() % 3) as i64 - 1,
+                _ => big(&mut rng),
+            });
+            let bias: [i64; 3] = std::array::from_fn(|_| -((rng.next() % 2) as i64));
+            let least = bias.map(|b| -b as f32);
+            let valid = rng.next() as u16;
+            let lanes = |n: usize| {
+                (0..n)
+                    .filter(move |&l| (0..3).all(|k| (e0[k] + l as i64 * step[k]).abs() < 1 << 52))
+            };
+            let want = |l: usize| {
+                let e: [i64; 3] = std::array::from_fn(|k| e0[k] + l as i64 * step[k]);
+                let covered = (0..3).all(|k| e[k] + bias[k] >= 0);
+                (covered, e.map(|e| (e as f32 * inv_area).to_bits()))
+            };
+            let mut check = |l: usize, covered: bool, valid: bool, b: [f32; 3]| {
+                let (c, bits) = want(l);
+                assert_eq!(covered, c && valid, "trial {trial} lane {l}");
+                assert_eq!(b.map(f32::to_bits), bits, "trial {trial} lane {l}");
+                if c {
+                    inside += 1;
+                } else {
+                    outside += 1;
+                }
+            };
+            // SAFETY: AVX2 and FMA checked above, AVX-512F where used.
+            unsafe {
+                if avx512 {
+                    let (covered, b) = wide_lanes_16(e0, step, least, valid, inv_area);
+                    for l in lanes(16) {
+                        let bit = |m: u16| m >> l & 1 == 1;
+                        check(l, bit(covered), bit(valid), b.map(|b| b[l]));
+                    }
+                }
+                let (covered, b) = wide_lanes_8(e0, step, least, valid as u8, inv_area);
+                for l in lanes(8) {
+                    let bit = |m: u8| m >> l & 1 == 1;
+                    check(l, bit(covered), bit(valid as u8), b.map(|b| b[l]));
+                }
+            }
+        }
+        assert!(
+            inside > 2000 && outside > 2000,
+            "{inside} covered, {outside} not"
+        );
+    }
 
     /// Every batch length of every width here (so each of the one-, two- and
     /// four-chain kernels) against the scalar fragment shader, front and back lit.
