@@ -82,6 +82,21 @@ for wh in 1280x720 1920x1080 2560x1440 3840x2160; do
 done
 echo
 
+echo "## Big triangles (the grid at n x n quads, 1080p, 4 point lights)"
+echo
+echo "| quads | shading | polyshade ms | llvmpipe ms |"
+echo "| --- | --- | --- | --- |"
+for n in 1 8 64; do
+  for shading in flat gouraud phong; do
+    mkdir -p "$tmp/big/cases"
+    v="$tmp/big/cases/g${n}_$shading.json"
+    variant "$BENCH/grid_phong_4point_1080p.json" "$v" \
+      "c['mesh']={'generate':{'plane_grid':{'n':$n}}}; c['shading']='$shading'"
+    echo "| ${n}x$n | $shading | $(ours "$v") | $(mesa "$v") |"
+  done
+done
+echo
+
 echo "## Threads (polyshade, median ms)"
 echo
 echo "| case | 1 thread | 2 threads | speed-up |"

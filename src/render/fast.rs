@@ -642,36 +642,41 @@ unsafe fn flush_phong_avx512(
 /// `e0 + lane * step` (edge k at the first pixel `e0[k]`, below 2^52 at every
 /// pixel), for the rows of triangles too big for i32 edge values: exactly in f64
 /// (every product and sum is an integer below 2^53), then converted to f32,
-/// which rounds as the scalar path's `e as f32` does. Covered is `e >= least`
-/// (`-bias`, 0 or 1) tested on the converted values: the conversion keeps every
-/// value's sign and the small integers exact, so the answer is the integer test's.
-/// `valid` masks the lanes inside the run.
+/// which rounds as the scalar path's `e as f32` does, times `inv_area`. Covered
+/// is `e >= -bias` (0 or 1) tested on the converted values: the conversion keeps
+/// every value's sign and the small integers exact, so the answer is the integer
+/// test's. `valid` masks the lanes inside the run. Out of line: the kernels' hot
+/// loop keeps its registers for the common runs, whose values fit in i32 (inlined,
+/// this path's constants made the bunny's frames 13% slower).
 ///
 /// # Safety
-/// Only for functions compiled for AVX-512F.
+/// The CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
+#[target_feature(enable = "avx512f")]
+#[inline(never)]
 unsafe fn wide_edges_avx512(
     e0: [i64; 3],
-    step: [std::arch::x86_64::__m512d; 3],
-    least: [std::arch::x86_64::__m512; 3],
+    step: [i64; 3],
+    bias: [i64; 3],
     valid: std::arch::x86_64::__mmask16,
-    inv_area: std::arch::x86_64::__m512,
+    inv_area: f32,
 ) -> (std::arch::x86_64::__mmask16, [std::arch::x86_64::__m512; 3]) {
     use std::arch::x86_64::*;
     let low = _mm512_setr_pd(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
     let high = _mm512_setr_pd(8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0);
+    let inv_area = _mm512_set1_ps(inv_area);
     let mut covered = valid;
     let mut b = [_mm512_setzero_ps(); 3];
     for k in 0..3 {
-        let start = _mm512_set1_pd(e0[k] as f64);
-        let lo = _mm512_cvtpd_ps(_mm512_fmadd_pd(low, step[k], start));
-        let hi = _mm512_cvtpd_ps(_mm512_fmadd_pd(high, step[k], start));
+        let (start, step) = (_mm512_set1_pd(e0[k] as f64), _mm512_set1_pd(step[k] as f64));
+        let lo = _mm512_cvtpd_ps(_mm512_fmadd_pd(low, step, start));
+        let hi = _mm512_cvtpd_ps(_mm512_fmadd_pd(high, step, start));
         let e = _mm512_castpd_ps(_mm512_insertf64x4::<1>(
             _mm512_castps_pd(_mm512_castps256_ps512(lo)),
             _mm256_castps_pd(hi),
         ));
-        covered &= _mm512_cmp_ps_mask::<_CMP_GE_OQ>(e, least[k]);
+        let least = _mm512_set1_ps(-bias[k] as f32);
+        covered &= _mm512_cmp_ps_mask::<_CMP_GE_OQ>(e, least);
         b[k] = _mm512_mul_ps(e, inv_area);
     }
     (covered, b)
@@ -681,27 +686,30 @@ unsafe fn wide_edges_avx512(
 /// lanes).
 ///
 /// # Safety
-/// Only for functions compiled for AVX2 and FMA.
+/// The CPU must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
 unsafe fn wide_edges_avx2(
     e0: [i64; 3],
-    step: [std::arch::x86_64::__m256d; 3],
-    least: [std::arch::x86_64::__m256; 3],
+    step: [i64; 3],
+    bias: [i64; 3],
     valid: std::arch::x86_64::__m256i,
-    inv_area: std::arch::x86_64::__m256,
+    inv_area: f32,
 ) -> (std::arch::x86_64::__m256i, [std::arch::x86_64::__m256; 3]) {
     use std::arch::x86_64::*;
     let low = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
     let high = _mm256_setr_pd(4.0, 5.0, 6.0, 7.0);
+    let inv_area = _mm256_set1_ps(inv_area);
     let mut covered = _mm256_castsi256_ps(valid);
     let mut b = [_mm256_setzero_ps(); 3];
     for k in 0..3 {
-        let start = _mm256_set1_pd(e0[k] as f64);
-        let lo = _mm256_cvtpd_ps(_mm256_fmadd_pd(low, step[k], start));
-        let hi = _mm256_cvtpd_ps(_mm256_fmadd_pd(high, step[k], start));
+        let (start, step) = (_mm256_set1_pd(e0[k] as f64), _mm256_set1_pd(step[k] as f64));
+        let lo = _mm256_cvtpd_ps(_mm256_fmadd_pd(low, step, start));
+        let hi = _mm256_cvtpd_ps(_mm256_fmadd_pd(high, step, start));
         let e = _mm256_set_m128(hi, lo);
-        covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least[k]));
+        let least = _mm256_set1_ps(-bias[k] as f32);
+        covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least));
         b[k] = _mm256_mul_ps(e, inv_area);
     }
     (_mm256_castps_si256(covered), b)
@@ -761,10 +769,6 @@ unsafe fn push_triangle_avx512(
                     .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32))),
             )
         });
-        let (least, step_f64) = (
-            run.bias.map(|b| ps(-b as f32)),
-            run.step_x.map(|v| _mm512_set1_pd(v as f64)),
-        );
         let n = (run.hi - run.lo) as usize;
         let mut x0 = 0;
         while x0 < n {
@@ -776,7 +780,13 @@ unsafe fn push_triangle_avx512(
             let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
             // raster::screen_weights' `e as f32 * inv_area`, and the coverage
             let (covered, b) = if wide {
-                wide_edges_avx512(std::array::from_fn(at), step_f64, least, valid, inv_area)
+                wide_edges_avx512(
+                    std::array::from_fn(at),
+                    run.step_x,
+                    run.bias,
+                    valid,
+                    t.inv_area,
+                )
             } else {
                 let e: [__m512i; 3] = std::array::from_fn(|k| {
                     _mm512_add_epi32(_mm512_set1_epi32(at(k) as i32), lane_step[k])
@@ -919,10 +929,6 @@ unsafe fn push_triangle_avx2(
                     .map(|v| _mm256_mullo_epi32(lane, _mm256_set1_epi32(v as i32))),
             )
         });
-        let (least, step_f64) = (
-            run.bias.map(|b| ps(-b as f32)),
-            run.step_x.map(|v| _mm256_set1_pd(v as f64)),
-        );
         let n = (run.hi - run.lo) as usize;
         let mut x0 = 0;
         while x0 < n {
@@ -930,7 +936,13 @@ unsafe fn push_triangle_avx2(
             let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
             // raster::screen_weights' `e as f32 * inv_area`, and the coverage
             let (covered, b) = if wide {
-                wide_edges_avx2(std::array::from_fn(at), step_f64, least, valid, inv_area)
+                wide_edges_avx2(
+                    std::array::from_fn(at),
+                    run.step_x,
+                    run.bias,
+                    valid,
+                    t.inv_area,
+                )
             } else {
                 let e: [__m256i; 3] = std::array::from_fn(|k| {
                     _mm256_add_epi32(_mm256_set1_epi32(at(k) as i32), lane_step[k])
@@ -1192,18 +1204,12 @@ mod tests {
     unsafe fn wide_lanes_16(
         e0: [i64; 3],
         step: [i64; 3],
-        least: [f32; 3],
+        bias: [i64; 3],
         valid: u16,
         inv_area: f32,
     ) -> (u16, [[f32; 16]; 3]) {
         use std::arch::x86_64::*;
-        let (covered, b) = wide_edges_avx512(
-            e0,
-            step.map(|v| _mm512_set1_pd(v as f64)),
-            least.map(|v| _mm512_set1_ps(v)),
-            valid,
-            _mm512_set1_ps(inv_area),
-        );
+        let (covered, b) = wide_edges_avx512(e0, step, bias, valid, inv_area);
         let mut out = [[0.0; 16]; 3];
         for k in 0..3 {
             _mm512_storeu_ps(out[k].as_mut_ptr(), b[k]);
@@ -1217,7 +1223,7 @@ mod tests {
     unsafe fn wide_lanes_8(
         e0: [i64; 3],
         step: [i64; 3],
-        least: [f32; 3],
+        bias: [i64; 3],
         valid: u8,
         inv_area: f32,
     ) -> (u8, [[f32; 8]; 3]) {
@@ -1233,13 +1239,7 @@ mod tests {
             bit(6),
             bit(7),
         );
-        let (covered, b) = wide_edges_avx2(
-            e0,
-            step.map(|v| _mm256_set1_pd(v as f64)),
-            least.map(|v| _mm256_set1_ps(v)),
-            valid,
-            _mm256_set1_ps(inv_area),
-        );
+        let (covered, b) = wide_edges_avx2(e0, step, bias, valid, inv_area);
         let mut out = [[0.0; 8]; 3];
         for k in 0..3 {
             _mm256_storeu_ps(out[k].as_mut_ptr(), b[k]);
@@ -1282,7 +1282,6 @@ mod tests {
                 _ => big(&mut rng),
             });
             let bias: [i64; 3] = std::array::from_fn(|_| -((rng.next() % 2) as i64));
-            let least = bias.map(|b| -b as f32);
             let valid = rng.next() as u16;
             let lanes = |n: usize| {
                 (0..n)
@@ -1306,13 +1305,13 @@ mod tests {
             // SAFETY: AVX2 and FMA checked above, AVX-512F where used.
             unsafe {
                 if avx512 {
-                    let (covered, b) = wide_lanes_16(e0, step, least, valid, inv_area);
+                    let (covered, b) = wide_lanes_16(e0, step, bias, valid, inv_area);
                     for l in lanes(16) {
                         let bit = |m: u16| m >> l & 1 == 1;
                         check(l, bit(covered), bit(valid), b.map(|b| b[l]));
                     }
                 }
-                let (covered, b) = wide_lanes_8(e0, step, least, valid as u8, inv_area);
+                let (covered, b) = wide_lanes_8(e0, step, bias, valid as u8, inv_area);
                 for l in lanes(8) {
                     let bit = |m: u8| m >> l & 1 == 1;
                     check(l, bit(covered), bit(valid as u8), b.map(|b| b[l]));
