@@ -835,21 +835,23 @@ unsafe fn push_triangle_avx512(
                 let k = f.len;
                 // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
                 debug_assert!(k + 16 <= SLOTS);
+                // the passing lanes' indices packed to the front, once, then each
+                // value through that permutation (a compress costs two shuffles,
+                // a permutation one; the lanes past the passing ones repeat lane 0
+                // and are past the batch's end)
+                let order = _mm512_maskz_compress_epi32(pass, lane);
                 for i in 0..3 {
                     let put = |dst: &mut [f32; SLOTS], v: __m512| {
-                        _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_maskz_compress_ps(pass, v))
+                        _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_permutexvar_ps(order, v))
                     };
                     put(&mut f.pos[i], interp(&pos[i]));
                     put(&mut f.normal[i], interp(&normal[i]));
                 }
                 let pixel = _mm512_add_epi32(
                     _mm512_set1_epi32((color_row + run.lo as usize + x0) as i32),
-                    lane,
+                    order,
                 );
-                _mm512_storeu_si512(
-                    f.at.as_mut_ptr().add(k).cast(),
-                    _mm512_maskz_compress_epi32(pass, pixel),
-                );
+                _mm512_storeu_si512(f.at.as_mut_ptr().add(k).cast(), pixel);
                 let count = pass.count_ones() as usize;
                 f.len = k + count;
                 passed += count as u64;
