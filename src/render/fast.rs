@@ -1250,6 +1250,39 @@ mod tests {
         (bits, out)
     }
 
+    /// Which rows the SIMD kernels take and how (a regression test: rows of
+    /// triangles over about 180 pixels a side, whose edge values outgrow i32, went
+    /// a pixel at a time): i32 values, f64 ones up to 2^52, none past that or for
+    /// runs too short or outside the depth row.
+    #[test]
+    fn simd_run_takes_big_triangles_rows_in_f64() {
+        let run = |e: i64, step: i64, lo: u32, hi: u32| Run {
+            y: 0,
+            lo,
+            hi,
+            e: [e, 1, 1],
+            step_x: [step, 0, 0],
+            bias: [0; 3],
+        };
+        assert_eq!(simd_run(&run(1000, 256, 0, 20), 64, 0), Some(false));
+        // a 1000-pixel triangle: edge values about 2^36
+        assert_eq!(
+            simd_run(&run(1 << 36, -(1 << 18), 0, 20), 64, 0),
+            Some(true)
+        );
+        assert_eq!(
+            simd_run(&run(i32::MAX as i64 - 100, 256, 0, 20), 64, 0),
+            Some(true)
+        );
+        assert_eq!(simd_run(&run(1 << 53, 1, 0, 20), 64, 0), None);
+        assert_eq!(simd_run(&run(1000, 256, 0, 1), 64, 0), None);
+        assert_eq!(simd_run(&run(1000, 256, 0, 65), 64, 0), None);
+        assert_eq!(
+            simd_run(&run(1000, 256, 0, 20), 64, u32::MAX as usize),
+            None
+        );
+    }
+
     /// The f64 edge lanes of the rows of big triangles give the integer coverage
     /// test and the scalar path's `e as f32 * inv_area`, lane by lane, at both
     /// widths: edge values from the fill rule's 0 and 1 (on either side) to 2^51,

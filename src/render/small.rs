@@ -242,14 +242,17 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
 /// the small integers exact, so the test gives the same answer). A run with
 /// larger values goes a pixel at a time ([`super::raster::scan_run`], with the
 /// band loop's depth test and colors). `None` (nothing touched) for a band
-/// narrower than a register.
+/// narrower than a register, or buffers shorter than its rows.
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`super::fast::Width`] has it).
 #[target_feature(enable = "avx2,fma")]
 pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let width = band.width as i64;
-    if width < 8 {
+    let px = band.width as usize * band.rows as usize;
+    // (every register ends inside its row, so buffers that hold the band's rows are
+    // all the stores need)
+    if width < 8 || band.depth.len() < px || band.color.len() < px * 4 {
         return None;
     }
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
@@ -431,7 +434,7 @@ unsafe fn register_weighted(
     let q = quantize_depth(zw);
     let at = (j - band.y0 as i64) as usize * width + x;
     // SAFETY: `at + 8 <= depth.len()` (`draw` checked it for the last row and
-    // register).
+    // register; `draw_runs` keeps every register inside its row).
     let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
     let old = _mm256_maskload_epi32(dp, covered);
     // stored depths are all in the top 2^24 of the u32s: the signed compare is the
@@ -440,7 +443,7 @@ unsafe fn register_weighted(
     _mm256_maskstore_epi32(dp, pass, q);
     let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
     // SAFETY: `(row + x + 8) * 4 <= color.len()` (`draw` checked it for the first
-    // row, the last in memory, and the last register).
+    // row, the last in memory, and the last register; `draw_runs` as above).
     let cp = band.color.as_mut_ptr().add((row + x) * 4) as *mut i32;
     let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
     match *paint {
