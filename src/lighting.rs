@@ -389,10 +389,15 @@ pub fn shade(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Ve
 /// [`shade`], with [`shade_lanes`] on one lane.
 #[inline(always)]
 fn shade_scalar(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal: Vec3) -> Shade {
-    let s = shade_lanes::<f32>(material, lighting, V3::splat(pos_eye), V3::splat(normal));
-    Shade {
-        primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
-        secondary: Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
+    shade_lanes::<f32>(material, lighting, V3::splat(pos_eye), V3::splat(normal)).into()
+}
+
+impl From<ShadeLanes<f32>> for Shade {
+    fn from(s: ShadeLanes<f32>) -> Shade {
+        Shade {
+            primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
+            secondary: Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
+        }
     }
 }
 
@@ -412,16 +417,9 @@ pub fn shade_fragment(
         let (n, v) = unit_normal_and_view(V3::<f32>::splat(n), V3::splat(p), l.local_viewer);
         let n = if back { n.neg() } else { n };
         let terms = MaterialTerms::new(m, l);
-        let pos = V3::splat(p);
-        let mut sums = terms.sums();
-        for light in &l.lights {
-            sums = terms.light(&terms.light_terms(light), light, pos, n, v, sums);
-        }
-        let s = terms.end(sums);
-        Shade {
-            primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
-            secondary: Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
-        }
+        terms
+            .end(terms.lights(V3::splat(p), n, v, terms.sums()))
+            .into()
     }
     // (compiled for FMA where the CPU has it, as `shade`)
     #[cfg(target_arch = "x86_64")]
@@ -460,11 +458,8 @@ pub fn shade_lanes<R: Real>(
     normal: V3<R>,
 ) -> ShadeLanes<R> {
     let terms = MaterialTerms::new(material, lighting);
-    let (v, mut sums) = terms.start(pos_eye);
-    for light in &lighting.lights {
-        sums = terms.light(&terms.light_terms(light), light, pos_eye, normal, v, sums);
-    }
-    terms.end(sums)
+    let (v, sums) = terms.start(pos_eye);
+    terms.end(terms.lights(pos_eye, normal, v, sums))
 }
 
 /// The unit normal and the unit vector to the viewer at a fragment, from its
@@ -631,6 +626,25 @@ impl<'a> MaterialTerms<'a> {
             specular: m.specular.xyz() * light.specular,
             inv_kc: 1.0 / light.attenuation[0],
         }
+    }
+
+    /// The sums with every light's terms added, one light after the other
+    /// ([`MaterialTerms::light`]).
+    #[inline(always)]
+    pub fn lights<R: Real>(
+        &self,
+        pos_eye: V3<R>,
+        normal: V3<R>,
+        v: V3<R>,
+        sums: Sums<R>,
+    ) -> Sums<R> {
+        // (a loop, not a fold: its closure would be compiled without the SIMD
+        // caller's target features)
+        let mut sums = sums;
+        for light in &self.lighting.lights {
+            sums = self.light(&self.light_terms(light), light, pos_eye, normal, v, sums);
+        }
+        sums
     }
 
     /// The sums with `light`'s terms added, at `pos_eye` with unit `normal` and

@@ -643,6 +643,36 @@ pub(crate) mod tests {
         }
     }
 
+    /// A band's starting depth (a third cleared, the rest random) and colors for
+    /// `n` pixels, and three corners' random varyings (front and back colors).
+    fn random_band(
+        rng: &mut crate::test_rng::XorShift64,
+        n: usize,
+    ) -> (Vec<u32>, Vec<u8>, Vec<Vec<f32>>) {
+        let depth: Vec<u32> = (0..n)
+            .map(|i| match i % 3 {
+                0 => crate::render::raster::DEPTH_CLEAR,
+                _ => quantize_depth(rng.unit()),
+            })
+            .collect();
+        let color: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
+        let shades: Vec<Vec<f32>> = (0..3)
+            .map(|_| (0..14).map(|_| rng.unit() * 1.2 - 0.1).collect())
+            .collect();
+        (depth, color, shades)
+    }
+
+    /// A flat color, or Gouraud from `shades`' front or back colors.
+    fn test_paint(flat: bool, back: bool, shades: &[Vec<f32>]) -> Paint<'_> {
+        match flat {
+            true => Paint::Flat([1, 2, 3, 4]),
+            false => Paint::Gouraud {
+                vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
+                at: if back { 7 } else { 0 },
+            },
+        }
+    }
+
     /// Triangles bigger than [`draw_wide`] takes, from a hundred pixels to millions
     /// across, through [`draw_runs`] over a band whose rows are not a whole number
     /// of registers (so the last register of a row is shifted back): the same
@@ -691,23 +721,8 @@ pub(crate) mod tests {
                     .unwrap_or(0);
                 kinds[(most >= 1 << 31) as usize + (most >= 1 << 52) as usize] += 1;
             });
-            let depth0: Vec<u32> = (0..n)
-                .map(|i| match i % 3 {
-                    0 => crate::render::raster::DEPTH_CLEAR,
-                    _ => quantize_depth(rng.unit()),
-                })
-                .collect();
-            let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
-            let shades: Vec<Vec<f32>> = (0..3)
-                .map(|_| (0..14).map(|_| rng.unit() * 1.2 - 0.1).collect())
-                .collect();
-            let paint = match trial / 4 % 2 {
-                0 => Paint::Flat([1, 2, 3, 4]),
-                _ => Paint::Gouraud {
-                    vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
-                    at: [0, 7][trial / 8 % 2],
-                },
-            };
+            let (depth0, color0, shades) = random_band(&mut rng, n);
+            let paint = test_paint(trial / 4 % 2 == 0, trial / 8 % 2 == 1, &shades);
             let band = |depth, color| Band {
                 depth,
                 color,
@@ -754,23 +769,8 @@ pub(crate) mod tests {
                 WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit())
             });
             let Some(s) = setup(&v) else { continue };
-            let depth0: Vec<u32> = (0..n)
-                .map(|i| match i % 3 {
-                    0 => crate::render::raster::DEPTH_CLEAR,
-                    _ => quantize_depth(rng.unit()),
-                })
-                .collect();
-            let color0: Vec<u8> = (0..n * 4).map(|i| (i * 7) as u8).collect();
-            let shades: Vec<Vec<f32>> = (0..3)
-                .map(|_| (0..14).map(|_| rng.unit() * 1.2 - 0.1).collect())
-                .collect();
-            let paint = match trial / 6 % 2 {
-                0 => Paint::Flat([1, 2, 3, 4]),
-                _ => Paint::Gouraud {
-                    vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
-                    at: [0, 7][trial / 12 % 2],
-                },
-            };
+            let (depth0, color0, shades) = random_band(&mut rng, n);
+            let paint = test_paint(trial / 6 % 2 == 0, trial / 12 % 2 == 1, &shades);
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
             let band = |depth, color| Band {
                 depth,
