@@ -176,9 +176,21 @@ pub struct Fragments {
     /// term) and attenuation times spot factor.
     cosines: [[[f32; SLOTS]; 3]; 2],
     k: [[f32; SLOTS]; 2],
-    /// The front and back materials' specular exponents, worked out at the first
-    /// batch (every batch of a `Fragments` is of one object and lighting).
-    exponents: Option<[SpecularExponent; 2]>,
+    /// What the front and back materials give every batch, worked out at the
+    /// first one (every batch of a `Fragments` is of one object and lighting).
+    constants: Option<[MaterialConstants; 2]>,
+}
+
+/// A material's specular exponent, and the sums before any light
+/// ([`MaterialTerms::sums`] in one lane: splatted, the same bits as in every
+/// lane). Kept instead of worked out per batch: the exponent takes a call of the
+/// C library's `exp2`, and loading the material's colors at the start of a batch
+/// stalled it (about 50 ns a batch on the probe, likely a load waiting on the
+/// stores to the batch just before).
+#[derive(Clone, Copy, Debug)]
+struct MaterialConstants {
+    exponent: SpecularExponent,
+    primary: Vec3,
 }
 
 /// The shortest row run [`Fragments::push_triangle`] scans a register at a time
@@ -260,7 +272,7 @@ impl Fragments {
             secondary: [[0.0; SLOTS]; 3],
             cosines: [[[0.0; SLOTS]; 3]; 2],
             k: [[0.0; SLOTS]; 2],
-            exponents: None,
+            constants: None,
         }
     }
 
@@ -479,11 +491,19 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     } else {
         &object.material
     };
-    let exponents = *f.exponents.get_or_insert_with(|| {
-        [&object.material, &object.back_material]
-            .map(|m| SpecularExponent::new(m.shininess, lighting.specular))
-    });
-    let terms = MaterialTerms::with_exponent(material, lighting, exponents[f.back_lit as usize]);
+    let constants = f.constants.get_or_insert_with(|| {
+        [&object.material, &object.back_material].map(|m| {
+            let exponent = SpecularExponent::new(m.shininess, lighting.specular);
+            let p = MaterialTerms::with_exponent(m, lighting, exponent)
+                .sums::<f32>()
+                .primary;
+            MaterialConstants {
+                exponent,
+                primary: Vec3::new(p.x, p.y, p.z),
+            }
+        })
+    })[f.back_lit as usize];
+    let terms = MaterialTerms::with_exponent(material, lighting, constants.exponent);
     // the secondary sums stay zero without separate specular
     let separate = lighting.separate_specular;
     // (functions, not closures, marked to be inlined: a closure or a function left
@@ -568,7 +588,10 @@ fn shade_fragments<L: crate::lanes::Lanes>(
         if f.back_lit {
             normal = normal.neg();
         }
-        let sums = terms.sums::<L>();
+        let sums = Sums {
+            primary: V3::<L>::splat(constants.primary),
+            secondary: V3::splat(Vec3::ZERO),
+        };
         store(&mut f.normal, i, normal);
         store(&mut f.view, i, view);
         store(&mut f.primary, i, sums.primary);
