@@ -360,22 +360,25 @@ fn run_pixels(
             pass
         },
         |f| {
-            let rgba = match paint {
-                Paint::Flat(c) => c,
-                Paint::Gouraud { vary, at } => {
-                    let [a, b, c] = vary.map(|v| super::get_shade(v, at));
-                    let w = f.weights;
-                    super::to_rgba8(
-                        crate::lighting::Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color(),
-                    )
-                }
-            };
+            let rgba = scalar_rgba(paint, &f.weights);
             let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
             color[at..at + 4].copy_from_slice(&rgba);
             shaded += 1;
         },
     );
     shaded
+}
+
+/// The scalar fragment code's color of a pixel with perspective weights `w`
+/// (of the original vertices), RGBA8 in memory order.
+pub(crate) fn scalar_rgba(paint: Paint, w: &[f32; 3]) -> [u8; 4] {
+    match paint {
+        Paint::Flat(c) => c,
+        Paint::Gouraud { vary, at } => {
+            let [a, b, c] = vary.map(|v| super::get_shade(v, at));
+            super::to_rgba8(crate::lighting::Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color())
+        }
+    }
 }
 
 /// The edge functions of the box's first row at eight pixels from x_start, without
@@ -517,9 +520,7 @@ unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::lighting::Shade;
     use crate::render::raster::{quantize_depth, scan_tested, setup, WindowVertex};
-    use crate::render::{get_shade, to_rgba8};
 
     /// The scalar reference: `raster::scan_tested` with the band loop's depth test
     /// and the scalar colors.
@@ -541,14 +542,7 @@ pub(crate) mod tests {
                 pass
             },
             |f| {
-                let rgba = match paint {
-                    Paint::Flat(c) => c,
-                    Paint::Gouraud { vary, at } => {
-                        let [a, b, c] = vary.map(|v| get_shade(v, at));
-                        let w = f.weights;
-                        to_rgba8(Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color())
-                    }
-                };
+                let rgba = scalar_rgba(paint, &f.weights);
                 let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
                 color[at..at + 4].copy_from_slice(&rgba);
                 shaded += 1;
