@@ -239,8 +239,9 @@ fn simd_run(run: &Run, depth_len: usize, color_row: usize) -> Option<bool> {
     {
         return None;
     }
-    // the edge functions are linear along the row: both ends in range means every
-    // pixel of it is (the lanes past its end are masked off)
+    // `run.wide_edges(lo, hi - 1)` (the lanes past the run's end are masked off),
+    // written out on the run's own values: through the helper the bunny's frames,
+    // a short run each few pixels, were 1 to 3% slower in alternating runs
     let last = (run.hi - 1 - run.lo) as i64;
     let within = |bound: i64| {
         (0..3).all(|k| {

@@ -268,6 +268,32 @@ pub struct Run {
     pub bias: [i64; 3],
 }
 
+impl Run {
+    /// Edge `k` at pixel `x` of the row (any `x`, inside the run or not).
+    #[inline(always)]
+    pub fn edge_at(&self, k: usize, x: i64) -> i64 {
+        self.e[k] + (x - self.lo as i64) * self.step_x[k]
+    }
+
+    /// How a SIMD row takes the edge values of pixels `from` to `to`: `Some(false)`
+    /// in i32 (below 2^31), `Some(true)` exactly in f64 (below 2^52, so every sum
+    /// of them is exact), `None` not at all. The edges are linear along the row:
+    /// both ends in range means every pixel between is.
+    #[inline(always)]
+    pub fn wide_edges(&self, from: i64, to: i64) -> Option<bool> {
+        let within = |bound: i64| {
+            (0..3).all(|k| [from, to].iter().all(|&x| self.edge_at(k, x).abs() < bound))
+        };
+        if within(1 << 31) {
+            Some(false)
+        } else if within(1 << 52) {
+            Some(true)
+        } else {
+            None
+        }
+    }
+}
+
 /// `1 / area2` in f32, as the weights of [`scan_run`] use it.
 pub fn inv_area(s: &Setup) -> f32 {
     1.0 / s.area2 as f32

@@ -268,15 +268,7 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     super::raster::scan_runs(s, rect, |run| {
         // every register of the run starts at most 8 pixels before lo (a shift back
         // from the row's end) and ends at most 8 past hi
-        let (first, last) = (run.lo as i64 - 8, run.hi as i64 + 8);
-        let at = |k: usize, x: i64| run.e[k] + (x - run.lo as i64) * run.step_x[k];
-        let within =
-            |bound: i64| (0..3).all(|k| [first, last].iter().all(|&x| at(k, x).abs() < bound));
-        let wide = if within(1 << 31) {
-            false
-        } else if within(1 << 52) {
-            true
-        } else {
+        let Some(wide) = run.wide_edges(run.lo as i64 - 8, run.hi as i64 + 8) else {
             shaded += run_pixels(s, band, paint, inv_area_1, run);
             return;
         };
@@ -299,7 +291,7 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
             let (b, covered) = if wide {
                 let mut covered = _mm256_castsi256_ps(valid);
                 let b: [__m256; 3] = std::array::from_fn(|k| {
-                    let e0 = _mm256_set1_pd(at(k, xs) as f64);
+                    let e0 = _mm256_set1_pd(run.edge_at(k, xs) as f64);
                     let half =
                         |h: usize| _mm256_cvtpd_ps(_mm256_fmadd_pd(lane_f64[h], step_f64[k], e0));
                     let e = _mm256_set_m128(half(1), half(0));
@@ -309,7 +301,7 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
                 (b, _mm256_castps_si256(covered))
             } else {
                 let e: [__m256i; 3] = std::array::from_fn(|k| {
-                    _mm256_add_epi32(_mm256_set1_epi32(at(k, xs) as i32), step[k])
+                    _mm256_add_epi32(_mm256_set1_epi32(run.edge_at(k, xs) as i32), step[k])
                 });
                 let or = _mm256_or_si256(
                     _mm256_or_si256(
@@ -520,34 +512,18 @@ unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::render::raster::{quantize_depth, scan_tested, setup, WindowVertex};
+    use crate::render::raster::{quantize_depth, setup, WindowVertex};
 
-    /// The scalar reference: `raster::scan_tested` with the band loop's depth test
-    /// and the scalar colors.
+    /// The scalar reference: `raster::scan_tested` (each row run through
+    /// `raster::scan_run`) with the band loop's depth test and the scalar colors,
+    /// that is [`run_pixels`] for every run.
     pub(crate) fn reference(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
-        let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
-        let rect = [0, y0, band.width, y0 + rows];
+        let rect = [0, band.y0, band.width, band.y0 + band.rows];
+        let inv_area = crate::render::raster::inv_area(s);
         let mut shaded = 0;
-        let depth = &mut *band.depth;
-        let color = &mut *band.color;
-        scan_tested(
-            s,
-            rect,
-            |x, y, z| {
-                let d = &mut depth[(y - y0) as usize * width + x as usize];
-                let pass = z < *d;
-                if pass {
-                    *d = z;
-                }
-                pass
-            },
-            |f| {
-                let rgba = scalar_rgba(paint, &f.weights);
-                let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
-                color[at..at + 4].copy_from_slice(&rgba);
-                shaded += 1;
-            },
-        );
+        crate::render::raster::scan_runs(s, rect, |run| {
+            shaded += run_pixels(s, band, paint, inv_area, run);
+        });
         shaded
     }
 
@@ -708,12 +684,12 @@ pub(crate) mod tests {
             let v = p.map(|p| WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit()));
             let Some(s) = setup(&v) else { continue };
             crate::render::raster::scan_runs(&s, [0, y0, width, y0 + rows], |run| {
-                let last = (run.hi - 1 - run.lo) as i64;
-                let most = (0..3)
-                    .map(|k| run.e[k].abs().max((run.e[k] + last * run.step_x[k]).abs()))
-                    .max()
-                    .unwrap_or(0);
-                kinds[(most >= 1 << 31) as usize + (most >= 1 << 52) as usize] += 1;
+                let kind = match run.wide_edges(run.lo as i64, run.hi as i64 - 1) {
+                    Some(false) => 0,
+                    Some(true) => 1,
+                    None => 2,
+                };
+                kinds[kind] += 1;
             });
             let (depth0, color0, shades) = random_band(&mut rng, n);
             let paint = test_paint(trial / 4 % 2 == 0, trial / 8 % 2 == 1, &shades);
