@@ -712,3 +712,58 @@ fn the_clear_happens_once_before_the_first_object() {
         }
     }
 }
+
+/// A scene of one object draws each band against a depth buffer of the band's own
+/// (kept in cache); a scene of several, against the frame's. Both test the same
+/// depths: a torus (which hides parts of itself) with nothing culled, and with a
+/// second object that draws nothing, gives the one-object scene's bytes, in every
+/// shading, at one and two threads, on the scalar and SIMD paths, and through a
+/// renderer reused between the two kinds of scene.
+#[test]
+fn band_depth_buffers_test_as_the_frames_depth_does() {
+    use polyshade::render::{render_with, RenderOptions, Renderer};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/conformance/cases");
+    let (case, mesh) =
+        polyshade::case::load_case_file(&dir.join("torus_point_atten_local.json")).unwrap();
+    let mut one = case.scene(Arc::new(mesh));
+    one.objects[0].cull = polyshade::Cull::None;
+    // a triangle of no area: nothing drawn
+    let nothing = Mesh {
+        positions: vec![Vec3::ZERO; 3],
+        normals: vec![Vec3::Z; 3],
+        texcoords: vec![],
+        triangles: vec![[0, 1, 2]],
+    };
+    let mut renderer = Renderer::new();
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        one.objects[0].shading = shading;
+        let mut two = one.clone();
+        let mut empty = one.objects[0].clone();
+        empty.mesh = Arc::new(nothing.clone());
+        two.objects.push(empty);
+        for threads in [1, 2] {
+            for scalar_only in [true, false] {
+                let options = RenderOptions {
+                    threads: Some(threads),
+                    scalar_only,
+                    max_lanes: None,
+                };
+                let (a, b) = (
+                    render_with(&one, &options).unwrap(),
+                    render_with(&two, &options).unwrap(),
+                );
+                let what = format!("{shading:?}, {threads} threads, scalar {scalar_only}");
+                assert!(a.stats.pixels_shaded > 1000, "{what}: drawn");
+                assert_eq!(a.stats.pixels_shaded, b.stats.pixels_shaded, "{what}");
+                assert!(a.image.data == b.image.data, "{what}: images differ");
+                for scene in [&two, &one, &two] {
+                    renderer.render(scene, &options).unwrap();
+                    assert!(
+                        renderer.pixels().unwrap() == a.image.data.as_slice(),
+                        "{what}"
+                    );
+                }
+            }
+        }
+    }
+}

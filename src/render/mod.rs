@@ -99,7 +99,15 @@ struct Frame {
     width: u32,
     height: u32,
     color: Vec<u8>,
+    /// The whole frame's depth, for scenes of several objects (the depth an object
+    /// leaves is the next one's test); a one-object scene's bands use
+    /// `band_depths` instead, and leave this untouched.
     depth: Vec<u32>,
+    /// Depth buffers of one band each, taken by a band being drawn and given back
+    /// after (as many as bands are drawn at once): a band's depth stays in the
+    /// core's cache, where the frame's would be written out to memory and read back
+    /// (about 7% of the grid's frame on two threads).
+    band_depths: std::sync::Mutex<Vec<Vec<u32>>>,
     /// The clear color (RGBA8 in memory order) while the buffers are not cleared
     /// yet: the first object's raster stage clears each band just before drawing
     /// into it ([`clear_band`]), while its rows are in cache, where a pass of its
@@ -116,6 +124,7 @@ impl Frame {
             height,
             color: vec![0; n * 4],
             depth: vec![0; n],
+            band_depths: Default::default(),
             pending: Some(u32::from_ne_bytes(to_rgba8(clear))),
         }
     }
@@ -156,6 +165,12 @@ impl Frame {
 /// Clears a band's color (to `rgba`, RGBA8 in memory order) and depth (to the far
 /// plane).
 fn clear_band(rgba: u32, color: &mut [u8], depth: &mut [u32]) {
+    clear_color(rgba, color);
+    depth.fill(raster::DEPTH_CLEAR); // every byte 0xff: a memset
+}
+
+/// Clears color rows to `rgba` (RGBA8 in memory order).
+fn clear_color(rgba: u32, color: &mut [u8]) {
     match rgba.to_ne_bytes() {
         // one byte repeated (black, white): a memset, whose string stores do not
         // read the lines they overwrite
@@ -166,7 +181,6 @@ fn clear_band(rgba: u32, color: &mut [u8], depth: &mut [u32]) {
             }
         }
     }
-    depth.fill(raster::DEPTH_CLEAR); // every byte 0xff: a memset
 }
 
 /// A color in [0, 1] to 8-bit unorm, rounding to nearest, halves to even (as
@@ -418,7 +432,17 @@ fn draw_scene(
             stats.culled += c.stats.culled;
         }
         let start = std::time::Instant::now();
-        stats.pixels_shaded += draw_prepared(&prepared, object, &lighting, frame, threads, width);
+        // one object: no other reads the depth it leaves, and it starts from a
+        // cleared one
+        let band_depth = scene.objects.len() == 1;
+        stats.pixels_shaded += draw_prepared(
+            &prepared,
+            object,
+            &lighting,
+            frame,
+            (threads, band_depth),
+            width,
+        );
         times.raster += start.elapsed();
         *scratch = Scratch {
             vertices: prepared.verts.v,
@@ -1473,13 +1497,17 @@ fn flat_colors(
 }
 
 /// The raster and fragment stages: bands of rows in parallel, each drawing its
-/// triangles in order. Returns the number of fragments shaded.
+/// triangles in order. With `band_depth` (where the frame's depth is all at the
+/// far plane, cleared or pending, and nothing reads what this object leaves in it)
+/// each band tests against a depth buffer of its own, cleared, from
+/// `frame.band_depths`, and the frame's depth is left as it was. Returns the
+/// number of fragments shaded.
 fn draw_prepared(
     prepared: &PreparedObject,
     object: &Object,
     lighting: &Lighting,
     frame: &mut Frame,
-    threads: usize,
+    (threads, band_depth): (usize, bool),
     width: Option<fast::Width>,
 ) -> u64 {
     use rayon::prelude::*;
@@ -1508,10 +1536,7 @@ fn draw_prepared(
     };
     // the first object clears each band before drawing into it
     let clear = frame.pending.take();
-    let band = |(b, (color, depth)): (usize, (&mut [u8], &mut [u32]))| -> u64 {
-        if let Some(rgba) = clear {
-            clear_band(rgba, color, depth);
-        }
+    let draw = |b: usize, color: &mut [u8], depth: &mut [u32]| -> u64 {
         #[cfg(target_arch = "x86_64")]
         if small_simd {
             // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2 and FMA).
@@ -1519,10 +1544,35 @@ fn draw_prepared(
         }
         draw_band(&ctx, b, color, depth)
     };
+    let band_depths = &frame.band_depths;
+    let band = |(b, (color, depth)): (usize, (&mut [u8], Option<&mut [u32]>))| -> u64 {
+        let Some(depth) = depth else {
+            // a band depth buffer (if another band's was given back, it is in
+            // this core's cache or the other's)
+            let taken = band_depths.lock().ok().and_then(|mut v| v.pop());
+            let mut own = taken.unwrap_or_default();
+            own.clear();
+            own.resize(color.len() / 4, raster::DEPTH_CLEAR);
+            if let Some(rgba) = clear {
+                clear_color(rgba, color);
+            }
+            let shaded = draw(b, color, &mut own);
+            if let Ok(mut v) = band_depths.lock() {
+                v.push(own);
+            }
+            return shaded;
+        };
+        if let Some(rgba) = clear {
+            clear_band(rgba, color, depth);
+        }
+        draw(b, color, depth)
+    };
+    // (the bands bottom to top: the color rows from the end, the depth's in order)
+    let mut depths = (!band_depth).then(|| frame.depth.chunks_mut(band_px));
     let bands = frame
         .color
         .rchunks_mut(band_px * 4)
-        .zip(frame.depth.chunks_mut(band_px))
+        .map(move |color| (color, depths.as_mut().and_then(|d| d.next())))
         .enumerate();
     if threads <= 1 || n_bands <= 1 {
         bands.map(band).sum()
