@@ -678,7 +678,7 @@ unsafe fn flush_phong_avx512(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline(never)]
-unsafe fn wide_edges_avx512(
+pub(crate) unsafe fn wide_edges_avx512(
     e0: [i64; 3],
     step: [i64; 3],
     bias: [i64; 3],

@@ -1709,11 +1709,12 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 y0,
                 rows,
             };
-            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2).
+            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2), and
+            // `wide_packets` one with AVX-512F.
             let drawn = unsafe {
                 small::draw(&tri.setup, &mut target, paint)
                     .or_else(|| small::draw_wide(&tri.setup, &mut target, paint))
-                    .or_else(|| small::draw_runs(&tri.setup, &mut target, paint))
+                    .or_else(|| small::draw_runs(&tri.setup, &mut target, paint, wide_packets))
             };
             if let Some(n) = drawn {
                 shaded += n;

@@ -244,10 +244,14 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
 /// band loop's depth test and colors). `None` (nothing touched) for a band
 /// narrower than a register, or buffers shorter than its rows.
 ///
+/// With `avx512`, the runs go sixteen pixels a register ([`run_16`]) where their
+/// edge values allow it.
+///
 /// # Safety
-/// The CPU must support AVX2 (every [`super::fast::Width`] has it).
+/// The CPU must support AVX2 (every [`super::fast::Width`] has it), and AVX-512F
+/// if `avx512`.
 #[target_feature(enable = "avx2,fma")]
-pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
+pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) -> Option<u64> {
     let width = band.width as i64;
     let px = band.width as usize * band.rows as usize;
     // (every register ends inside its row, so buffers that hold the band's rows are
@@ -264,10 +268,24 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     let inv_area = _mm256_set1_ps(inv_area_1);
     let z = s.z.map(|z| _mm256_set1_ps(z));
     let rect = [0, band.y0, band.width, band.y0 + band.rows];
+    let ink = match paint {
+        Paint::Flat(c) => Some(Ink::Flat(u32::from_ne_bytes(c))),
+        Paint::Gouraud { vary, at } => gouraud_corners(&vary, at).map(Ink::Gouraud),
+    };
     let mut shaded = 0;
     super::raster::scan_runs(s, rect, |run| {
-        // every register of the run starts at most 8 pixels before lo (a shift back
-        // from the row's end) and ends at most 8 past hi
+        if let (Some(ink), true) = (ink.as_ref(), avx512 && width >= 16) {
+            // (every register of sixteen starts at most 16 pixels before lo, a shift
+            // back from the row's end, and ends at most 16 past hi)
+            if let Some(wide) = run.wide_edges(run.lo as i64 - 16, run.hi as i64 + 16) {
+                // SAFETY: AVX-512F (the caller's contract for `avx512`); the band
+                // holds its rows (checked above) and is at least 16 pixels wide.
+                shaded += run_16(s, band, ink, inv_area_1, run, wide);
+                return;
+            }
+        }
+        // every register of the run starts at most 8 pixels before lo and ends at
+        // most 8 past hi
         let Some(wide) = run.wide_edges(run.lo as i64 - 8, run.hi as i64 + 8) else {
             shaded += run_pixels(s, band, paint, inv_area_1, run);
             return;
@@ -324,6 +342,133 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
         }
     });
     Some(shaded)
+}
+
+/// The seven Gouraud channels (primary RGBA, secondary RGB) of each corner, from
+/// its varyings at `at`; `None` if some corner's are short.
+fn gouraud_corners(vary: &[&[f32]; 3], at: usize) -> Option<[[f32; 7]; 3]> {
+    let corner = |v: &[f32]| -> Option<[f32; 7]> { v.get(at..at + 7)?.try_into().ok() };
+    Some([corner(vary[0])?, corner(vary[1])?, corner(vary[2])?])
+}
+
+/// What [`run_16`] writes: one color (RGBA8 in memory order), or Gouraud's from
+/// the corners' seven channels ([`gouraud_corners`]).
+enum Ink {
+    Flat(u32),
+    Gouraud([[f32; 7]; 3]),
+}
+
+/// One row run of a big triangle sixteen pixels a register, for [`draw_runs`]: the
+/// same operations as its eight-pixel registers (and so the scalar reference's
+/// bits) on twice the lanes, Gouraud's corners splatted once for the run. `wide` is
+/// [`super::raster::Run::wide_edges`] over the run and 16 pixels either side: the
+/// edge values in i32 (`false`; the lanes outside the run are masked off, so
+/// their wrapped values do not matter) or exactly in f64
+/// ([`super::fast::wide_edges_avx512`]). Returns how many pixels passed the depth
+/// test.
+///
+/// # Safety
+/// The CPU must support AVX-512F; the band must hold its rows and be at least 16
+/// pixels wide.
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn run_16(
+    s: &Setup,
+    band: &mut Band,
+    ink: &Ink,
+    inv_area_1: f32,
+    run: &super::raster::Run,
+    wide: bool,
+) -> u64 {
+    use crate::lanes::avx512::F32x16;
+    use crate::lanes::Real;
+    let width = band.width as i64;
+    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    let ps = _mm512_set1_ps;
+    let inv_area = ps(inv_area_1);
+    let (z, inv_w) = (s.z.map(|v| ps(v)), s.inv_w.map(|v| ps(v)));
+    let step = run
+        .step_x
+        .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32)));
+    // covered where e + bias >= 0, that is e >= -bias
+    let least = run.bias.map(|v| _mm512_set1_epi32((-v) as i32));
+    let (flat, corners) = match ink {
+        Ink::Flat(c) => (Some(_mm512_set1_epi32(*c as i32)), [[0.0; 7]; 3]),
+        Ink::Gouraud(corners) => (None, *corners),
+    };
+    let corner: [[F32x16; 7]; 3] = corners.map(|c| c.map(|v| F32x16(ps(v))));
+    let j = run.y as i64;
+    let depth_row = (j - band.y0 as i64) as usize * band.width as usize;
+    let color_row = (band.y0 + band.rows - 1 - run.y) as usize * band.width as usize;
+    let mut shaded = 0;
+    let mut x = run.lo as i64;
+    while x < run.hi as i64 {
+        // the register's pixels [xs, xs + 16), shifted back to end inside the row
+        let xs = x.min(width - 16);
+        let from = (x - xs) as u32;
+        let to = (run.hi as i64 - xs).min(16) as u32;
+        let valid = ((1u32 << to) - 1) as u16 & !(((1u32 << from) - 1) as u16);
+        let (covered, b) = if wide {
+            let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
+            super::fast::wide_edges_avx512(e0, run.step_x, run.bias, valid, inv_area_1)
+        } else {
+            let e: [__m512i; 3] = std::array::from_fn(|k| {
+                _mm512_add_epi32(_mm512_set1_epi32(run.edge_at(k, xs) as i32), step[k])
+            });
+            let covered = valid
+                & _mm512_cmpge_epi32_mask(e[0], least[0])
+                & _mm512_cmpge_epi32_mask(e[1], least[1])
+                & _mm512_cmpge_epi32_mask(e[2], least[2]);
+            (
+                covered,
+                e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area)),
+            )
+        };
+        x = xs + 16;
+        if covered == 0 {
+            continue;
+        }
+        let zw = _mm512_add_ps(
+            _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
+            _mm512_mul_ps(b[2], z[2]),
+        );
+        let q = quantize_depth_16(zw);
+        // SAFETY: `depth_row + xs + 16 <= depth.len()` and `(color_row + xs + 16) * 4
+        // <= color.len()` (`draw_runs` checked that the band holds its rows, and
+        // `xs + 16 <= width`); masked lanes are not accessed.
+        let dp = band.depth.as_mut_ptr().add(depth_row + xs as usize);
+        let old = _mm512_maskz_loadu_epi32(covered, dp.cast());
+        let pass = _mm512_mask_cmplt_epu32_mask(covered, q, old);
+        _mm512_mask_storeu_epi32(dp.cast(), pass, q);
+        let cp = band.color.as_mut_ptr().add((color_row + xs as usize) * 4);
+        shaded += pass.count_ones() as u64;
+        if let Some(rgba) = flat {
+            _mm512_mask_storeu_epi32(cp.cast(), pass, rgba);
+            continue;
+        }
+        if pass == 0 {
+            continue;
+        }
+        // `weights` on sixteen lanes, then `fast::gouraud_channels` and `pack_rgba`
+        let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], inv_w[k]));
+        let inv_sum = _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
+        let mut w = [F32x16(_mm512_setzero_ps()); 3];
+        for k in 0..3 {
+            w[s.order[k] as usize] = F32x16(_mm512_mul_ps(p[k], inv_sum));
+        }
+        let interp = |c: usize| corner[0][c] * w[0] + corner[1][c] * w[1] + corner[2][c] * w[2];
+        let (zero, one) = (F32x16::splat(0.0), F32x16::splat(1.0));
+        // primary plus secondary, clamped as `V3::clamp01`; alpha as it is
+        let sum = |c: usize| (interp(c) + interp(c + 4)).max(zero).min(one);
+        let channels = [sum(0), sum(1), sum(2), interp(3)];
+        let [r, g, b, a] = channels.map(|c| {
+            let v = (c.max(zero).min(one) * F32x16::splat(255.0)).round();
+            _mm512_cvttps_epi32(v.0)
+        });
+        let rg = _mm512_or_si512(r, _mm512_slli_epi32::<8>(g));
+        let ba = _mm512_or_si512(_mm512_slli_epi32::<16>(b), _mm512_slli_epi32::<24>(a));
+        _mm512_mask_storeu_epi32(cp.cast(), pass, _mm512_or_si512(rg, ba));
+    }
+    shaded
 }
 
 /// The pixels of `run` one at a time: [`super::raster::scan_run`] with the band
@@ -648,12 +793,15 @@ pub(crate) mod tests {
     /// of registers (so the last register of a row is shifted back): the same
     /// depth, colors and count as the scalar path. The sizes give runs of every
     /// kind, edge values in i32, in f64 and past 2^52 (a pixel at a time), and the
-    /// test checks that each kind came up.
+    /// test checks that each kind came up. Where AVX-512 is here, the runs also
+    /// go sixteen pixels a register ([`run_16`]).
     #[test]
     fn big_triangles_give_the_scalar_bytes() {
         if !crate::lanes::avx2::available() {
             return;
         }
+        // (and sixteen at a time where AVX-512 is here)
+        let avx512_here = crate::lanes::avx512::available();
         let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
         let (width, rows, y0) = (301u32, 24u32, 40u32);
         let n = (width * rows) as usize;
@@ -702,12 +850,21 @@ pub(crate) mod tests {
             };
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
             let want = reference(&s, &mut band(&mut d1, &mut c1), paint);
-            let (mut d2, mut c2) = (depth0.clone(), color0.clone());
-            // SAFETY: AVX2 and FMA checked above.
-            let got = unsafe { draw_runs(&s, &mut band(&mut d2, &mut c2), paint) };
-            assert_eq!(got, Some(want), "trial {trial}: count");
-            assert!(d1 == d2, "trial {trial}: depth");
-            assert!(c1 == c2, "trial {trial}: color");
+            for avx512 in [false, avx512_here] {
+                let (mut d2, mut c2) = (depth0.clone(), color0.clone());
+                // SAFETY: AVX2 and FMA checked above, AVX-512F where `avx512`.
+                let mut target = Band {
+                    depth: &mut d2,
+                    color: &mut c2,
+                    width,
+                    y0,
+                    rows,
+                };
+                let got = unsafe { draw_runs(&s, &mut target, paint, avx512) };
+                assert_eq!(got, Some(want), "trial {trial}, AVX-512 {avx512}: count");
+                assert!(d1 == d2, "trial {trial}, AVX-512 {avx512}: depth");
+                assert!(c1 == c2, "trial {trial}, AVX-512 {avx512}: color");
+            }
         }
         assert!(
             kinds.iter().all(|&k| k > 100),
