@@ -521,13 +521,34 @@ pub struct LightTerms {
 }
 
 /// What a light's terms take of the unit vectors at a point
-/// ([`MaterialTerms::cosines`]): `n.L`, and for Blinn-Phong `n.H` and `H.H` with
+/// ([`MaterialTerms::incidence`]): `n.L`, and for Blinn-Phong `n.H` and `H.H` with
 /// `H = L + v`, for Phong `r.v` (and 0).
 #[derive(Clone, Copy, Debug)]
 pub struct Cosines<R> {
     pub n_dot_l: R,
     pub a: R,
     pub b: R,
+}
+
+/// What every light's terms take of the viewer at a point
+/// ([`MaterialTerms::incidence`]): the unit direction to it `v` (zero at the eye),
+/// `n.v` for the unit normal, and `v.v`.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewTerms<R> {
+    pub v: V3<R>,
+    pub n_dot_v: R,
+    pub v_dot_v: R,
+}
+
+impl<R: Real> ViewTerms<R> {
+    #[inline(always)]
+    pub fn new(normal: V3<R>, v: V3<R>) -> ViewTerms<R> {
+        ViewTerms {
+            v,
+            n_dot_v: normal.dot_fused(v),
+            v_dot_v: v.dot_fused(v),
+        }
+    }
 }
 
 /// The running sums of the lighting equation: primary and secondary colors.
@@ -629,7 +650,8 @@ impl<'a> MaterialTerms<'a> {
     }
 
     /// The sums with every light's terms added, one light after the other
-    /// ([`MaterialTerms::light`]).
+    /// ([`MaterialTerms::light`]), at `pos_eye` with unit `normal` and viewer
+    /// direction `v` (from [`MaterialTerms::start`]).
     #[inline(always)]
     pub fn lights<R: Real>(
         &self,
@@ -638,19 +660,27 @@ impl<'a> MaterialTerms<'a> {
         v: V3<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
+        let view = ViewTerms::new(normal, v);
         // (a loop, not a fold: its closure would be compiled without the SIMD
         // caller's target features)
         let mut sums = sums;
         for light in &self.lighting.lights {
-            sums = self.light(&self.light_terms(light), light, pos_eye, normal, v, sums);
+            sums = self.light(
+                &self.light_terms(light),
+                light,
+                pos_eye,
+                normal,
+                &view,
+                sums,
+            );
         }
         sums
     }
 
-    /// The sums with `light`'s terms added, at `pos_eye` with unit `normal` and
-    /// viewer direction `v` (from [`MaterialTerms::start`]); `light_terms` is
-    /// [`MaterialTerms::light_terms`] of the light. It is [`MaterialTerms::incidence`]
-    /// then [`MaterialTerms::reflect`].
+    /// The sums with `light`'s terms added, at `pos_eye` with unit `normal` and the
+    /// viewer's [`ViewTerms`]; `light_terms` is [`MaterialTerms::light_terms`] of
+    /// the light. It is [`MaterialTerms::incidence`] then (where the light reaches
+    /// some lane) [`MaterialTerms::add_light`].
     #[inline(always)]
     pub fn light<R: Real>(
         &self,
@@ -658,113 +688,116 @@ impl<'a> MaterialTerms<'a> {
         light: &EyeLight,
         pos_eye: V3<R>,
         normal: V3<R>,
-        v: V3<R>,
+        view: &ViewTerms<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
-        let (to_light, k) = self.incidence(light_terms, light, pos_eye);
-        self.reflect(light_terms, to_light, k, normal, v, sums)
+        let (c, k) = self.incidence(light_terms, light, pos_eye, normal, view);
+        if !R::any(R::not(k.eq(R::splat(0.0)))) {
+            return sums;
+        }
+        self.add_light(light_terms, c, k, sums)
     }
 
-    /// The unit vector from `pos_eye` to `light` (zero at the light itself) and the
-    /// light's attenuation times its spot factor there (`light_terms`: as for
-    /// [`MaterialTerms::light`]).
+    /// What `light`'s terms take of the geometry at `pos_eye` with unit `normal`
+    /// and the viewer's [`ViewTerms`]: the [`Cosines`], and the light's
+    /// attenuation times its spot factor.
+    ///
+    /// The unit vector to the light, `L = d / |d|` for `d` from the point to a
+    /// positional light (zero at the light itself), is never formed: its products
+    /// are those of `d` over `|d|`, `n.L = (n.d) / |d|` and `L.v = (d.v) / |d|`,
+    /// worked out while the square root and the division run. Then Blinn-Phong's
+    /// `H = L + v` gives `n.H = n.L + n.v` and `H.H = L.L + 2 L.v + v.v` with `L.L`
+    /// 1 (0 where there is no `L`), and Phong's `r = 2 (n.L) n - L` gives
+    /// `r.v = 2 (n.L)(n.v) - L.v`. The attenuation's `kc + kl d + kq d^2` is
+    /// summed as `kl d + (kq d^2 + kc)`, the part without `d` before the root.
     #[inline(always)]
     pub fn incidence<R: Real>(
         &self,
         light_terms: &LightTerms,
         light: &EyeLight,
         pos_eye: V3<R>,
-    ) -> (V3<R>, R) {
-        let zero = R::splat(0.0);
-        let (to_light, att) = if light.is_positional() {
+        normal: V3<R>,
+        view: &ViewTerms<R>,
+    ) -> (Cosines<R>, R) {
+        let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        // n.L, L.v, L.L, the spot axis' -L.s, and the attenuation
+        let (n_dot_l, l_dot_v, l_dot_l, spot_cos, att) = if light.is_positional() {
             let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
             let d2 = d.dot_fused(d);
+            let (n_dot_d, d_dot_v) = (normal.dot_fused(d), d.dot_fused(view.v));
             let dist = d2.sqrt();
             let far = dist.gt(zero);
             let k = light.attenuation;
             let (inv_dist, att) = if k[1] == 0.0 && k[2] == 0.0 {
-                (R::splat(1.0) / dist, R::splat(light_terms.inv_kc))
+                (one / dist, R::splat(light_terms.inv_kc))
             } else {
                 // 1/d and 1/(kc + kl d + kq d^2) from one division:
                 // r = 1/(d q), then 1/d = r q and 1/q = r d
-                let q = R::splat(k[2]).mul_add(d2, R::splat(k[1]).mul_add(dist, R::splat(k[0])));
-                let r = R::splat(1.0) / (dist * q);
+                let q = R::splat(k[1]).mul_add(dist, R::splat(k[2]).mul_add(d2, R::splat(k[0])));
+                let r = one / (dist * q);
                 (
                     r * q,
                     R::select(far, r * dist, R::splat(light_terms.inv_kc)),
                 )
             };
-            // one reciprocal, three products (as GL implementations normalize)
-            let to_light = V3::select(far, d.scale(inv_dist), V3::splat(Vec3::ZERO));
-            (to_light, att)
+            let over = |x: R| R::select(far, x * inv_dist, zero);
+            let spot_cos = match light.spot_cos_cutoff {
+                None => zero,
+                Some(_) => over(-d.dot_fused(V3::splat(light.spot_direction))),
+            };
+            (
+                over(n_dot_d),
+                over(d_dot_v),
+                R::select(far, one, zero),
+                spot_cos,
+                att,
+            )
         } else {
-            (V3::splat(light.direction), R::splat(1.0))
+            let l = V3::<R>::splat(light.direction);
+            let spot_cos = match light.spot_cos_cutoff {
+                None => zero,
+                Some(_) => -l.dot_fused(V3::splat(light.spot_direction)),
+            };
+            let unit = if light.direction == Vec3::ZERO {
+                0.0
+            } else {
+                1.0
+            };
+            (
+                normal.dot_fused(l),
+                l.dot_fused(view.v),
+                R::splat(unit),
+                spot_cos,
+                one,
+            )
         };
         let spot = match light.spot_cos_cutoff {
-            None => R::splat(1.0),
+            None => one,
             Some(cos_cutoff) => {
-                let c = to_light.neg().dot_fused(V3::splat(light.spot_direction));
-                let inside = c.gt(R::splat(cos_cutoff));
-                let f = c.max(zero).pow_by(&light.spot_power);
+                let inside = spot_cos.gt(R::splat(cos_cutoff));
+                let f = spot_cos.max(zero).pow_by(&light.spot_power);
                 R::select(inside, f, zero)
             }
         };
-        (to_light, att * spot)
+        let c = match self.lighting.specular {
+            // (n.h)^s with h = H/|H| is ((n.H)^2 / H.H)^(s/2) (with n.H > 0): no
+            // square root, one division
+            Specular::BlinnPhong => Cosines {
+                n_dot_l,
+                a: n_dot_l + view.n_dot_v,
+                b: l_dot_v.mul_add(R::splat(2.0), l_dot_l + view.v_dot_v),
+            },
+            Specular::Phong => Cosines {
+                n_dot_l,
+                a: (n_dot_l * R::splat(2.0)).mul_add(view.n_dot_v, -l_dot_v),
+                b: zero,
+            },
+        };
+        (c, att * spot)
     }
 
-    /// The sums with the terms of a light (`light_terms`) added, whose unit direction
-    /// and attenuation times spot factor are `to_light` and `k`
-    /// ([`MaterialTerms::incidence`]), for unit `normal` and viewer direction `v`:
-    /// [`MaterialTerms::cosines`] then [`MaterialTerms::add_light`].
-    #[inline(always)]
-    pub fn reflect<R: Real>(
-        &self,
-        light_terms: &LightTerms,
-        to_light: V3<R>,
-        k: R,
-        normal: V3<R>,
-        v: V3<R>,
-        sums: Sums<R>,
-    ) -> Sums<R> {
-        if !R::any(R::not(k.eq(R::splat(0.0)))) {
-            return sums;
-        }
-        self.add_light(light_terms, self.cosines(to_light, normal, v), k, sums)
-    }
-
-    /// The products of unit vectors a light's terms take: for a light whose unit
-    /// direction is `to_light`, at unit `normal` and viewer direction `v`.
-    #[inline(always)]
-    pub fn cosines<R: Real>(&self, to_light: V3<R>, normal: V3<R>, v: V3<R>) -> Cosines<R> {
-        let n_dot_l = normal.dot_fused(to_light);
-        match self.lighting.specular {
-            Specular::BlinnPhong => {
-                // (n.h)^s with h = (L + v)/|L + v| is ((n.H)^2 / H.H)^(s/2) for
-                // H = L + v (with n.H > 0): no square root, one division
-                let h = to_light.add(v);
-                Cosines {
-                    n_dot_l,
-                    a: normal.dot_fused(h),
-                    b: h.dot_fused(h),
-                }
-            }
-            Specular::Phong => {
-                // r = 2(L.n)n - L
-                let r = normal
-                    .scale(R::splat(2.0) * to_light.dot_fused(normal))
-                    .sub(to_light);
-                Cosines {
-                    n_dot_l,
-                    a: r.dot_fused(v),
-                    b: R::splat(0.0),
-                }
-            }
-        }
-    }
-
-    /// The sums with the terms of a light (`light_terms`) added, of
-    /// [`MaterialTerms::cosines`] `c` and attenuation times spot factor `k`
-    /// ([`MaterialTerms::incidence`]).
+    /// The sums with the terms of a light (`light_terms`) added, of its cosines `c`
+    /// and attenuation times spot factor `k` ([`MaterialTerms::incidence`]).
     #[inline(always)]
     pub fn add_light<R: Real>(
         &self,
@@ -858,6 +891,86 @@ mod tests {
         two_side: false,
         separate_specular: false,
     };
+
+    /// `MaterialTerms::incidence` never forms the unit vector to the light: its
+    /// cosines against the textbook vectors, `L = d / |d|`, `H = L + v` and
+    /// `r = 2 (n.L) n - L`, for positional lights (some at the point itself) with and
+    /// without attenuation, directional ones (one with no direction) and spots,
+    /// viewers at a distance and at the eye. A seeded loop; within a few 1e-6.
+    #[test]
+    fn incidence_cosines_are_the_vector_ones() {
+        let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
+        let unit = |rng: &mut crate::test_rng::XorShift64| loop {
+            let v = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * 2.0 - 1.0;
+            if v.length() > 0.1 {
+                break v.normalize();
+            }
+        };
+        let material = Material::default();
+        for trial in 0..4000 {
+            let (n, p) = (unit(&mut rng), unit(&mut rng) * 3.0);
+            let v = if trial % 7 == 0 {
+                Vec3::ZERO
+            } else {
+                unit(&mut rng)
+            };
+            let position = match trial % 5 {
+                0 => (unit(&mut rng) * 2.0).extend(0.0),
+                1 if trial % 10 == 1 => Vec4::ZERO,
+                2 => p.extend(1.0),
+                _ => (p + unit(&mut rng) * (0.1 + 4.0 * rng.unit())).extend(1.0),
+            };
+            let light = Light {
+                position,
+                spot_cutoff: if trial % 3 == 0 { 40.0 } else { 180.0 },
+                spot_exponent: 2.0,
+                spot_direction: unit(&mut rng),
+                attenuation: [1.0, 0.5 * (trial % 2) as f32, 0.25],
+                ..Light::default()
+            };
+            for specular in [Specular::BlinnPhong, Specular::Phong] {
+                let lighting = Lighting::new(
+                    &LightModel::default(),
+                    &[light],
+                    &glam::Mat4::IDENTITY,
+                    specular,
+                );
+                let eye = lighting.lights[0];
+                let terms = MaterialTerms::new(&material, &lighting);
+                let lt = terms.light_terms(&eye);
+                let view = ViewTerms::new(V3::<f32>::splat(n), V3::splat(v));
+                let (c, k) = terms.incidence(&lt, &eye, V3::splat(p), V3::splat(n), &view);
+                let l = if eye.is_positional() {
+                    (eye.position.xyz() - p).normalize_or_zero()
+                } else {
+                    eye.direction
+                };
+                let (a, b) = match specular {
+                    Specular::BlinnPhong => (n.dot(l + v), (l + v).length_squared()),
+                    Specular::Phong => (reflect(l, n).dot(v), 0.0),
+                };
+                let close = |x: f32, y: f32| (x - y).abs() <= 4e-6 * (1.0 + y.abs());
+                let what = format!("trial {trial} {specular:?}: {c:?} against {a} {b}");
+                assert!(close(c.n_dot_l, n.dot(l)), "{what}");
+                assert!(close(c.a, a) && close(c.b, b), "{what}");
+                let spot = spot_factor(l, eye.spot_direction, eye.spot_cos_cutoff, 2.0);
+                let d = (eye.position.xyz() - p).length();
+                let att = match eye.is_positional() {
+                    true => 1.0 / (1.0 + light.attenuation[1] * d + 0.25 * d * d),
+                    false => 1.0,
+                };
+                // (a spot's edge may fall either way of a rounding)
+                let edge = eye
+                    .spot_cos_cutoff
+                    .is_some_and(|cut| ((-l).dot(eye.spot_direction) - cut).abs() < 1e-5);
+                assert!(
+                    edge || close(k, att * spot),
+                    "{what}: k {k} against {}",
+                    att * spot
+                );
+            }
+        }
+    }
 
     /// The shared division of `unit_normal_and_view` against normalizing each
     /// vector alone: within a few units in the last place in range, the same bits

@@ -83,8 +83,8 @@ fn lanes_v3(f: impl Fn(usize) -> glam::Vec3) -> crate::lanes::V3<crate::lanes::a
 
 /// The most Phong fragments shaded together. A batch is shaded light by light,
 /// and each light in two passes over its fragments, a register at a time: its
-/// direction, attenuation and cosines ([`MaterialTerms::incidence`] and
-/// [`MaterialTerms::cosines`]: square root, division), then its terms
+/// attenuation and cosines ([`MaterialTerms::incidence`]: square root,
+/// division), then its terms
 /// ([`MaterialTerms::add_light`]: division, power), the second pass of light j in
 /// the loop of light j + 1's first; the sums wait in the batch between lights.
 /// Every register's work in a pass is then
@@ -168,8 +168,11 @@ pub struct Fragments {
     at: [u32; SLOTS],
     pos: [[f32; SLOTS]; 3],
     normal: [[f32; SLOTS]; 3],
-    /// While shading: the direction to the viewer and the sums between lights.
+    /// While shading: the direction to the viewer, `n.v` and `v.v`
+    /// ([`crate::lighting::ViewTerms`]), and the sums between lights.
     view: [[f32; SLOTS]; 3],
+    n_dot_v: [f32; SLOTS],
+    v_dot_v: [f32; SLOTS],
     primary: [[f32; SLOTS]; 3],
     secondary: [[f32; SLOTS]; 3],
     /// While shading: one light's cosines (`n.L` and the two for its specular
@@ -269,6 +272,8 @@ impl Fragments {
             pos: [[0.0; SLOTS]; 3],
             normal: [[0.0; SLOTS]; 3],
             view: [[0.0; SLOTS]; 3],
+            n_dot_v: [0.0; SLOTS],
+            v_dot_v: [0.0; SLOTS],
             primary: [[0.0; SLOTS]; 3],
             secondary: [[0.0; SLOTS]; 3],
             cosines: [[[0.0; SLOTS]; 3]; 2],
@@ -546,9 +551,13 @@ fn shade_fragments<L: crate::lanes::Lanes>(
         slot: usize,
         i: usize,
     ) {
-        let (to_light, k) = terms.incidence(light_terms, light, load::<L>(&f.pos, i));
-        let (normal, view) = (load(&f.normal, i), load(&f.view, i));
-        let c = terms.cosines(to_light, normal, view);
+        let view = crate::lighting::ViewTerms {
+            v: load(&f.view, i),
+            n_dot_v: L::load_lanes(&f.n_dot_v[i..]),
+            v_dot_v: L::load_lanes(&f.v_dot_v[i..]),
+        };
+        let (pos, normal) = (load::<L>(&f.pos, i), load(&f.normal, i));
+        let (c, k) = terms.incidence(light_terms, light, pos, normal, &view);
         store(&mut f.cosines[slot], i, V3::new(c.n_dot_l, c.a, c.b));
         k.store_lanes(&mut f.k[slot][i..]);
     }
@@ -593,8 +602,11 @@ fn shade_fragments<L: crate::lanes::Lanes>(
             primary: V3::<L>::splat(constants.primary),
             secondary: V3::splat(Vec3::ZERO),
         };
+        let view_terms = crate::lighting::ViewTerms::new(normal, view);
         store(&mut f.normal, i, normal);
         store(&mut f.view, i, view);
+        view_terms.n_dot_v.store_lanes(&mut f.n_dot_v[i..]);
+        view_terms.v_dot_v.store_lanes(&mut f.v_dot_v[i..]);
         store(&mut f.primary, i, sums.primary);
         if separate {
             store(&mut f.secondary, i, sums.secondary);

@@ -244,7 +244,7 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
 /// band loop's depth test and colors). `None` (nothing touched) for a band
 /// narrower than a register, or buffers shorter than its rows.
 ///
-/// With `avx512`, the runs go sixteen pixels a register ([`run_16`]) where their
+/// With `avx512`, the runs go sixteen pixels a register (`run_16`) where their
 /// edge values allow it.
 ///
 /// # Safety
