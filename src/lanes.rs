@@ -568,6 +568,17 @@ pub trait Lanes: Real {
     /// Lanes holding integers in [0, 255] packed as RGBA8 (`r` in the low byte) into
     /// the first `N` words of `out`: the bytes `v as u8` gives for each.
     fn pack_rgba8(r: Self, g: Self, b: Self, a: Self, out: &mut [u32]);
+    /// Writes word `words[k]` as pixel `at[k]` of `color` (four bytes a pixel, in
+    /// memory order) for each `k < at.len()` (at most `N`), in that order (so of two
+    /// lanes of one pixel the later stays). Panics where a pixel is past `color`'s
+    /// end.
+    #[inline(always)]
+    fn write_pixels(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
+        for (&at, w) in at.iter().zip(words) {
+            let at = at as usize * 4;
+            color[at..at + 4].copy_from_slice(&w.to_le_bytes());
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -802,6 +813,32 @@ pub mod avx512 {
                 let ba =
                     _mm512_or_si512(_mm512_slli_epi32::<16>(i(b)), _mm512_slli_epi32::<24>(i(a)));
                 _mm512_storeu_si512(out.as_mut_ptr().cast(), _mm512_or_si512(rg, ba));
+            }
+        }
+        /// A whole register of pixels inside `color` as one scatter (which writes
+        /// the lanes of one pixel in lane order, as the trait asks), else one pixel
+        /// at a time.
+        #[inline(always)]
+        fn write_pixels(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
+            if let Ok(at) = <&[u32; 16]>::try_from(at) {
+                // SAFETY: sixteen words each; AVX-512F per the module's rule. The
+                // scatter's pixels are below `color.len() / 4` (checked), so its
+                // byte offsets, four a pixel, are inside `color`, and the indices
+                // (below 2^30 where `color` fits the address space's half) are
+                // nonnegative as i32.
+                unsafe {
+                    let idx = _mm512_loadu_si512(at.as_ptr().cast());
+                    let last = _mm512_reduce_max_epu32(idx) as usize;
+                    if last < color.len() / 4 && color.len() / 4 <= i32::MAX as usize {
+                        let w = _mm512_loadu_si512(words.as_ptr().cast());
+                        _mm512_i32scatter_epi32::<4>(color.as_mut_ptr().cast(), idx, w);
+                        return;
+                    }
+                }
+            }
+            for (&at, w) in at.iter().zip(words) {
+                let at = at as usize * 4;
+                color[at..at + 4].copy_from_slice(&w.to_le_bytes());
             }
         }
     }
@@ -1056,6 +1093,40 @@ mod tests {
                 let want = u32::from_le_bytes([q as u8, (q * 0.5) as u8, 7, q as u8]);
                 assert_eq!(p, want);
             }
+        }
+    }
+
+    /// The sixteen-lane scatter writes what the pixel-at-a-time loop writes: whole
+    /// registers and short ones, pixels repeated within a register (the later lane
+    /// stays) and at the buffer's last pixel. A seeded loop.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn scattered_pixels_are_the_ones_written_one_at_a_time() {
+        if !avx512::available() {
+            return;
+        }
+        #[target_feature(enable = "avx512f")]
+        unsafe fn wide(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
+            <avx512::F32x16 as Lanes>::write_pixels(words, at, color)
+        }
+        let mut rng = crate::test_rng::XorShift64(0x853c_49e6_748f_ea9b);
+        let pixels = 37usize;
+        for trial in 0..5000 {
+            let words: [u32; 16] = std::array::from_fn(|_| rng.next() as u32);
+            let at: [u32; 16] = std::array::from_fn(|k| match (trial + k) % 5 {
+                0 => (pixels - 1) as u32,
+                _ => (rng.next() % [4, pixels as u64][trial % 2]) as u32,
+            });
+            let len = [16, 16, 16, 7, 1][trial % 5];
+            let mut want = vec![0u8; pixels * 4];
+            for (&at, w) in at[..len].iter().zip(&words) {
+                let at = at as usize * 4;
+                want[at..at + 4].copy_from_slice(&w.to_le_bytes());
+            }
+            let mut got = vec![0u8; pixels * 4];
+            // SAFETY: AVX-512F checked above.
+            unsafe { wide(&words, &at[..len], &mut got) };
+            assert_eq!(got, want, "trial {trial}");
         }
     }
 }

@@ -635,10 +635,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     for i in (0..end).step_by(L::N) {
         let mut px = [0u32; 16];
         shade_rgba8(&terms.end(sums::<L>(f, i, separate)), &mut px);
-        for (&at, px) in f.at[i..n.min(i + L::N)].iter().zip(px) {
-            let at = at as usize * 4;
-            color[at..at + 4].copy_from_slice(&px.to_le_bytes());
-        }
+        L::write_pixels(&px, &f.at[i..n.min(i + L::N)], color);
     }
 }
 
