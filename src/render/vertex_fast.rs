@@ -220,6 +220,28 @@ trait VertexLanes: Lanes {
     /// # Safety
     /// `N * M` floats writable at `dst`.
     unsafe fn store_records<const M: usize>(fields: [Self; M], dst: *mut f32);
+    /// The position and normal of each of the first `N` triangles' provoking
+    /// (last) vertex, one lane each; a zero position and normal for a vertex
+    /// outside the arrays.
+    ///
+    /// # Safety
+    /// `tris` holds at least `N` triangles.
+    #[inline(always)]
+    unsafe fn provoking_vertices(
+        tris: &[[u32; 3]],
+        positions: &[Vec3],
+        normals: &[Vec3],
+    ) -> (V3<Self>, V3<Self>) {
+        let mut p = [Vec3::ZERO; 16];
+        let mut n = [Vec3::ZERO; 16];
+        for j in 0..Self::N.min(16).min(tris.len()) {
+            let i = tris[j][2] as usize;
+            p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
+            n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
+        }
+        // SAFETY: 16 vectors each (at most `N`).
+        (Self::load_vec3(p.as_ptr()), Self::load_vec3(n.as_ptr()))
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -308,6 +330,51 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
             F32x16(_mm512_i32gather_ps::<4>(idx, f.add(1).cast())),
             F32x16(_mm512_i32gather_ps::<4>(idx, f.add(2).cast())),
         )
+    }
+    /// Gathered straight from the triangles and the arrays (the indices, then
+    /// each component where the index is inside its array), instead of copied
+    /// vertex by vertex into a block and gathered from there: on the faceted
+    /// bench sphere (GL_FLAT) that copy was most of `provoking_avx512`.
+    #[inline(always)]
+    unsafe fn provoking_vertices(
+        tris: &[[u32; 3]],
+        positions: &[Vec3],
+        normals: &[Vec3],
+    ) -> (V3<Self>, V3<Self>) {
+        use crate::lanes::avx512::F32x16;
+        use std::arch::x86_64::*;
+        // (the gathers' i32 offsets: three floats a vertex)
+        let fits = |a: &[Vec3]| a.len() <= (i32::MAX / 3) as usize;
+        if tris.len() < 16 || !fits(positions) || !fits(normals) {
+            let mut p = [Vec3::ZERO; 16];
+            let mut n = [Vec3::ZERO; 16];
+            for j in 0..16.min(tris.len()) {
+                let i = tris[j][2] as usize;
+                p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
+                n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
+            }
+            return (Self::load_vec3(p.as_ptr()), Self::load_vec3(n.as_ptr()));
+        }
+        // the last index of each of sixteen triangles (three u32 apart)
+        let third = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 32, 35, 38, 41, 44, 47);
+        let vi = _mm512_i32gather_epi32::<4>(third, tris.as_ptr().cast());
+        let at = _mm512_add_epi32(_mm512_add_epi32(vi, vi), vi);
+        let gather = |a: &[Vec3]| {
+            // (indices past the end, unsigned, read nothing and give zero)
+            let inside = _mm512_cmplt_epu32_mask(vi, _mm512_set1_epi32(a.len() as i32));
+            let f = a.as_ptr().cast::<f32>();
+            let c = |k: usize| {
+                // SAFETY: only the lanes `inside` are read, at `3 i + k < 3 len`.
+                F32x16(_mm512_mask_i32gather_ps::<4>(
+                    _mm512_setzero_ps(),
+                    inside,
+                    at,
+                    f.wrapping_add(k).cast(),
+                ))
+            };
+            V3::new(c(0), c(1), c(2))
+        };
+        (gather(positions), gather(normals))
     }
     #[inline(always)]
     fn snap(self) -> Self {
@@ -656,15 +723,8 @@ unsafe fn provoking_block<R: VertexLanes>(
     two_side: bool,
     out: &mut Vec<([u8; 4], [u8; 4])>,
 ) {
-    let mut p = [Vec3::ZERO; 16];
-    let mut n = [Vec3::ZERO; 16];
-    for j in 0..R::N.min(16).min(tris.len()) {
-        let i = tris[j][2] as usize;
-        p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
-        n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
-    }
-    // SAFETY: 16 vectors each (at most `R::N`).
-    let (pos, normal) = (R::load_vec3(p.as_ptr()), R::load_vec3(n.as_ptr()));
+    // SAFETY: `tris` holds `R::N` triangles (the caller's contract).
+    let (pos, normal) = R::provoking_vertices(tris, positions, normals);
     let (pos_eye, normal_eye) = eye_space(k, pos, normal);
     let s = crate::lighting::shade_lanes::<R>(k.material, k.lighting, pos_eye, normal_eye);
     let mut front = [0u32; 16];
@@ -966,5 +1026,59 @@ mod tests {
             }
         }
         assert!(compared > 0);
+    }
+
+    /// The AVX-512 provoking vertices, gathered straight from the triangles and
+    /// the arrays, are each triangle's last vertex, or zeros for an index past an
+    /// array's end (here often; never after `Mesh::validate`), and the blocks of
+    /// fewer than sixteen triangles take the same values the other way.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // (lane j of six registers, and triangle j)
+    fn gathered_provoking_vertices_are_the_last_ones() {
+        if !crate::lanes::avx512::available() {
+            return;
+        }
+        #[target_feature(enable = "avx512f,avx2,fma")]
+        unsafe fn gathered(t: &[[u32; 3]], p: &[Vec3], n: &[Vec3]) -> [[f32; 16]; 6] {
+            use crate::lanes::avx512::F32x16;
+            let (a, b) = <F32x16 as super::VertexLanes>::provoking_vertices(t, p, n);
+            let mut out = [[0.0; 16]; 6];
+            for (o, v) in out.iter_mut().zip([a.x, a.y, a.z, b.x, b.y, b.z]) {
+                v.store(o);
+            }
+            out
+        }
+        let mut rng = Rng(crate::test_rng::XorShift64(0x6a09_e667_f3bc_c909));
+        for trial in 0..2000 {
+            let (np, nn) = (rng.next() % 40, rng.next() % 40);
+            let positions: Vec<Vec3> = (0..np).map(|_| rng.vec3(3.0)).collect();
+            let normals: Vec<Vec3> = (0..nn).map(|_| rng.normal()).collect();
+            let count = [16, 16, 16, 5][trial % 4];
+            let tris: Vec<[u32; 3]> = (0..count)
+                .map(|_| {
+                    let last = match rng.next() % 8 {
+                        0 => u32::MAX - (rng.next() % 4) as u32,
+                        _ => (rng.next() % 48) as u32,
+                    };
+                    [rng.next() as u32, rng.next() as u32, last]
+                })
+                .collect();
+            // SAFETY: AVX-512F checked above (AVX2 and FMA with it here).
+            let got = unsafe { gathered(&tris, &positions, &normals) };
+            for j in 0..16 {
+                let want = |a: &[Vec3]| {
+                    let i = tris.get(j).map_or(usize::MAX, |t| t[2] as usize);
+                    a.get(i).copied().unwrap_or(Vec3::ZERO)
+                };
+                let (p, n) = (want(&positions), want(&normals));
+                let lane: [f32; 6] = std::array::from_fn(|c| got[c][j]);
+                let want = [p.x, p.y, p.z, n.x, n.y, n.z];
+                assert_eq!(
+                    lane.map(f32::to_bits),
+                    want.map(f32::to_bits),
+                    "trial {trial}, lane {j}"
+                );
+            }
+        }
     }
 }
