@@ -574,10 +574,16 @@ pub trait Lanes: Real {
     /// end.
     #[inline(always)]
     fn write_pixels(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
-        for (&at, w) in at.iter().zip(words) {
-            let at = at as usize * 4;
-            color[at..at + 4].copy_from_slice(&w.to_le_bytes());
-        }
+        write_pixels_one_by_one(words, at, color)
+    }
+}
+
+/// [`Lanes::write_pixels`] a pixel at a time.
+#[inline(always)]
+fn write_pixels_one_by_one(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
+    for (&at, w) in at.iter().zip(words) {
+        let at = at as usize * 4;
+        color[at..at + 4].copy_from_slice(&w.to_le_bytes());
     }
 }
 
@@ -836,10 +842,7 @@ pub mod avx512 {
                     }
                 }
             }
-            for (&at, w) in at.iter().zip(words) {
-                let at = at as usize * 4;
-                color[at..at + 4].copy_from_slice(&w.to_le_bytes());
-            }
+            super::write_pixels_one_by_one(words, at, color)
         }
     }
 

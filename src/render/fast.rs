@@ -715,6 +715,35 @@ pub(crate) unsafe fn wide_edges_avx512(
     (covered, b)
 }
 
+/// [`wide_edges_avx512`] for the runs whose edge values fit in i32: the values
+/// `e0 + lane * step` (`lane_step`: `lane * step` per edge) in wrapping i32
+/// arithmetic, which is exact wherever a value fits, covered where `e >= least`
+/// (`-bias`), within `valid`, and the weights `e as f32 * inv_area`.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn narrow_edges_avx512(
+    e0: [i64; 3],
+    lane_step: &[std::arch::x86_64::__m512i; 3],
+    least: &[std::arch::x86_64::__m512i; 3],
+    valid: std::arch::x86_64::__mmask16,
+    inv_area: std::arch::x86_64::__m512,
+) -> (std::arch::x86_64::__mmask16, [std::arch::x86_64::__m512; 3]) {
+    use std::arch::x86_64::*;
+    let e: [__m512i; 3] =
+        std::array::from_fn(|k| _mm512_add_epi32(_mm512_set1_epi32(e0[k] as i32), lane_step[k]));
+    let covered = valid
+        & _mm512_cmpge_epi32_mask(e[0], least[0])
+        & _mm512_cmpge_epi32_mask(e[1], least[1])
+        & _mm512_cmpge_epi32_mask(e[2], least[2]);
+    (
+        covered,
+        e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area)),
+    )
+}
+
 /// [`wide_edges_avx512`] in eight lanes (`valid` and the coverage as all-ones
 /// lanes).
 ///
@@ -821,16 +850,12 @@ unsafe fn push_triangle_avx512(
                     t.inv_area,
                 )
             } else {
-                let e: [__m512i; 3] = std::array::from_fn(|k| {
-                    _mm512_add_epi32(_mm512_set1_epi32(at(k) as i32), lane_step[k])
-                });
-                let covered = valid
-                    & _mm512_cmpge_epi32_mask(e[0], threshold[0])
-                    & _mm512_cmpge_epi32_mask(e[1], threshold[1])
-                    & _mm512_cmpge_epi32_mask(e[2], threshold[2]);
-                (
-                    covered,
-                    e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area)),
+                narrow_edges_avx512(
+                    std::array::from_fn(at),
+                    &lane_step,
+                    &threshold,
+                    valid,
+                    inv_area,
                 )
             };
             if covered == 0 {

@@ -411,17 +411,8 @@ unsafe fn run_16(
             let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
             super::fast::wide_edges_avx512(e0, run.step_x, run.bias, valid, inv_area_1)
         } else {
-            let e: [__m512i; 3] = std::array::from_fn(|k| {
-                _mm512_add_epi32(_mm512_set1_epi32(run.edge_at(k, xs) as i32), step[k])
-            });
-            let covered = valid
-                & _mm512_cmpge_epi32_mask(e[0], least[0])
-                & _mm512_cmpge_epi32_mask(e[1], least[1])
-                & _mm512_cmpge_epi32_mask(e[2], least[2]);
-            (
-                covered,
-                e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area)),
-            )
+            let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
+            super::fast::narrow_edges_avx512(e0, &step, &least, valid, inv_area)
         };
         x = xs + 16;
         if covered == 0 {

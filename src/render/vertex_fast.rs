@@ -232,16 +232,30 @@ trait VertexLanes: Lanes {
         positions: &[Vec3],
         normals: &[Vec3],
     ) -> (V3<Self>, V3<Self>) {
-        let mut p = [Vec3::ZERO; 16];
-        let mut n = [Vec3::ZERO; 16];
-        for j in 0..Self::N.min(16).min(tris.len()) {
-            let i = tris[j][2] as usize;
-            p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
-            n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
-        }
-        // SAFETY: 16 vectors each (at most `N`).
-        (Self::load_vec3(p.as_ptr()), Self::load_vec3(n.as_ptr()))
+        copied_provoking_vertices(tris, positions, normals)
     }
+}
+
+/// [`VertexLanes::provoking_vertices`] vertex by vertex: each copied into a block,
+/// then loaded a lane each.
+///
+/// # Safety
+/// The target features of `R`.
+#[inline(always)]
+unsafe fn copied_provoking_vertices<R: VertexLanes>(
+    tris: &[[u32; 3]],
+    positions: &[Vec3],
+    normals: &[Vec3],
+) -> (V3<R>, V3<R>) {
+    let mut p = [Vec3::ZERO; 16];
+    let mut n = [Vec3::ZERO; 16];
+    for j in 0..R::N.min(16).min(tris.len()) {
+        let i = tris[j][2] as usize;
+        p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
+        n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
+    }
+    // SAFETY: 16 vectors each (at most `N`).
+    (R::load_vec3(p.as_ptr()), R::load_vec3(n.as_ptr()))
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -346,14 +360,7 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
         // (the gathers' i32 offsets: three floats a vertex)
         let fits = |a: &[Vec3]| a.len() <= (i32::MAX / 3) as usize;
         if tris.len() < 16 || !fits(positions) || !fits(normals) {
-            let mut p = [Vec3::ZERO; 16];
-            let mut n = [Vec3::ZERO; 16];
-            for j in 0..16.min(tris.len()) {
-                let i = tris[j][2] as usize;
-                p[j] = positions.get(i).copied().unwrap_or(Vec3::ZERO);
-                n[j] = normals.get(i).copied().unwrap_or(Vec3::ZERO);
-            }
-            return (Self::load_vec3(p.as_ptr()), Self::load_vec3(n.as_ptr()));
+            return copied_provoking_vertices(tris, positions, normals);
         }
         // the last index of each of sixteen triangles (three u32 apart)
         let third = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 32, 35, 38, 41, 44, 47);
