@@ -646,13 +646,23 @@ fn slivers_from_far_outside_the_frame_give_the_scalar_bytes() {
     }
 }
 
+/// Render options for `threads` worker threads, on the scalar reference path or
+/// the widest SIMD one.
+fn threads_and_path(threads: usize, scalar_only: bool) -> polyshade::render::RenderOptions {
+    polyshade::render::RenderOptions {
+        threads: Some(threads),
+        scalar_only,
+        max_lanes: None,
+    }
+}
+
 /// The frame is cleared once, before the first object (each band by the raster
 /// stage, or in a pass of its own for a scene without objects): a second object
 /// leaves the first one's pixels, and a scene without objects is all clear color,
 /// for clear colors of one repeated byte (a memset) and of four different ones.
 #[test]
 fn the_clear_happens_once_before_the_first_object() {
-    use polyshade::render::{render_with, RenderOptions};
+    use polyshade::render::render_with;
     let triangle = |x: f32| Mesh {
         positions: vec![
             Vec3::new(x - 0.5, -0.5, 0.0),
@@ -687,11 +697,7 @@ fn the_clear_happens_once_before_the_first_object() {
         let rgba = polyshade::render::to_rgba8(clear);
         for threads in [1, 2] {
             for scalar_only in [true, false] {
-                let options = RenderOptions {
-                    threads: Some(threads),
-                    scalar_only,
-                    max_lanes: None,
-                };
+                let options = threads_and_path(threads, scalar_only);
                 let img = |s: &Scene| render_with(s, &options).unwrap().image;
                 let (l, r, b) = (img(&left), img(&right), img(&both));
                 let mut drawn = 0;
@@ -721,7 +727,7 @@ fn the_clear_happens_once_before_the_first_object() {
 /// renderer reused between the two kinds of scene.
 #[test]
 fn band_depth_buffers_test_as_the_frames_depth_does() {
-    use polyshade::render::{render_with, RenderOptions, Renderer};
+    use polyshade::render::{render_with, Renderer};
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/conformance/cases");
     let (case, mesh) =
         polyshade::case::load_case_file(&dir.join("torus_point_atten_local.json")).unwrap();
@@ -743,11 +749,7 @@ fn band_depth_buffers_test_as_the_frames_depth_does() {
         two.objects.push(empty);
         for threads in [1, 2] {
             for scalar_only in [true, false] {
-                let options = RenderOptions {
-                    threads: Some(threads),
-                    scalar_only,
-                    max_lanes: None,
-                };
+                let options = threads_and_path(threads, scalar_only);
                 let (a, b) = (
                     render_with(&one, &options).unwrap(),
                     render_with(&two, &options).unwrap(),
