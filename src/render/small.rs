@@ -749,6 +749,22 @@ pub(crate) mod tests {
         }
     }
 
+    /// A band of `rows` rows of `width` pixels from GL row `y0`, over `depth` and
+    /// `color`.
+    fn test_band<'a>(
+        depth: &'a mut [u32],
+        color: &'a mut [u8],
+        [width, y0, rows]: [u32; 3],
+    ) -> Band<'a> {
+        Band {
+            depth,
+            color,
+            width,
+            y0,
+            rows,
+        }
+    }
+
     /// A band's starting depth (a third cleared, the rest random) and colors for
     /// `n` pixels, and three corners' random varyings (front and back colors).
     fn random_band(
@@ -832,25 +848,16 @@ pub(crate) mod tests {
             });
             let (depth0, color0, shades) = random_band(&mut rng, n);
             let paint = test_paint(trial / 4 % 2 == 0, trial / 8 % 2 == 1, &shades);
-            let band = |depth, color| Band {
-                depth,
-                color,
-                width,
-                y0,
-                rows,
-            };
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
-            let want = reference(&s, &mut band(&mut d1, &mut c1), paint);
+            let want = reference(
+                &s,
+                &mut test_band(&mut d1, &mut c1, [width, y0, rows]),
+                paint,
+            );
             for avx512 in [false, avx512_here] {
                 let (mut d2, mut c2) = (depth0.clone(), color0.clone());
                 // SAFETY: AVX2 and FMA checked above, AVX-512F where `avx512`.
-                let mut target = Band {
-                    depth: &mut d2,
-                    color: &mut c2,
-                    width,
-                    y0,
-                    rows,
-                };
+                let mut target = test_band(&mut d2, &mut c2, [width, y0, rows]);
                 let got = unsafe { draw_runs(&s, &mut target, paint, avx512) };
                 assert_eq!(got, Some(want), "trial {trial}, AVX-512 {avx512}: count");
                 assert!(d1 == d2, "trial {trial}, AVX-512 {avx512}: depth");
@@ -890,22 +897,13 @@ pub(crate) mod tests {
             let (depth0, color0, shades) = random_band(&mut rng, n);
             let paint = test_paint(trial / 6 % 2 == 0, trial / 12 % 2 == 1, &shades);
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
-            let band = |depth, color| Band {
-                depth,
-                color,
-                width,
-                y0,
-                rows,
-            };
-            let want = reference(&s, &mut band(&mut d1, &mut c1), paint);
+            let want = reference(
+                &s,
+                &mut test_band(&mut d1, &mut c1, [width, y0, rows]),
+                paint,
+            );
             let (mut d2, mut c2) = (depth0.clone(), color0.clone());
-            let mut target = Band {
-                depth: &mut d2,
-                color: &mut c2,
-                width,
-                y0,
-                rows,
-            };
+            let mut target = test_band(&mut d2, &mut c2, [width, y0, rows]);
             // SAFETY: AVX2 and FMA checked above. (As the band loop calls them.)
             let drawn = unsafe {
                 draw(&s, &mut target, paint).or_else(|| draw_wide(&s, &mut target, paint))
