@@ -132,11 +132,11 @@ pub trait Real:
     /// `exp2` gives below `2^-126`.
     #[inline(always)]
     fn pow_by(self, p: &Power) -> Self {
-        if p.n == 0 {
-            return self.pow(Self::splat(p.e));
-        }
-        let n = p.n;
-        let mut base = Self::select(self.gt(Self::splat(p.floor)), self, Self::splat(0.0));
+        let (n, floor) = match *p {
+            Power::Squares { n, floor } => (n, floor),
+            Power::Real(e) => return self.pow(Self::splat(e)),
+        };
+        let mut base = Self::select(self.gt(Self::splat(floor)), self, Self::splat(0.0));
         // the product of base^(2^i) over the set bits i of n; starting from 1 (1 x
         // base is exact), the bits unrolled (n < 2^11): a compare and a branch each,
         // no counter
@@ -160,13 +160,17 @@ pub trait Real:
 /// An exponent shared by every lane of a [`Real::pow_by`], with what its squaring
 /// needs worked out once for all of them (a spot exponent once per light, in
 /// `EyeLight`; a shininess once per call of `lighting::shade_lanes`).
+///
+/// Its kind is a variant, not a field, so that a copy rebuilt as one variant where a
+/// loop over lanes is compiled (as `lighting::SpecularExponent::squared` does) takes
+/// the other variant's code out of that loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Power {
-    e: f32,
-    /// `e` when it is integral and in `1..=1024`, else 0 (then `pow` is used).
-    n: u32,
-    /// `2^(-125/e)`: smaller bases are taken as 0.
-    floor: f32,
+pub enum Power {
+    /// An integral exponent `n` in `1..=1024`, raised by repeated squaring; bases
+    /// below `floor`, `2^(-125/n)`, are taken as 0.
+    Squares { n: u32, floor: f32 },
+    /// Any other exponent, raised by [`Real::pow`].
+    Real(f32),
 }
 
 impl Power {
@@ -175,17 +179,9 @@ impl Power {
             // (f64 and the C library once per exponent: the same value for every
             // lane type, so the same bits everywhere)
             let floor = (-125.0 / e as f64).exp2() as f32;
-            Power {
-                e,
-                n: e as u32,
-                floor,
-            }
+            Power::Squares { n: e as u32, floor }
         } else {
-            Power {
-                e,
-                n: 0,
-                floor: 0.0,
-            }
+            Power::Real(e)
         }
     }
 }

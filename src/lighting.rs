@@ -510,14 +510,69 @@ pub fn unit_normal_and_view<R: Real>(
 }
 
 /// What one light's terms take from it and the material, the same for every lane
-/// ([`MaterialTerms::light_terms`]): the light's colors times the material's, and
-/// `1 / kc`.
+/// ([`MaterialTerms::light_terms`]): the light's colors times the material's,
+/// `1 / kc`, and the light's [`LightShape`].
 #[derive(Clone, Copy, Debug)]
 pub struct LightTerms {
     pub ambient: Vec3,
     pub diffuse: Vec3,
     pub specular: Vec3,
     pub inv_kc: f32,
+    pub shape: LightShape,
+}
+
+/// Which of [`MaterialTerms::incidence`]'s branches a light takes
+/// ([`LightShape::of`]). Where a loop over many lanes is compiled once for a shape
+/// that is a constant there (as [`LightShape::ATTENUATED`]), the branches fold away
+/// and only that shape's operations are left (the job llvmpipe's JIT does for each
+/// light state); the same shape read at run time takes the same operations, so the
+/// bits are the same either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LightShape {
+    /// Positional (w != 0), else directional.
+    pub positional: bool,
+    /// A positional light with a linear or quadratic attenuation term.
+    pub attenuated: bool,
+    /// A spot cone (cutoff below 180).
+    pub spot: bool,
+    /// A directional light's direction is not zero (so `L.L` is 1).
+    pub unit: bool,
+}
+
+impl LightShape {
+    /// A directional light without a spot cone.
+    pub const DIRECTIONAL: LightShape = LightShape {
+        positional: false,
+        attenuated: false,
+        spot: false,
+        unit: true,
+    };
+    /// A point light with constant attenuation only.
+    pub const POSITIONAL: LightShape = LightShape {
+        positional: true,
+        attenuated: false,
+        spot: false,
+        unit: true,
+    };
+    /// A point light with linear or quadratic attenuation.
+    pub const ATTENUATED: LightShape = LightShape {
+        positional: true,
+        attenuated: true,
+        spot: false,
+        unit: true,
+    };
+
+    pub fn of(light: &EyeLight) -> LightShape {
+        let positional = light.is_positional();
+        let k = light.attenuation;
+        LightShape {
+            positional,
+            attenuated: positional && !(k[1] == 0.0 && k[2] == 0.0),
+            spot: light.spot_cos_cutoff.is_some(),
+            // (a positional light's L is zero only at the light, lane by lane)
+            unit: positional || light.direction != Vec3::ZERO,
+        }
+    }
 }
 
 /// What a light's terms take of the unit vectors at a point
@@ -565,6 +620,10 @@ pub struct MaterialTerms<'a> {
     material: &'a Material,
     lighting: &'a Lighting,
     exponent: SpecularExponent,
+    /// The lighting's specular model and separate-specular switch, copied so
+    /// that [`MaterialTerms::common`] can make them constants.
+    specular: Specular,
+    separate_specular: bool,
 }
 
 /// The specular exponent the lighting equation raises its cosine to, worked out
@@ -610,7 +669,45 @@ impl<'a> MaterialTerms<'a> {
             material,
             lighting,
             exponent,
+            specular: lighting.specular,
+            separate_specular: lighting.separate_specular,
         }
+    }
+
+    /// These terms rebuilt with their model a constant where it is the common one:
+    /// Blinn-Phong with an exponent raised by squaring (not odd) and no separate
+    /// specular color. Where a loop over lanes is compiled around the copy
+    /// (inlined), only that model's operations are left in it (as
+    /// [`LightShape`] does for the lights); `None` for any other model. The same
+    /// model, so the same bits.
+    #[inline(always)]
+    pub fn common(&self) -> Option<MaterialTerms<'a>> {
+        match (self.specular, self.exponent, self.separate_specular) {
+            (
+                Specular::BlinnPhong,
+                SpecularExponent {
+                    odd: false,
+                    power: Power::Squares { n, floor },
+                },
+                false,
+            ) => Some(MaterialTerms {
+                exponent: SpecularExponent {
+                    odd: false,
+                    power: Power::Squares { n, floor },
+                },
+                specular: Specular::BlinnPhong,
+                separate_specular: false,
+                ..*self
+            }),
+            _ => None,
+        }
+    }
+
+    /// Whether the specular terms go to the secondary color
+    /// ([`LightModel`]'s separate specular).
+    #[inline(always)]
+    pub fn separate_specular(&self) -> bool {
+        self.separate_specular
     }
 
     /// The direction to the viewer, and the sums before any light
@@ -646,6 +743,7 @@ impl<'a> MaterialTerms<'a> {
             diffuse: m.diffuse.xyz() * light.diffuse,
             specular: m.specular.xyz() * light.specular,
             inv_kc: 1.0 / light.attenuation[0],
+            shape: LightShape::of(light),
         }
     }
 
@@ -720,15 +818,16 @@ impl<'a> MaterialTerms<'a> {
         view: &ViewTerms<R>,
     ) -> (Cosines<R>, R) {
         let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        let shape = light_terms.shape;
         // n.L, L.v, L.L, the spot axis' -L.s, and the attenuation
-        let (n_dot_l, l_dot_v, l_dot_l, spot_cos, att) = if light.is_positional() {
+        let (n_dot_l, l_dot_v, l_dot_l, spot_cos, att) = if shape.positional {
             let d = V3::<R>::splat(light.position.xyz()).sub(pos_eye);
             let d2 = d.dot_fused(d);
             let (n_dot_d, d_dot_v) = (normal.dot_fused(d), d.dot_fused(view.v));
             let dist = d2.sqrt();
             let far = dist.gt(zero);
             let k = light.attenuation;
-            let (inv_dist, att) = if k[1] == 0.0 && k[2] == 0.0 {
+            let (inv_dist, att) = if !shape.attenuated {
                 (one / dist, R::splat(light_terms.inv_kc))
             } else {
                 // 1/d and 1/(kc + kl d + kq d^2) from one division:
@@ -741,9 +840,9 @@ impl<'a> MaterialTerms<'a> {
                 )
             };
             let over = |x: R| R::select(far, x * inv_dist, zero);
-            let spot_cos = match light.spot_cos_cutoff {
-                None => zero,
-                Some(_) => over(-d.dot_fused(V3::splat(light.spot_direction))),
+            let spot_cos = match shape.spot {
+                false => zero,
+                true => over(-d.dot_fused(V3::splat(light.spot_direction))),
             };
             (
                 over(n_dot_d),
@@ -754,15 +853,11 @@ impl<'a> MaterialTerms<'a> {
             )
         } else {
             let l = V3::<R>::splat(light.direction);
-            let spot_cos = match light.spot_cos_cutoff {
-                None => zero,
-                Some(_) => -l.dot_fused(V3::splat(light.spot_direction)),
+            let spot_cos = match shape.spot {
+                false => zero,
+                true => -l.dot_fused(V3::splat(light.spot_direction)),
             };
-            let unit = if light.direction == Vec3::ZERO {
-                0.0
-            } else {
-                1.0
-            };
+            let unit = if shape.unit { 1.0 } else { 0.0 };
             (
                 normal.dot_fused(l),
                 l.dot_fused(view.v),
@@ -771,7 +866,7 @@ impl<'a> MaterialTerms<'a> {
                 one,
             )
         };
-        let spot = match light.spot_cos_cutoff {
+        let spot = match light.spot_cos_cutoff.filter(|_| shape.spot) {
             None => one,
             Some(cos_cutoff) => {
                 let inside = spot_cos.gt(R::splat(cos_cutoff));
@@ -779,7 +874,7 @@ impl<'a> MaterialTerms<'a> {
                 R::select(inside, f, zero)
             }
         };
-        let c = match self.lighting.specular {
+        let c = match self.specular {
             // (n.h)^s with h = H/|H| is ((n.H)^2 / H.H)^(s/2) (with n.H > 0): no
             // square root, one division
             Specular::BlinnPhong => Cosines {
@@ -806,7 +901,6 @@ impl<'a> MaterialTerms<'a> {
         k: R,
         sums: Sums<R>,
     ) -> Sums<R> {
-        let lighting = self.lighting;
         let Sums {
             mut primary,
             mut secondary,
@@ -817,7 +911,7 @@ impl<'a> MaterialTerms<'a> {
         let ambient = V3::<R>::splat(light_terms.ambient);
         let diffuse = V3::<R>::splat(light_terms.diffuse);
         let specular = V3::<R>::splat(light_terms.specular);
-        let f = match lighting.specular {
+        let f = match self.specular {
             Specular::BlinnPhong => {
                 let (n_dot_h, h_dot_h) = (c.a, c.b);
                 let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
@@ -838,7 +932,7 @@ impl<'a> MaterialTerms<'a> {
         // (where every lane is lit the selects would take every lane of the sum)
         let all = R::all(lit);
         let keep_unlit = |sum: V3<R>, old: V3<R>| if all { sum } else { V3::select(lit, sum, old) };
-        if lighting.separate_specular {
+        if self.separate_specular {
             primary = keep_unlit(ad, primary);
             secondary = keep_unlit(specular.mul_add(fk, secondary), secondary);
         } else {
@@ -925,7 +1019,8 @@ mod tests {
                 spot_cutoff: if trial % 3 == 0 { 40.0 } else { 180.0 },
                 spot_exponent: 2.0,
                 spot_direction: unit(&mut rng),
-                attenuation: [1.0, 0.5 * (trial % 2) as f32, 0.25],
+                // (both attenuated and constant ones: `LightShape::attenuated`)
+                attenuation: [1.0, 0.5 * (trial % 2) as f32, 0.25 * (trial / 2 % 2) as f32],
                 ..Light::default()
             };
             for specular in [Specular::BlinnPhong, Specular::Phong] {
@@ -956,7 +1051,10 @@ mod tests {
                 let spot = spot_factor(l, eye.spot_direction, eye.spot_cos_cutoff, 2.0);
                 let d = (eye.position.xyz() - p).length();
                 let att = match eye.is_positional() {
-                    true => 1.0 / (1.0 + light.attenuation[1] * d + 0.25 * d * d),
+                    true => {
+                        let k = light.attenuation;
+                        1.0 / (1.0 + k[1] * d + k[2] * d * d)
+                    }
                     false => 1.0,
                 };
                 // (a spot's edge may fall either way of a rounding)

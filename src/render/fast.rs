@@ -484,14 +484,12 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     lighting: &Lighting,
     color: &mut [u8],
 ) {
-    use crate::lanes::V3;
     debug_assert!((1..=BATCH).contains(&n) && n <= f.len);
     let end = n.div_ceil(L::N) * L::N;
     for lane in f.pos.iter_mut().chain(f.normal.iter_mut()) {
         let last = lane[n - 1];
         lane[n..end].fill(last);
     }
-    let lights = &lighting.lights;
     let material: &Material = if f.back_lit {
         &object.back_material
     } else {
@@ -509,9 +507,72 @@ fn shade_fragments<L: crate::lanes::Lanes>(
             }
         })
     })[f.back_lit as usize];
+    // The common model gets loops of its own, each light's compiled for its shape
+    // ([`by_shape`]); with every model's and light's branches left in the loops,
+    // the grid's frames on one thread were 2 to 3% slower in alternating runs.
     let terms = MaterialTerms::with_exponent(material, lighting, constants.exponent);
+    let primary = constants.primary;
+    match terms.common() {
+        Some(common) => shade_lights::<L, true>(f, n, &common, lighting, primary, color),
+        None => shade_lights::<L, false>(f, n, &terms, lighting, primary, color),
+    }
+}
+
+/// Runs `$body` with `$lt`, a [`crate::lighting::LightTerms`], rebuilt with its
+/// [`crate::lighting::LightShape`] a constant where it is one of the common
+/// shapes, so that each of them gets a copy of `$body` compiled for it alone (the
+/// light-kind specialization llvmpipe's JIT does); any other shape runs `$body` as
+/// it is, its branches taken at run time. The same shape either way, so the same
+/// bits. (A macro: a closure would not be compiled for the caller's target features.)
+macro_rules! by_shape {
+    ($specialize:expr, $lt:ident, $body:block) => {{
+        use crate::lighting::{LightShape, LightTerms};
+        match $lt.shape {
+            _ if !$specialize => $body,
+            LightShape::ATTENUATED => {
+                let $lt = LightTerms {
+                    shape: LightShape::ATTENUATED,
+                    ..$lt
+                };
+                $body
+            }
+            LightShape::POSITIONAL => {
+                let $lt = LightTerms {
+                    shape: LightShape::POSITIONAL,
+                    ..$lt
+                };
+                $body
+            }
+            LightShape::DIRECTIONAL => {
+                let $lt = LightTerms {
+                    shape: LightShape::DIRECTIONAL,
+                    ..$lt
+                };
+                $body
+            }
+            _ => $body,
+        }
+    }};
+}
+
+/// [`shade_fragments`]' passes over the batch (its first `n` fragments, the last
+/// register's spare lanes filled), for `terms` and the sums before any light
+/// `primary`: with `SPECIALIZE` (for [`MaterialTerms::common`]'s terms) each
+/// light's loop is compiled for its shape ([`by_shape`]).
+#[inline(always)]
+fn shade_lights<L: crate::lanes::Lanes, const SPECIALIZE: bool>(
+    f: &mut Fragments,
+    n: usize,
+    terms: &MaterialTerms,
+    lighting: &Lighting,
+    primary: Vec3,
+    color: &mut [u8],
+) {
+    use crate::lanes::V3;
+    let end = n.div_ceil(L::N) * L::N;
+    let lights = &lighting.lights;
     // the secondary sums stay zero without separate specular
-    let separate = lighting.separate_specular;
+    let separate = terms.separate_specular();
     // (functions, not closures, marked to be inlined: a closure or a function left
     // out of line is not compiled for the caller's target features)
     #[inline(always)]
@@ -588,46 +649,72 @@ fn shade_fragments<L: crate::lanes::Lanes>(
     }
     // The normal's and the view vector's normalizations (bound by the divider)
     // go with the first light's incidence.
-    let first = lights.first().map(|l| (l, terms.light_terms(l)));
-    for i in (0..end).step_by(L::N) {
-        let (mut normal, view) = crate::lighting::unit_normal_and_view(
-            load::<L>(&f.normal, i),
-            load::<L>(&f.pos, i),
-            lighting.local_viewer,
-        );
-        if f.back_lit {
-            normal = normal.neg();
+    #[inline(always)]
+    fn first_pass<L: crate::lanes::Lanes>(
+        f: &mut Fragments,
+        end: usize,
+        terms: &MaterialTerms,
+        first: Option<(&crate::lighting::EyeLight, &crate::lighting::LightTerms)>,
+        local_viewer: bool,
+        primary: Vec3,
+        separate: bool,
+    ) {
+        for i in (0..end).step_by(L::N) {
+            let (mut normal, view) = crate::lighting::unit_normal_and_view(
+                load::<L>(&f.normal, i),
+                load::<L>(&f.pos, i),
+                local_viewer,
+            );
+            if f.back_lit {
+                normal = normal.neg();
+            }
+            let view_terms = crate::lighting::ViewTerms::new(normal, view);
+            store(&mut f.normal, i, normal);
+            store(&mut f.view, i, view);
+            view_terms.n_dot_v.store_lanes(&mut f.n_dot_v[i..]);
+            view_terms.v_dot_v.store_lanes(&mut f.v_dot_v[i..]);
+            store(&mut f.primary, i, V3::<L>::splat(primary));
+            if separate {
+                store(&mut f.secondary, i, V3::<L>::splat(Vec3::ZERO));
+            }
+            if let Some((first, first_terms)) = first {
+                incidence::<L>(f, terms, first_terms, first, 0, i);
+            }
         }
-        let sums = Sums {
-            primary: V3::<L>::splat(constants.primary),
-            secondary: V3::splat(Vec3::ZERO),
-        };
-        let view_terms = crate::lighting::ViewTerms::new(normal, view);
-        store(&mut f.normal, i, normal);
-        store(&mut f.view, i, view);
-        view_terms.n_dot_v.store_lanes(&mut f.n_dot_v[i..]);
-        view_terms.v_dot_v.store_lanes(&mut f.v_dot_v[i..]);
-        store(&mut f.primary, i, sums.primary);
-        if separate {
-            store(&mut f.secondary, i, sums.secondary);
+    }
+    let local_viewer = lighting.local_viewer;
+    match lights.first() {
+        Some(first) => {
+            let first_terms = terms.light_terms(first);
+            by_shape!(SPECIALIZE, first_terms, {
+                first_pass::<L>(
+                    f,
+                    end,
+                    terms,
+                    Some((first, &first_terms)),
+                    local_viewer,
+                    primary,
+                    separate,
+                )
+            })
         }
-        if let Some((first, first_terms)) = &first {
-            incidence::<L>(f, &terms, first_terms, first, 0, i);
-        }
+        None => first_pass::<L>(f, end, terms, None, local_viewer, primary, separate),
     }
     for (j, light) in lights.iter().enumerate() {
         let light_terms = terms.light_terms(light);
         match lights.get(j + 1) {
             Some(next) => {
                 let next_terms = terms.light_terms(next);
-                for i in (0..end).step_by(L::N) {
-                    incidence::<L>(f, &terms, &next_terms, next, (j + 1) % 2, i);
-                    add::<L>(f, &terms, &light_terms, j % 2, i, separate);
-                }
+                by_shape!(SPECIALIZE, next_terms, {
+                    for i in (0..end).step_by(L::N) {
+                        incidence::<L>(f, terms, &next_terms, next, (j + 1) % 2, i);
+                        add::<L>(f, terms, &light_terms, j % 2, i, separate);
+                    }
+                })
             }
             None => {
                 for i in (0..end).step_by(L::N) {
-                    add::<L>(f, &terms, &light_terms, j % 2, i, separate);
+                    add::<L>(f, terms, &light_terms, j % 2, i, separate);
                 }
             }
         }
@@ -1467,11 +1554,26 @@ mod tests {
         }
     }
 
-    /// [`every_batch_length_gives_the_scalar_bytes`] under one lighting.
+    /// [`every_batch_length_gives_the_scalar_bytes`] under one lighting, for
+    /// materials of each of the batch shader's models: an odd shininess (Blinn-Phong
+    /// raises the cosine), an even one (the common model, under Blinn-Phong: its
+    /// loops compiled for each light's shape), and one that is not integral.
     fn check_batches(lighting: &Lighting, v3: &mut impl FnMut(f32) -> Vec3) {
+        for (front, back) in [(37.0, 3.0), (36.0, 8.0), (12.5, 0.5)] {
+            check_material(lighting, front, back, v3);
+        }
+    }
+
+    /// [`check_batches`] for one pair of shininesses.
+    fn check_material(
+        lighting: &Lighting,
+        front: f32,
+        back: f32,
+        v3: &mut impl FnMut(f32) -> Vec3,
+    ) {
         let material = Material {
             specular: Vec4::new(0.8, 0.6, 0.4, 1.0),
-            shininess: 37.0,
+            shininess: front,
             ..Material::default()
         };
         let mut object = Object::new(
@@ -1481,7 +1583,7 @@ mod tests {
         );
         object.back_material = Material {
             diffuse: Vec4::new(0.2, 0.9, 0.3, 0.5),
-            shininess: 3.0,
+            shininess: back,
             ..material
         };
         let widths: Vec<Width> = [Some(8), None]
