@@ -926,8 +926,14 @@ impl<'a> MaterialTerms<'a> {
             Specular::Phong => c.a.max(zero).pow_by(&self.exponent.power),
         };
         let f = R::select(n_dot_l.gt(zero), f, zero);
-        // primary + ambient k + diffuse (n.L) k, fused
-        let ad = diffuse.mul_add(n_dot_l.max(zero) * k, ambient.mul_add(k, primary));
+        // primary + ambient k + diffuse (n.L) k, fused; a light without an
+        // ambient color (GL's default) adds no ambient term, so none is summed
+        let ambient_sum = if light_terms.ambient == Vec3::ZERO {
+            primary
+        } else {
+            ambient.mul_add(k, primary)
+        };
+        let ad = diffuse.mul_add(n_dot_l.max(zero) * k, ambient_sum);
         let fk = f * k;
         // (where every lane is lit the selects would take every lane of the sum)
         let all = R::all(lit);
