@@ -901,11 +901,69 @@ unsafe fn push_triangle_avx512(
     // the edges' bias and step along a row are the triangle's: from its first run
     let mut edges: Option<([__m512i; 3], [__m512i; 3])> = None;
     let mut passed = 0;
+    // A register of passing fragments waiting to go to the batch: their weights
+    // in the vertices' order, which lanes passed, and the first lane's pixel.
+    struct Waiting {
+        w: [__m512; 3],
+        pass: __mmask16,
+        pixel: i32,
+    }
+    // Appends a waiting register's fragments to the batch, packed (a compress
+    // costs two shuffles, a permutation one: the passing lanes' indices packed
+    // to the front once, then each value through that permutation; the lanes
+    // past the passing ones repeat lane 0 and are past the batch's end). Returns
+    // how many. (A function inlined into this one, intrinsics and all:
+    // tests/codegen.rs checks; as a closure the grid's frames were 3% slower.)
+    #[inline(always)]
+    unsafe fn append_16(
+        f: &mut Fragments,
+        v: &Waiting,
+        pos: &[[__m512; 3]; 3],
+        normal: &[[__m512; 3]; 3],
+        object: &Object,
+        lighting: &Lighting,
+        color: &mut [u8],
+    ) -> u64 {
+        let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        let w = &v.w;
+        // a w0 + b w1 + c w2 per component, as `raster::interpolate`
+        let interp = |c: &[__m512; 3]| {
+            let first = _mm512_mul_ps(c[0], w[0]);
+            let two = _mm512_fmadd_ps(c[1], w[1], first);
+            _mm512_fmadd_ps(c[2], w[2], two)
+        };
+        let k = f.len;
+        // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
+        debug_assert!(k + 16 <= SLOTS);
+        let order = _mm512_maskz_compress_epi32(v.pass, lane);
+        for i in 0..3 {
+            let put = |dst: &mut [f32; SLOTS], v: __m512| {
+                _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_permutexvar_ps(order, v))
+            };
+            put(&mut f.pos[i], interp(&pos[i]));
+            put(&mut f.normal[i], interp(&normal[i]));
+        }
+        let pixel = _mm512_add_epi32(_mm512_set1_epi32(v.pixel), order);
+        _mm512_storeu_si512(f.at.as_mut_ptr().add(k).cast(), pixel);
+        let count = v.pass.count_ones() as usize;
+        f.len = k + count;
+        f.after_append(object, lighting, color);
+        count as u64
+    }
+    let append =
+        |f: &mut Fragments, v: &Waiting, object: &Object, lighting: &Lighting, color: &mut [u8]| {
+            append_16(f, v, &pos, &normal, object, lighting, color)
+        };
+    let mut waiting: Option<Waiting> = None;
     super::raster::scan_runs(s, rect, |run| {
         let row = (run.y - band.y0) as usize * band.width;
         let color_row = band.color_row(run.y);
         let depth_row = &mut band.depth[row..row + band.width];
         let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
+            // (the waiting register first: the fragments stay in order)
+            if let Some(before) = waiting.take() {
+                passed += append(f, &before, object, lighting, color);
+            }
             passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
             return;
         };
@@ -971,44 +1029,29 @@ unsafe fn push_triangle_avx512(
                 let q: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(p[k], inv_sum));
                 // in the vertices' order (registers chosen, not indexed)
                 let w = if swapped { [q[0], q[2], q[1]] } else { q };
-                // a w0 + b w1 + c w2 per component, as `raster::interpolate`
-                let interp = |c: &[__m512; 3]| {
-                    let first = _mm512_mul_ps(c[0], w[0]);
-                    let two = _mm512_fmadd_ps(c[1], w[1], first);
-                    _mm512_fmadd_ps(c[2], w[2], two)
+                // The register before this one goes to the batch now, this one at
+                // the next: its division's latency is then behind other work
+                // instead of in front of its stores (one register's chain filled
+                // the scheduler, and the next register waited).
+                let ready = Waiting {
+                    w,
+                    pass,
+                    pixel: (color_row + run.lo as usize + x0) as i32,
                 };
-                let k = f.len;
-                // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
-                debug_assert!(k + 16 <= SLOTS);
-                // the passing lanes' indices packed to the front, once, then each
-                // value through that permutation (a compress costs two shuffles,
-                // a permutation one; the lanes past the passing ones repeat lane 0
-                // and are past the batch's end)
-                let order = _mm512_maskz_compress_epi32(pass, lane);
-                for i in 0..3 {
-                    let put = |dst: &mut [f32; SLOTS], v: __m512| {
-                        _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_permutexvar_ps(order, v))
-                    };
-                    put(&mut f.pos[i], interp(&pos[i]));
-                    put(&mut f.normal[i], interp(&normal[i]));
+                if let Some(before) = waiting.replace(ready) {
+                    passed += append(f, &before, object, lighting, color);
                 }
-                let pixel = _mm512_add_epi32(
-                    _mm512_set1_epi32((color_row + run.lo as usize + x0) as i32),
-                    order,
-                );
-                _mm512_storeu_si512(f.at.as_mut_ptr().add(k).cast(), pixel);
-                let count = pass.count_ones() as usize;
-                f.len = k + count;
-                passed += count as u64;
-                f.after_append(object, lighting, color);
             }
             x0 += 16;
         }
     });
+    if let Some(last) = waiting {
+        passed += append(f, &last, object, lighting, color);
+    }
     passed
 }
 
-/// For AVX2's left-packing: for each 8-bit mask, the indices of its set bits in
+/// For AVX2's left-packing/// For AVX2's left-packing: for each 8-bit mask, the indices of its set bits in
 /// order (a byte each, low byte first).
 #[cfg(target_arch = "x86_64")]
 const PACK8: [u64; 256] = {
@@ -1060,11 +1103,69 @@ unsafe fn push_triangle_avx2(
     let sign = _mm256_set1_epi32(i32::MIN);
     let mut edges: Option<([__m256i; 3], [__m256i; 3])> = None;
     let mut passed = 0;
+    // A register waiting to go to the batch, as in push_triangle_avx512: the
+    // weights in the vertices' order, the passing lanes' bits, the first
+    // lane's pixel.
+    struct Waiting {
+        w: [__m256; 3],
+        bits: usize,
+        pixel: i32,
+    }
+    // Appends a waiting register's fragments to the batch, packed by PACK8's
+    // permutation; returns how many. (Inlined into this function, intrinsics
+    // and all, as push_triangle_avx512's `append_16`.)
+    #[inline(always)]
+    unsafe fn append_8(
+        f: &mut Fragments,
+        v: &Waiting,
+        pos: &[[__m256; 3]; 3],
+        normal: &[[__m256; 3]; 3],
+        object: &Object,
+        lighting: &Lighting,
+        color: &mut [u8],
+    ) -> u64 {
+        let w = &v.w;
+        let interp = |c: &[__m256; 3]| {
+            let first = _mm256_mul_ps(c[0], w[0]);
+            let two = _mm256_fmadd_ps(c[1], w[1], first);
+            _mm256_fmadd_ps(c[2], w[2], two)
+        };
+        let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[v.bits] as i64));
+        let k = f.len;
+        // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so eight floats fit.
+        debug_assert!(k + 8 <= SLOTS);
+        for i in 0..3 {
+            let put = |dst: &mut [f32; SLOTS], v: __m256| {
+                _mm256_storeu_ps(dst.as_mut_ptr().add(k), _mm256_permutevar8x32_ps(v, pack))
+            };
+            put(&mut f.pos[i], interp(&pos[i]));
+            put(&mut f.normal[i], interp(&normal[i]));
+        }
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let pixel = _mm256_add_epi32(_mm256_set1_epi32(v.pixel), lane);
+        _mm256_storeu_si256(
+            f.at.as_mut_ptr().add(k).cast(),
+            _mm256_permutevar8x32_epi32(pixel, pack),
+        );
+        let count = v.bits.count_ones() as usize;
+        f.len = k + count;
+        f.after_append(object, lighting, color);
+        count as u64
+    }
+    let append =
+        |f: &mut Fragments, v: &Waiting, object: &Object, lighting: &Lighting, color: &mut [u8]| {
+            append_8(f, v, &pos, &normal, object, lighting, color)
+        };
+    let mut waiting: Option<Waiting> = None;
     super::raster::scan_runs(s, rect, |run| {
         let row = (run.y - band.y0) as usize * band.width;
         let color_row = band.color_row(run.y);
         let depth_row = &mut band.depth[row..row + band.width];
         let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
+            // (the waiting register first: the fragments stay in order)
+            if let Some(before) = waiting.take() {
+                passed += append(f, &before, object, lighting, color);
+            }
             passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
             return;
         };
@@ -1133,38 +1234,23 @@ unsafe fn push_triangle_avx2(
                 let q: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(p[k], inv_sum));
                 // in the vertices' order (registers chosen, not indexed)
                 let w = if swapped { [q[0], q[2], q[1]] } else { q };
-                let interp = |c: &[__m256; 3]| {
-                    let first = _mm256_mul_ps(c[0], w[0]);
-                    let two = _mm256_fmadd_ps(c[1], w[1], first);
-                    _mm256_fmadd_ps(c[2], w[2], two)
+                // (the register before this one goes to the batch now, this one
+                // at the next, as in push_triangle_avx512)
+                let ready = Waiting {
+                    w,
+                    bits,
+                    pixel: (color_row + run.lo as usize + x0) as i32,
                 };
-                let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[bits] as i64));
-                let k = f.len;
-                // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so eight floats fit.
-                debug_assert!(k + 8 <= SLOTS);
-                for i in 0..3 {
-                    let put = |dst: &mut [f32; SLOTS], v: __m256| {
-                        _mm256_storeu_ps(dst.as_mut_ptr().add(k), _mm256_permutevar8x32_ps(v, pack))
-                    };
-                    put(&mut f.pos[i], interp(&pos[i]));
-                    put(&mut f.normal[i], interp(&normal[i]));
+                if let Some(before) = waiting.replace(ready) {
+                    passed += append(f, &before, object, lighting, color);
                 }
-                let pixel = _mm256_add_epi32(
-                    _mm256_set1_epi32((color_row + run.lo as usize + x0) as i32),
-                    lane,
-                );
-                _mm256_storeu_si256(
-                    f.at.as_mut_ptr().add(k).cast(),
-                    _mm256_permutevar8x32_epi32(pixel, pack),
-                );
-                let count = bits.count_ones() as usize;
-                f.len = k + count;
-                passed += count as u64;
-                f.after_append(object, lighting, color);
             }
             x0 += 8;
         }
     });
+    if let Some(last) = waiting {
+        passed += append(f, &last, object, lighting, color);
+    }
     passed
 }
 
