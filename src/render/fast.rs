@@ -1607,7 +1607,11 @@ mod tests {
                 } else {
                     v3(4.0).extend(1.0)
                 },
-                ambient: Vec4::new(0.1, 0.05, 0.0, 1.0),
+                // (one without an ambient color: `add_light` sums no ambient term)
+                ambient: match k {
+                    1 => Vec4::W,
+                    _ => Vec4::new(0.1, 0.05, 0.0, 1.0),
+                },
                 specular: Vec4::ONE,
                 spot_cutoff: if k == 2 { 60.0 } else { 180.0 },
                 spot_exponent: 4.0,
