@@ -950,10 +950,6 @@ unsafe fn push_triangle_avx512(
         f.after_append(object, lighting, color);
         count as u64
     }
-    let append =
-        |f: &mut Fragments, v: &Waiting, object: &Object, lighting: &Lighting, color: &mut [u8]| {
-            append_16(f, v, &pos, &normal, object, lighting, color)
-        };
     let mut waiting: Option<Waiting> = None;
     super::raster::scan_runs(s, rect, |run| {
         let row = (run.y - band.y0) as usize * band.width;
@@ -962,7 +958,7 @@ unsafe fn push_triangle_avx512(
         let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
             // (the waiting register first: the fragments stay in order)
             if let Some(before) = waiting.take() {
-                passed += append(f, &before, object, lighting, color);
+                passed += append_16(f, &before, &pos, &normal, object, lighting, color);
             }
             passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
             return;
@@ -1039,14 +1035,14 @@ unsafe fn push_triangle_avx512(
                     pixel: (color_row + run.lo as usize + x0) as i32,
                 };
                 if let Some(before) = waiting.replace(ready) {
-                    passed += append(f, &before, object, lighting, color);
+                    passed += append_16(f, &before, &pos, &normal, object, lighting, color);
                 }
             }
             x0 += 16;
         }
     });
     if let Some(last) = waiting {
-        passed += append(f, &last, object, lighting, color);
+        passed += append_16(f, &last, &pos, &normal, object, lighting, color);
     }
     passed
 }
@@ -1152,10 +1148,6 @@ unsafe fn push_triangle_avx2(
         f.after_append(object, lighting, color);
         count as u64
     }
-    let append =
-        |f: &mut Fragments, v: &Waiting, object: &Object, lighting: &Lighting, color: &mut [u8]| {
-            append_8(f, v, &pos, &normal, object, lighting, color)
-        };
     let mut waiting: Option<Waiting> = None;
     super::raster::scan_runs(s, rect, |run| {
         let row = (run.y - band.y0) as usize * band.width;
@@ -1164,7 +1156,7 @@ unsafe fn push_triangle_avx2(
         let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
             // (the waiting register first: the fragments stay in order)
             if let Some(before) = waiting.take() {
-                passed += append(f, &before, object, lighting, color);
+                passed += append_8(f, &before, &pos, &normal, object, lighting, color);
             }
             passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
             return;
@@ -1242,14 +1234,14 @@ unsafe fn push_triangle_avx2(
                     pixel: (color_row + run.lo as usize + x0) as i32,
                 };
                 if let Some(before) = waiting.replace(ready) {
-                    passed += append(f, &before, object, lighting, color);
+                    passed += append_8(f, &before, &pos, &normal, object, lighting, color);
                 }
             }
             x0 += 8;
         }
     });
     if let Some(last) = waiting {
-        passed += append(f, &last, object, lighting, color);
+        passed += append_8(f, &last, &pos, &normal, object, lighting, color);
     }
     passed
 }
