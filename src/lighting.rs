@@ -808,6 +808,9 @@ impl<'a> MaterialTerms<'a> {
     /// 1 (0 where there is no `L`), and Phong's `r = 2 (n.L) n - L` gives
     /// `r.v = 2 (n.L)(n.v) - L.v`. The attenuation's `kc + kl d + kq d^2` is
     /// summed as `kl d + (kq d^2 + kc)`, the part without `d` before the root.
+    ///
+    /// Its branches follow `light_terms.shape`, which must be
+    /// [`LightShape::of`] the light (as [`MaterialTerms::light_terms`] gives it).
     #[inline(always)]
     pub fn incidence<R: Real>(
         &self,
