@@ -1615,7 +1615,8 @@ mod tests {
         // lights above under Blinn-Phong and a local viewer; none; one (so no light
         // is paired with the next one's incidence); two of them (a constant
         // attenuation on one) under Phong's model, an infinite viewer and separate
-        // specular
+        // specular; and the constant one before the directional one under
+        // Blinn-Phong
         let mut constant = lights[1];
         constant.attenuation = [0.7, 0.0, 0.0];
         let models = [
@@ -1623,6 +1624,8 @@ mod tests {
             (Vec::new(), true, false, Specular::BlinnPhong),
             (vec![lights[1]], true, false, Specular::BlinnPhong),
             (vec![lights[2], constant], false, true, Specular::Phong),
+            // (a point light of constant attenuation under the common model)
+            (vec![constant, lights[0]], true, false, Specular::BlinnPhong),
         ];
         for (lights, local_viewer, separate_specular, specular) in models {
             let model = LightModel {
