@@ -162,7 +162,7 @@ pub trait Real:
 /// `EyeLight`; a shininess once per call of `lighting::shade_lanes`).
 ///
 /// Its kind is a variant, not a field, so that a copy rebuilt as one variant where a
-/// loop over lanes is compiled (as `lighting::SpecularExponent::squared` does) takes
+/// loop over lanes is compiled (as `lighting::MaterialTerms::common` does) takes
 /// the other variant's code out of that loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Power {

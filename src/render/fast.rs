@@ -1047,7 +1047,7 @@ unsafe fn push_triangle_avx512(
     passed
 }
 
-/// For AVX2's left-packing/// For AVX2's left-packing: for each 8-bit mask, the indices of its set bits in
+/// For AVX2's left-packing: for each 8-bit mask, the indices of its set bits in
 /// order (a byte each, low byte first).
 #[cfg(target_arch = "x86_64")]
 const PACK8: [u64; 256] = {
