@@ -94,8 +94,10 @@ enum Lang {
 
 #[derive(Debug)]
 struct Block {
-    /// `README.md:42`, for messages.
-    place: String,
+    /// `README.md`, for messages.
+    file: String,
+    /// The line of the block's first line of code (1-based).
+    line: usize,
     lang: Lang,
     /// The text of the HTML comment right before the block, trimmed.
     marker: Option<String>,
@@ -149,8 +151,10 @@ fn code_blocks(path: &Path) -> Vec<Block> {
                         }
                     }
                 };
+                let fence = matches!(kind, CodeBlockKind::Fenced(_)) as usize;
                 current = Some(Block {
-                    place: format!("{}:{}", relative(path), line_of(range.start)),
+                    file: relative(path),
+                    line: line_of(range.start) + fence,
                     lang,
                     marker: marker.take(),
                     text: String::new(),
@@ -695,31 +699,38 @@ fn skip_reason(tokens: &[Token]) -> Option<String> {
     })
 }
 
-/// The logical lines of a shell block: continuations joined, prompts dropped,
-/// blank lines and comment lines left out.
-fn shell_lines(text: &str) -> Vec<String> {
+impl Block {
+    /// `README.md:42` for the block's line `k` (0-based).
+    fn place(&self, k: usize) -> String {
+        format!("{}:{}", self.file, self.line + k)
+    }
+}
+
+/// The logical lines of a shell block with the index of their first line:
+/// continuations joined, prompts dropped, blank lines and comment lines left out.
+fn shell_lines(text: &str) -> Vec<(usize, String)> {
     let mut lines = Vec::new();
     let mut pending = String::new();
-    for raw in text.lines() {
-        let mut line = raw.trim_end();
+    let mut first = 0;
+    for (k, raw) in text.lines().enumerate() {
+        let mut line = raw.trim();
         if pending.is_empty() {
-            line = line.trim_start();
+            first = k;
             line = line.strip_prefix("$ ").unwrap_or(line);
         }
         if let Some(head) = line.strip_suffix('\\') {
-            pending.push_str(head);
+            pending.push_str(head.trim_end());
             pending.push(' ');
             continue;
         }
         pending.push_str(line);
         let full = std::mem::take(&mut pending);
-        let trimmed = full.trim();
-        if !trimmed.is_empty() && !trimmed.starts_with('#') {
-            lines.push(trimmed.to_string());
+        if !full.is_empty() && !full.starts_with('#') {
+            lines.push((first, full));
         }
     }
     if !pending.trim().is_empty() {
-        lines.push(pending.trim().to_string());
+        lines.push((first, pending.trim().to_string()));
     }
     lines
 }
@@ -851,7 +862,7 @@ fn every_toml_and_shell_example_runs() {
                 .as_deref()
                 .and_then(|m| m.strip_prefix("not run:"))
             {
-                skipped.push(format!("{}: block: {}", block.place, reason.trim()));
+                skipped.push(format!("{}: block: {}", block.place(0), reason.trim()));
                 continue;
             }
             let dir = temp_dir(&format!(
@@ -865,29 +876,31 @@ fn every_toml_and_shell_example_runs() {
                         _ => fragments += 1,
                     }
                     if let Err(e) = run_toml(&block, &dir) {
-                        failures.push(format!("{} (TOML): {e}", block.place));
+                        failures.push(format!("{} (TOML): {e}", block.place(0)));
                     }
                 }
                 Lang::Shell => {
-                    for line in shell_lines(&block.text) {
+                    for (k, line) in shell_lines(&block.text) {
+                        let place = block.place(k);
                         let (tokens, comment) = match tokenize(&line) {
                             Ok(t) => t,
                             Err(e) => {
-                                failures.push(format!("{}: `{line}`: {e}", block.place));
+                                failures.push(format!("{place}: `{line}`: {e}"));
                                 continue;
                             }
                         };
                         if let Some(reason) = skip_reason(&tokens) {
-                            skipped.push(format!("{}: `{line}`: {reason}", block.place));
+                            skipped.push(format!("{place}: `{line}`: {reason}"));
                             continue;
                         }
                         commands += 1;
+                        println!("  ran {place}: {line}");
                         let result = expected_status(comment.as_deref()).and_then(|expected| {
                             let p = prepare(&line, &dir)?;
                             run_script(&p.script, &dir, expected, &p.outputs)
                         });
                         if let Err(e) = result {
-                            failures.push(format!("{}: `{line}`: {e}", block.place));
+                            failures.push(format!("{place}: `{line}`: {e}"));
                         }
                     }
                 }
@@ -1031,7 +1044,7 @@ fn docs_commands_that_make_images_are_the_scripts() {
             if block.lang != Lang::Shell {
                 continue;
             }
-            for line in shell_lines(&block.text) {
+            for (n, line) in shell_lines(&block.text) {
                 let (tokens, _) = tokenize(&line).unwrap();
                 let words: Vec<String> = tokens
                     .into_iter()
@@ -1056,7 +1069,7 @@ fn docs_commands_that_make_images_are_the_scripts() {
                     script.map(|(_, a)| a),
                     Some(&args),
                     "{}: `{line}` makes docs/images/{name} otherwise than scripts/docs-images.sh",
-                    block.place
+                    block.place(n)
                 );
                 checked += 1;
             }
