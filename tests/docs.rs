@@ -31,7 +31,8 @@
 //! so a later one can use an earlier one's output), with:
 //!
 //! - `-o`/`--output` paths (and `>` redirection targets) replaced by their file name
-//!   in that directory; after a success each must exist and be non-empty;
+//!   in that directory (`-` and `/dev/...` kept); after a success each must exist
+//!   and be non-empty;
 //! - a word that names an existing file of the repository (`examples/scenes/x.toml`)
 //!   made absolute;
 //! - every mesh it names (`.obj`, `.ply`, `.stl`, `.gltf`, `.glb`) that is not in the
@@ -39,8 +40,9 @@
 //!   coordinates where the format has them) in that format, and every input PNG as a
 //!   small gradient picture (an environment map, or an image to compare);
 //! - `--size WxH` shrunk to at most 96 pixels a side (aspect kept), and for a
-//!   `render` that writes a file without `--size` (and is not a `.json` case, where
-//!   `--size` is refused, nor a listing `--list-*`), `--size 96x72` added.
+//!   `render` that writes an image (`-o`) without `--size` (and is not a `.json`
+//!   case, where `--size` is refused, nor a listing `--list-*`), `--size 96x72`
+//!   added.
 //!
 //! The command must exit 0, or N where the line ends with the comment `# exit N`,
 //! and must never panic. Lines of other commands (`cargo test`, scripts, ...) are
@@ -590,10 +592,10 @@ fn rewrite_polyshade(
 }
 
 fn output_word(path: &str, outputs: &mut Vec<String>, writes: &mut bool) -> String {
-    if path == "-" {
+    *writes = true;
+    if path == "-" || path.starts_with("/dev/") {
         return path.to_string();
     }
-    *writes = true;
     let name = file_name(path);
     outputs.push(name.clone());
     name
