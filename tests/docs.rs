@@ -811,6 +811,15 @@ fn toml_use(block: &Block) -> Result<TomlUse, String> {
     }
 }
 
+/// Whether the comment before a block is one of the markers this test knows.
+fn known_marker(marker: &str, lang: Lang) -> bool {
+    marker.starts_with("not run:")
+        || (lang == Lang::Toml
+            && (marker.starts_with("file:")
+                || marker == "fragment: top level"
+                || marker == "fragment: [[objects]]"))
+}
+
 /// Renders one TOML block as a scene; provides the meshes and pictures it names.
 fn run_toml(block: &Block, dir: &Path) -> Result<(), String> {
     if let Some(path) = block
@@ -865,6 +874,18 @@ fn every_toml_and_shell_example_runs() {
                 .and_then(|m| m.strip_prefix("not run:"))
             {
                 skipped.push(format!("{}: block: {}", block.place(0), reason.trim()));
+                continue;
+            }
+            if let Some(marker) = block
+                .marker
+                .as_deref()
+                .filter(|m| !known_marker(m, block.lang))
+            {
+                failures.push(format!(
+                    "{}: unknown marker <!-- {marker} --> before a {:?} block (see tests/docs.rs)",
+                    block.place(0),
+                    block.lang
+                ));
                 continue;
             }
             let dir = temp_dir(&format!(
