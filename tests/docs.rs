@@ -432,6 +432,9 @@ fn tokenize(line: &str) -> Result<(Vec<Token>, Option<String>), String> {
             i += op.chars().count();
             continue;
         }
+        if c == '&' {
+            return Err("a command in the background (`&`) cannot be checked".into());
+        }
         let mut word = String::new();
         while i < chars.len() {
             let c = chars[i];
@@ -1130,6 +1133,7 @@ fn tokenize_splits_words_quotes_operators_and_comments() {
     );
     assert_eq!(expected_status(comment.as_deref()), Ok(2));
     assert!(tokenize("polyshade 'open").is_err());
+    assert!(tokenize("polyshade render -o x.png &").is_err());
 }
 
 #[test]
