@@ -1,0 +1,180 @@
+//! Inputs of `render`: what kind of file the input is, and the scene each kind
+//! resolves to (a bare mesh framed automatically, a scene file, a conformance case).
+
+use super::args::{NormalsArg, RenderArgs};
+use super::overrides::{apply_overrides, shading_of};
+use super::warn;
+use anyhow::{anyhow, bail, Context, Result};
+use polyshade::autoframe::{self, Orbit};
+use polyshade::case::Case;
+use polyshade::mesh::NormalWeighting;
+use polyshade::scene::{Scene, Shading};
+use polyshade::{Material, Mesh};
+use std::path::Path;
+use std::sync::Arc;
+
+/// What kind of input a path is, by its extension.
+pub enum Input {
+    Builtin,
+    Case,
+    SceneFile,
+    Mesh,
+}
+
+pub fn input_kind(path: Option<&Path>) -> Input {
+    match path {
+        None => Input::Builtin,
+        Some(p) => match p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("json") => Input::Case,
+            Some("toml") => Input::SceneFile,
+            _ => Input::Mesh,
+        },
+    }
+}
+
+/// A conformance case renders exactly as the case says; options that would change
+/// the GL state are refused rather than silently ignored.
+pub fn case_scene(case: &Case, mesh: Mesh, args: &RenderArgs) -> Result<Scene> {
+    let changes_state = args.size.is_some()
+        || args.shading.is_some()
+        || args.specular.is_some()
+        || args.eye.is_some()
+        || !args.lights.is_empty()
+        || args.material.is_some()
+        || args.two_sided
+        || args.local_viewer
+        || args.cull.is_some()
+        || args.background.is_some()
+        || args.environment.is_some()
+        || args.reflectivity.is_some()
+        || args.ior.is_some()
+        || args.anisotropy.is_some()
+        || args.tangent.is_some();
+    if changes_state {
+        bail!(
+            "a conformance case fixes the whole GL state: only -o, --aa and --threads apply to it"
+        );
+    }
+    Ok(case.scene(Arc::new(mesh)))
+}
+
+fn weighting(n: NormalsArg) -> Option<NormalWeighting> {
+    match n {
+        NormalsArg::Uniform => Some(NormalWeighting::Uniform),
+        NormalsArg::Area => Some(NormalWeighting::Area),
+        NormalsArg::Angle => Some(NormalWeighting::Angle),
+        NormalsArg::File => None,
+    }
+}
+
+pub fn prepare_mesh(mut mesh: Mesh, normals: NormalsArg) -> Mesh {
+    match weighting(normals) {
+        Some(w) => mesh.compute_normals(w),
+        None if !mesh.has_normals() => mesh.compute_normals(NormalWeighting::Uniform),
+        None => {}
+    }
+    mesh
+}
+
+pub fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
+    let model = polyshade::io::load_model(path).map_err(|e| anyhow!("{e}"))?;
+    for w in &model.warnings {
+        warn(w);
+    }
+    if model.triangle_count() == 0 {
+        warn(&format!(
+            "{}: the mesh has no faces; the image shows only the background",
+            path.display()
+        ));
+    }
+    Ok(model
+        .parts
+        .into_iter()
+        .map(|p| (Arc::new(prepare_mesh(p.mesh, normals)), p.material))
+        .collect())
+}
+
+pub fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
+    let parts = load_parts(path, args.normals)?;
+    let (w, h) = args.size.unwrap_or((1024, 768));
+    let orbit = Orbit {
+        azimuth_deg: args.azimuth.unwrap_or(35.0),
+        elevation_deg: args.elevation.unwrap_or(25.0),
+        distance: args.distance,
+    };
+    let shading = args.shading.map(shading_of).unwrap_or(Shading::Phong);
+    let mut scene = autoframe::framed_scene(parts, w, h, shading, &orbit, args.fov.unwrap_or(35.0));
+    apply_overrides(&mut scene, args, true)?;
+    Ok(scene)
+}
+
+pub fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let file = path.display().to_string();
+    let mut desc = polyshade::scene_file::parse(&text, &file).map_err(|e| anyhow!("{e}"))?;
+    if let Some((w, h)) = args.size {
+        desc.set_size(w, h);
+    }
+    let scene = desc.resolve(|source, index| -> Result<_> {
+        let at = desc.source_context(index);
+        match source {
+            polyshade::scene_file::MeshSource::File(_) => {
+                let p = source.path_from(path).unwrap_or_default();
+                load_parts(&p, args.normals).with_context(|| at.clone())
+            }
+            polyshade::scene_file::MeshSource::Generate(spec) => {
+                let g = polyshade::generate::Generator::from_json(spec, "generate")
+                    .map_err(|e| anyhow!("{at}: {e}"))?;
+                let mesh = polyshade::generate::generate(&g).map_err(|e| anyhow!("{at}: {e}"))?;
+                Ok(vec![(Arc::new(prepare_mesh(mesh, args.normals)), None)])
+            }
+        }
+    })?;
+    let mut scene = scene;
+    if let Some(env) = &desc.environment {
+        if let Some(p) = env.image_path(path) {
+            let image = load_environment_png(&p).with_context(|| desc.environment_context())?;
+            scene.environment = Some(env.with_image(image));
+        }
+    }
+    Ok(scene)
+}
+
+/// An environment PNG of any 8- or 16-bit color type, as RGBA8.
+pub fn load_environment_png(path: &Path) -> Result<polyshade::Image> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| anyhow!("{}: not a readable PNG: {e}", path.display()))?;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let frame = reader
+        .next_frame(&mut buf)
+        .map_err(|e| anyhow!("{}: not a readable PNG: {e}", path.display()))?;
+    let px = (frame.width * frame.height) as usize;
+    let rgba: Vec<u8> = match frame.color_type {
+        png::ColorType::Rgba => buf[..px * 4].to_vec(),
+        png::ColorType::Rgb => buf[..px * 3]
+            .chunks_exact(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        png::ColorType::GrayscaleAlpha => buf[..px * 2]
+            .chunks_exact(2)
+            .flat_map(|c| [c[0], c[0], c[0], c[1]])
+            .collect(),
+        png::ColorType::Grayscale => buf[..px].iter().flat_map(|&g| [g, g, g, 255]).collect(),
+        png::ColorType::Indexed => bail!("{}: unexpanded palette PNG", path.display()),
+    };
+    Ok(polyshade::Image {
+        width: frame.width,
+        height: frame.height,
+        data: rgba,
+    })
+}
