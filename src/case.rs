@@ -666,9 +666,14 @@ pub fn load_case_file(path: &std::path::Path) -> Result<(Case, Mesh), CaseError>
         .unwrap_or_else(|| std::path::PathBuf::from(".."));
     let mesh = load_case_mesh(&case, |rel| {
         let p = root.join(rel);
+        // name the missing file, where its path was written and what it is relative to
         std::fs::read_to_string(&p).map_err(|e| CaseError {
-            file: p.display().to_string(),
-            message: format!("cannot read mesh: {e}"),
+            file: file.clone(),
+            message: format!(
+                "case.mesh: cannot read mesh {} ('{rel}' relative to the suite root {}, the parent of the case's directory): {e}",
+                p.display(),
+                root.display()
+            ),
         })
     })?;
     Ok((case, mesh))

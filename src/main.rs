@@ -1,14 +1,16 @@
 //! The `polyshade` command: a thin layer over the library. It parses arguments and
 //! hands them to the subcommand (`cli::render`, `cli::bench`, `cli::compare`), which
 //! reads inputs through the loaders, resolves everything into a `Scene`, renders it and
-//! writes the image atomically. Exit status: 0 on success, 1 when the work failed, 2
-//! for bad usage.
+//! writes the image atomically. Exit status (the rule is `cli::exit_status`): 0 on
+//! success or when standard output is closed early, 1 when the work failed, 2 for bad
+//! usage.
 
 mod cli;
 
 use anyhow::Result;
 use clap::Parser;
 use cli::args::{BrdfCommand, Cli, Command};
+use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -23,9 +25,11 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(code) => code,
+        // the reader of standard output went away (`| head`): nothing left to do
+        Err(e) if cli::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("polyshade: error: {e:#}");
-            ExitCode::from(1)
+            let _ = writeln!(std::io::stderr(), "polyshade: error: {e:#}");
+            ExitCode::from(cli::exit_status(&e))
         }
     }
 }
@@ -39,7 +43,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             command: BrdfCommand::Check { samples, seed },
         } => {
             let rows = polyshade::brdf_check::check_table(samples.max(100), seed);
-            print!("{}", polyshade::brdf_check::format_table(&rows));
+            cli::print_out(&polyshade::brdf_check::format_table(&rows))?;
             Ok(ExitCode::SUCCESS)
         }
     }

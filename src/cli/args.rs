@@ -87,19 +87,26 @@ pub enum NormalsArg {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A mesh (.obj, .ply, .stl, .gltf, .glb), a scene (.toml) or a case (.json);
-    /// none renders the built-in scene.
+    /// A mesh (.obj, .ply, .stl, .gltf, .glb), a scene (.toml), a case (.json), a
+    /// generated shape (uv_sphere[:SxT], icosphere[:N], torus[:MxN][:R,r], cube[:N],
+    /// open_box[:N], plane_grid[:N], each with `:faceted` where it has facets; see
+    /// --list-shapes; a file of that name wins); none renders the built-in scene.
     pub input: Option<PathBuf>,
-    /// The PNG to write; `-` writes it to standard output.
-    #[arg(short, long)]
-    pub output: PathBuf,
-    /// Image size, WxH.
-    #[arg(long, value_parser = parse_size)]
+    /// The image to write, in the format its extension names: .png, .jpg/.jpeg,
+    /// .bmp, .tga, .ppm/.pnm (other extensions are refused); `-` writes a PNG to
+    /// standard output. Required unless a listing flag is given.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: Option<PathBuf>,
+    /// Image size, WxH, each side 1..16384 [default: 1024x768 for meshes and
+    /// shapes, 1280x720 for the built-in scene; the file's for scenes and cases,
+    /// where only scenes accept it].
+    #[arg(long, value_parser = parse_size, value_name = "WxH")]
     pub size: Option<(u32, u32)>,
-    /// Shading mode (meshes; in scene files it overrides every object's).
+    /// Shading mode [default: phong for meshes and shapes; each object's own in
+    /// scene files and the built-in scene, where this overrides every object's].
     #[arg(long, value_enum)]
     pub shading: Option<ShadingArg>,
-    /// Specular lobe.
+    /// Specular lobe [default: blinn, or the scene file's].
     #[arg(long, value_enum)]
     pub specular: Option<SpecularArg>,
     /// Camera position, x,y,z (with --center and --up).
@@ -117,18 +124,26 @@ pub struct RenderArgs {
     /// Orbit camera: degrees above the horizon (default 25).
     #[arg(long, allow_hyphen_values = true)]
     pub elevation: Option<f64>,
-    /// Orbit camera: distance from the center (default: fit the bounding sphere).
-    #[arg(long)]
+    /// Orbit camera: distance from the center, > 0 (default: fit the bounding
+    /// sphere).
+    #[arg(long, value_parser = parse_distance)]
     pub distance: Option<f64>,
-    /// Vertical field of view in degrees.
-    #[arg(long)]
+    /// Vertical field of view in degrees, in (0, 180) [default: 35 for meshes, or
+    /// the scene's].
+    #[arg(long, value_parser = parse_fov, value_name = "DEG")]
     pub fov: Option<f64>,
-    /// A light, repeatable: dir:X,Y,Z[:R,G,B] | point:X,Y,Z[:R,G,B] |
-    /// spot:X,Y,Z:DX,DY,DZ:CUTOFF[:R,G,B] (world space; replaces the default lights).
-    #[arg(long = "light", value_parser = parse_light, allow_hyphen_values = true)]
-    pub lights: Vec<polyshade::Light>,
-    /// A named material preset (see --list-materials).
-    #[arg(long)]
+    /// A light, repeatable, replacing the default lights: dir:X,Y,Z | point:X,Y,Z |
+    /// spot:X,Y,Z:DX,DY,DZ:CUTOFF, then optionally :R,G,B (diffuse and specular
+    /// color) and :key=value fields: att=C,L,Q, exp=E (spot exponent), ambient=R,G,B,
+    /// specular=R,G,B, space=world|eye|sphere. X,Y,Z are world coordinates; in eye
+    /// space they follow the camera (dir:0,0,1:space=eye is a headlight); in sphere
+    /// space, or written @X,Y,Z, they are in bounding radii from the bounding
+    /// sphere's center (attenuation distances too), so one light fits every mesh.
+    #[arg(long = "light", value_parser = super::lights::parse_light, allow_hyphen_values = true, value_name = "KIND:...")]
+    pub lights: Vec<super::lights::LightSpec>,
+    /// A named material preset, any case (see --list-materials) [default: a neutral
+    /// gray for meshes, the file's materials where it has them].
+    #[arg(long, value_name = "NAME")]
     pub material: Option<String>,
     /// Material ambient reflectance, R,G,B.
     #[arg(long, value_parser = parse_color)]
@@ -145,31 +160,47 @@ pub struct RenderArgs {
     /// Material shininess, 0..128.
     #[arg(long, value_parser = parse_shininess)]
     pub shininess: Option<f32>,
-    /// Background color R,G,B[,A] (default transparent).
-    #[arg(long, value_parser = parse_color)]
+    /// Background color R,G,B[,A] [default: transparent black]. With an opaque
+    /// background the image is opaque.
+    #[arg(long, value_parser = parse_color, value_name = "R,G,B[,A]")]
     pub background: Option<Vec4>,
-    /// Light back faces with the negated normal (GL_LIGHT_MODEL_TWO_SIDE).
+    /// Keep the materials' alpha (diffuse alpha) in the image even on an opaque
+    /// background.
     #[arg(long)]
+    pub keep_alpha: bool,
+    /// Light back faces with the negated normal (GL_LIGHT_MODEL_TWO_SIDE); the
+    /// default for meshes and shapes, off for scene files and the built-in scene
+    /// unless given.
+    #[arg(long, conflicts_with = "one_sided")]
     pub two_sided: bool,
+    /// Light only front faces for a mesh or shape (back faces get the front's
+    /// lighting, usually dark, as GL's default).
+    #[arg(long)]
+    pub one_sided: bool,
     /// Use the true view direction for specular (GL_LIGHT_MODEL_LOCAL_VIEWER).
     #[arg(long)]
     pub local_viewer: bool,
-    /// Face culling.
+    /// Face culling [default: none for meshes, the file's otherwise].
     #[arg(long, value_enum)]
     pub cull: Option<CullArg>,
     /// How to compute vertex normals.
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
-    /// Anti-aliasing: supersampling factor per axis (default 2 for meshes and scenes,
-    /// 1 for conformance cases).
+    /// Anti-aliasing: supersampling factor per axis, 1..8 [default: 2 for meshes,
+    /// shapes, scenes and the built-in scene, 1 for conformance cases]; lowered,
+    /// with a warning, where the samples would pass the size limits (16384 samples a
+    /// side, 2^28 in all).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub aa: Option<u32>,
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
-    /// Print the material presets and exit.
+    /// Print the material presets and exit (no -o needed).
     #[arg(long)]
     pub list_materials: bool,
+    /// Print the generated shapes and their syntax and exit (no -o needed).
+    #[arg(long)]
+    pub list_shapes: bool,
     /// What reflections and refractions see, also drawn as the background:
     /// `gradient`, `checker`, or an equirectangular PNG (beyond OpenGL).
     #[arg(long, value_name = "gradient|checker|PATH.png")]
@@ -260,24 +291,32 @@ pub struct BenchArgs {
     pub lanes: Option<u32>,
 }
 
+/// Exit status: 0 when the images pass the bars, 1 when they do not, 2 when an
+/// image cannot be read or the two differ in size.
 #[derive(Args, Debug)]
 pub struct CompareArgs {
+    /// The reference image (8-bit RGBA PNG).
     pub expected: PathBuf,
+    /// The image to check against it (8-bit RGBA PNG, same size).
     pub rendered: PathBuf,
-    #[arg(long, default_value_t = 3)]
+    /// Bar: the largest channel difference, in levels, over pixels both cover.
+    #[arg(long, default_value_t = 3, value_name = "LEVELS")]
     pub max_diff: u32,
-    #[arg(long, default_value_t = 0.995)]
+    /// Bar: the least fraction of covered pixels within one level.
+    #[arg(long, default_value_t = 0.995, value_name = "FRACTION")]
     pub min_within1: f64,
-    #[arg(long, default_value_t = 0.002)]
+    /// Bar: the largest fraction of pixels covered in one image but not the other.
+    #[arg(long, default_value_t = 0.002, value_name = "FRACTION")]
     pub max_coverage: f64,
-    /// Write a difference image.
-    #[arg(long)]
+    /// Write a difference image (PNG) here.
+    #[arg(long, value_name = "PATH.png")]
     pub diff: Option<PathBuf>,
-    #[arg(long, default_value_t = 32)]
+    /// The difference image's gain: each level of difference shows as this many.
+    #[arg(long, default_value_t = 32, value_name = "GAIN")]
     pub amplify: u32,
 }
 
-fn numbers(s: &str, n: &[usize]) -> Result<Vec<f32>, String> {
+pub fn numbers(s: &str, n: &[usize]) -> Result<Vec<f32>, String> {
     let v: Result<Vec<f32>, _> = s.split(',').map(|x| x.trim().parse::<f32>()).collect();
     let v = v.map_err(|_| format!("'{s}' is not a list of numbers"))?;
     if !n.contains(&v.len()) {
@@ -321,6 +360,24 @@ pub fn parse_shininess(s: &str) -> Result<f32, String> {
     Ok(v)
 }
 
+pub fn parse_fov(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(v > 0.0 && v < 180.0) {
+        return Err(format!(
+            "the field of view must be in (0, 180) degrees, got {s}"
+        ));
+    }
+    Ok(v)
+}
+
+pub fn parse_distance(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(v > 0.0 && v.is_finite()) {
+        return Err(format!("the distance must be positive and finite, got {s}"));
+    }
+    Ok(v)
+}
+
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -340,50 +397,6 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-pub fn parse_light(s: &str) -> Result<polyshade::Light, String> {
-    use polyshade::Light;
-    let parts: Vec<&str> = s.split(':').collect();
-    let color = |i: usize| -> Result<Vec3, String> {
-        match parts.get(i) {
-            Some(c) => Ok(parse_color(c)?.truncate()),
-            None => Ok(Vec3::ONE),
-        }
-    };
-    let bad = || {
-        format!("'{s}': expected dir:X,Y,Z[:R,G,B], point:X,Y,Z[:R,G,B] or spot:X,Y,Z:DX,DY,DZ:CUTOFF[:R,G,B]")
-    };
-    match parts.first().copied() {
-        Some("dir") | Some("directional") if (2..=3).contains(&parts.len()) => {
-            let d = parse_vec3(parts[1])?;
-            if d == Vec3::ZERO {
-                return Err(format!("'{s}': the direction must not be zero"));
-            }
-            Ok(Light::directional(d, color(2)?))
-        }
-        Some("point") if (2..=3).contains(&parts.len()) => {
-            Ok(Light::point(parse_vec3(parts[1])?, color(2)?))
-        }
-        Some("spot") if (4..=5).contains(&parts.len()) => {
-            let p = parse_vec3(parts[1])?;
-            let d = parse_vec3(parts[2])?;
-            if d == Vec3::ZERO {
-                return Err(format!("'{s}': the spot direction must not be zero"));
-            }
-            let cutoff: f32 = parts[3].parse().map_err(|_| bad())?;
-            if !(0.0..=90.0).contains(&cutoff) {
-                return Err(format!("'{s}': the spot cutoff must be in [0, 90]"));
-            }
-            Ok(Light {
-                spot_direction: d,
-                spot_cutoff: cutoff,
-                spot_exponent: 10.0,
-                ..Light::point(p, color(4)?)
-            })
-        }
-        _ => Err(bad()),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -398,12 +411,12 @@ mod tests {
         assert!(parse_color("1,2,0").is_err());
         assert_eq!(parse_color("0.5,0.5,0.5").unwrap().w, 1.0);
         assert!(parse_shininess("129").is_err());
-        let l = parse_light("spot:0,2,0:0,-1,0:30:1,0,0").unwrap();
-        assert_eq!(l.spot_cutoff, 30.0);
-        assert_eq!(l.diffuse, Vec4::new(1.0, 0.0, 0.0, 1.0));
-        assert!(parse_light("dir:0,0,0").is_err());
-        assert!(parse_light("laser:1,2,3").is_err());
-        assert!(parse_light("spot:0,2,0:0,-1,0:120").is_err());
+        assert!(parse_fov("180").is_err());
+        assert!(parse_fov("0").is_err());
+        assert_eq!(parse_fov("35"), Ok(35.0));
+        assert!(parse_distance("0").is_err());
+        assert!(parse_distance("inf").is_err());
+        assert_eq!(parse_distance("2.5"), Ok(2.5));
         assert_eq!(parse_unit("0.3"), Ok(0.3));
         assert!(parse_unit("1.5").is_err());
         assert!(parse_ior("0").is_err());

@@ -44,19 +44,21 @@ pub fn bench_command(args: BenchArgs) -> Result<()> {
     let stage_ms = |f: fn(&polyshade::render::StageTimes) -> std::time::Duration| {
         median(stages.iter().map(|s| f(s).as_secs_f64() * 1e3).collect())
     };
+    let mut out = String::new();
     let min = times.iter().copied().fold(f64::INFINITY, f64::min);
     let median_ms = median(times);
-    println!("case: {}", case.name);
-    println!("frames: {}", n);
-    println!("median_ms: {median_ms:.2}");
-    println!("min_ms: {min:.2}");
-    println!("triangles: {triangles}");
-    println!("pixels_shaded: {pixels}");
-    println!("threads: {}", opts.effective_threads());
+    out.push_str(&format!("case: {}\n", case.name));
+    out.push_str(&format!("frames: {}\n", n));
+    out.push_str(&format!("median_ms: {median_ms:.2}\n"));
+    out.push_str(&format!("min_ms: {min:.2}\n"));
+    out.push_str(&format!("triangles: {triangles}\n"));
+    out.push_str(&format!("pixels_shaded: {pixels}\n"));
+    out.push_str(&format!("threads: {}\n", opts.effective_threads()));
     // the median of each stage on its own (they need not sum to median_ms)
-    println!("clear_ms: {:.2}", stage_ms(|s| s.clear));
-    println!("vertex_ms: {:.2}", stage_ms(|s| s.vertex));
-    println!("primitive_ms: {:.2}", stage_ms(|s| s.primitive));
-    println!("raster_ms: {:.2}", stage_ms(|s| s.raster));
+    out.push_str(&format!("clear_ms: {:.2}\n", stage_ms(|s| s.clear)));
+    out.push_str(&format!("vertex_ms: {:.2}\n", stage_ms(|s| s.vertex)));
+    out.push_str(&format!("primitive_ms: {:.2}\n", stage_ms(|s| s.primitive)));
+    out.push_str(&format!("raster_ms: {:.2}\n", stage_ms(|s| s.raster)));
+    super::print_out(&out)?;
     Ok(())
 }

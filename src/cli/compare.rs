@@ -1,40 +1,37 @@
 //! `polyshade compare`: the conformance metrics of two PNGs.
 
 use super::args::CompareArgs;
-use anyhow::{anyhow, Context, Result};
+use super::{print_out, usage};
+use anyhow::{Context, Result};
 use std::path::Path;
 use std::process::ExitCode;
 
+/// Prints the metrics and `result: pass|FAIL`; exit status 0 on pass, 1 on FAIL, 2
+/// when an input cannot be read or the two images cannot be compared (a usage error:
+/// the command was given the wrong files).
 pub fn compare_command(args: CompareArgs) -> Result<ExitCode> {
     use polyshade::compare::{compare, Bars};
+    use std::fmt::Write;
     let read = |p: &Path| -> Result<polyshade::Image> {
-        let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?;
-        polyshade::Image::from_png(&bytes).map_err(|e| anyhow!("{}: {e}", p.display()))
+        let bytes = std::fs::read(p).map_err(|e| usage!("cannot read {}: {e}", p.display()))?;
+        polyshade::Image::from_png(&bytes).map_err(|e| usage!("{}: {e}", p.display()))
     };
-    let (expected, got) = match (read(&args.expected), read(&args.rendered)) {
-        (Ok(a), Ok(b)) => (a, b),
-        (Err(e), _) | (_, Err(e)) => {
-            eprintln!("polyshade: error: {e:#}");
-            return Ok(ExitCode::from(2));
-        }
-    };
-    let cmp = match compare(&expected, &got) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("polyshade: error: {e}");
-            return Ok(ExitCode::from(2));
-        }
-    };
+    let expected = read(&args.expected)?;
+    let got = read(&args.rendered)?;
+    let cmp = compare(&expected, &got).map_err(|e| usage!("{e}"))?;
     let m = cmp.metrics;
-    println!(
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
         "coverage_mismatch: {} ({:.6})",
         m.coverage_mismatch, m.coverage_mismatch_fraction
     );
-    println!("interior: {}", m.interior);
-    println!("max_diff: {}", m.max_diff);
-    println!("p999_diff: {}", m.p999_diff);
-    println!("mean_diff: {:.6}", m.mean_diff);
-    println!("within1: {:.6}", m.within1);
+    let _ = writeln!(text, "interior: {}", m.interior);
+    let _ = writeln!(text, "max_diff: {}", m.max_diff);
+    let _ = writeln!(text, "p999_diff: {}", m.p999_diff);
+    let _ = writeln!(text, "mean_diff: {:.6}", m.mean_diff);
+    let _ = writeln!(text, "within1: {:.6}", m.within1);
+    print_out(&text)?;
     if let Some(d) = &args.diff {
         let png = cmp.diff_image(&expected, args.amplify).to_png()?;
         super::output::write_atomic(d, &png)
@@ -46,6 +43,6 @@ pub fn compare_command(args: CompareArgs) -> Result<ExitCode> {
         max_coverage: args.max_coverage,
     };
     let pass = m.passes(&bars);
-    println!("result: {}", if pass { "pass" } else { "FAIL" });
+    print_out(&format!("result: {}\n", if pass { "pass" } else { "FAIL" }))?;
     Ok(ExitCode::from(if pass { 0 } else { 1 }))
 }

@@ -2,63 +2,101 @@
 //! resolves to (a bare mesh framed automatically, a scene file, a conformance case).
 
 use super::args::{NormalsArg, RenderArgs};
+use super::checks::{scene_file_materials, TypedMaterial};
 use super::overrides::{apply_overrides, shading_of};
-use super::warn;
+use super::shapes::parse_shape;
+use super::{usage, warn};
 use anyhow::{anyhow, bail, Context, Result};
 use polyshade::autoframe::{self, Orbit};
 use polyshade::case::Case;
+use polyshade::generate::Generator;
 use polyshade::mesh::NormalWeighting;
 use polyshade::scene::{Scene, Shading};
 use polyshade::{Material, Mesh};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// What kind of input a path is, by its extension.
+/// What the input is: the built-in scene, a case, a scene file, a mesh file or a
+/// generated shape.
 pub enum Input {
     Builtin,
-    Case,
-    SceneFile,
-    Mesh,
+    Case(PathBuf),
+    SceneFile(PathBuf),
+    Mesh(PathBuf),
+    Shape(Generator, String),
 }
 
-pub fn input_kind(path: Option<&Path>) -> Input {
-    match path {
-        None => Input::Builtin,
-        Some(p) => match p
+/// Classifies the input: a path that exists is a file, by its extension (so a file
+/// named like a shape wins); otherwise a shape spec (`uv_sphere:32x16`) is a shape;
+/// anything else is a file by its extension (whose loader reports it missing).
+pub fn input_kind(path: Option<&Path>) -> Result<Input> {
+    let Some(p) = path else {
+        return Ok(Input::Builtin);
+    };
+    if p.is_dir() {
+        bail!("{}: is a directory, not an input file", p.display());
+    }
+    if !p.exists() {
+        if let Some(spec) = p.to_str() {
+            if let Some(g) = parse_shape(spec).map_err(|e| usage!("{e}"))? {
+                return Ok(Input::Shape(g, spec.to_string()));
+            }
+        }
+    }
+    Ok(
+        match p
             .extension()
             .and_then(|e| e.to_str())
             .map(|e| e.to_ascii_lowercase())
             .as_deref()
         {
-            Some("json") => Input::Case,
-            Some("toml") => Input::SceneFile,
-            _ => Input::Mesh,
+            Some("json") => Input::Case(p.to_path_buf()),
+            Some("toml") => Input::SceneFile(p.to_path_buf()),
+            _ => Input::Mesh(p.to_path_buf()),
         },
-    }
+    )
 }
 
 /// A conformance case renders exactly as the case says; options that would change
-/// the GL state are refused rather than silently ignored.
+/// the GL state are refused (a usage error) rather than silently ignored.
 pub fn case_scene(case: &Case, mesh: Mesh, args: &RenderArgs) -> Result<Scene> {
-    let changes_state = args.size.is_some()
-        || args.shading.is_some()
-        || args.specular.is_some()
-        || args.eye.is_some()
-        || !args.lights.is_empty()
-        || args.material.is_some()
-        || args.two_sided
-        || args.local_viewer
-        || args.cull.is_some()
-        || args.background.is_some()
-        || args.environment.is_some()
-        || args.reflectivity.is_some()
-        || args.ior.is_some()
-        || args.anisotropy.is_some()
-        || args.tangent.is_some();
-    if changes_state {
-        bail!(
-            "a conformance case fixes the whole GL state: only -o, --aa and --threads apply to it"
-        );
+    let given = [
+        ("--size", args.size.is_some()),
+        ("--shading", args.shading.is_some()),
+        ("--specular", args.specular.is_some()),
+        ("--eye", args.eye.is_some()),
+        ("--center", args.center.is_some()),
+        ("--up", args.up.is_some()),
+        ("--azimuth", args.azimuth.is_some()),
+        ("--elevation", args.elevation.is_some()),
+        ("--distance", args.distance.is_some()),
+        ("--fov", args.fov.is_some()),
+        ("--light", !args.lights.is_empty()),
+        ("--material", args.material.is_some()),
+        ("--ambient", args.ambient.is_some()),
+        ("--diffuse", args.diffuse.is_some()),
+        ("--specular-color", args.specular_color.is_some()),
+        ("--emission", args.emission.is_some()),
+        ("--shininess", args.shininess.is_some()),
+        ("--two-sided", args.two_sided),
+        ("--one-sided", args.one_sided),
+        ("--local-viewer", args.local_viewer),
+        ("--cull", args.cull.is_some()),
+        ("--background", args.background.is_some()),
+        ("--keep-alpha", args.keep_alpha),
+        ("--normals", args.normals != NormalsArg::File),
+        ("--environment", args.environment.is_some()),
+        ("--reflectivity", args.reflectivity.is_some()),
+        ("--ior", args.ior.is_some()),
+        ("--anisotropy", args.anisotropy.is_some()),
+        ("--tangent", args.tangent.is_some()),
+    ];
+    let named: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+    if !named.is_empty() {
+        return Err(usage!(
+            "a conformance case fixes the whole GL state: only -o, --aa and --threads apply to it, not {}",
+            named.join(", ")
+        ));
     }
     Ok(case.scene(Arc::new(mesh)))
 }
@@ -99,8 +137,21 @@ pub fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Op
         .collect())
 }
 
+/// A bare mesh file: framed automatically, lit two-sided unless `--one-sided`.
 pub fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
-    let parts = load_parts(path, args.normals)?;
+    framed(load_parts(path, args.normals)?, args)
+}
+
+/// A generated shape, framed as a bare mesh.
+pub fn shape_scene(g: &Generator, spec: &str, args: &RenderArgs) -> Result<Scene> {
+    let mesh = polyshade::generate::generate(g).map_err(|e| usage!("{spec}: {e}"))?;
+    framed(
+        vec![(Arc::new(prepare_mesh(mesh, args.normals)), None)],
+        args,
+    )
+}
+
+fn framed(parts: Vec<(Arc<Mesh>, Option<Material>)>, args: &RenderArgs) -> Result<Scene> {
     let (w, h) = args.size.unwrap_or((1024, 768));
     let orbit = Orbit {
         azimuth_deg: args.azimuth.unwrap_or(35.0),
@@ -109,11 +160,14 @@ pub fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
     };
     let shading = args.shading.map(shading_of).unwrap_or(Shading::Phong);
     let mut scene = autoframe::framed_scene(parts, w, h, shading, &orbit, args.fov.unwrap_or(35.0));
+    // open surfaces, inward-wound meshes and billboards: both sides lit
+    scene.light_model.two_side = !args.one_sided;
     apply_overrides(&mut scene, args, true)?;
     Ok(scene)
 }
 
-pub fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
+/// A scene file and where its materials come from (for the energy check).
+pub fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<(Scene, Vec<TypedMaterial>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let file = path.display().to_string();
@@ -137,13 +191,19 @@ pub fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
         }
     })?;
     let mut scene = scene;
+    if scene.lights.is_empty() && args.lights.is_empty() {
+        warn(&format!(
+            "{file}: the scene has no lights, so only ambient light and emission show (add [[lights]] or --light)"
+        ));
+    }
+    let typed = scene_file_materials(&desc, &text, &file);
     if let Some(env) = &desc.environment {
         if let Some(p) = env.image_path(path) {
             let image = load_environment_png(&p).with_context(|| desc.environment_context())?;
             scene.environment = Some(env.with_image(image));
         }
     }
-    Ok(scene)
+    Ok((scene, typed))
 }
 
 /// An environment PNG of any 8- or 16-bit color type, as RGBA8.

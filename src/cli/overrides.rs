@@ -3,7 +3,8 @@
 
 use super::args::{CullArg, RenderArgs, ShadingArg, SpecularArg, TangentArg};
 use super::inputs::load_environment_png;
-use anyhow::{anyhow, bail, Context, Result};
+use super::usage;
+use anyhow::{Context, Result};
 use glam::DVec3;
 use polyshade::autoframe::{self, Orbit};
 use polyshade::scene::{Cull, Projection, Scene, Shading};
@@ -28,7 +29,7 @@ fn apply_optics(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
     if let Some(e) = &args.environment {
         let map = match e.as_str() {
             "gradient" => EnvMap::default_gradient(),
-            "checker" => EnvMap::default_checker(),
+            "checker" => checker_for(scene),
             path => EnvMap::Equirect(Arc::new(
                 load_environment_png(Path::new(path)).context("--environment")?,
             )),
@@ -40,7 +41,7 @@ fn apply_optics(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
     }
     if args.reflectivity.is_none() && args.ior.is_none() && args.anisotropy.is_none() {
         if args.tangent.is_some() {
-            bail!("--tangent applies to --anisotropy");
+            return Err(usage!("--tangent applies to --anisotropy"));
         }
         return Ok(());
     }
@@ -71,7 +72,7 @@ fn apply_optics(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
                 tangent,
             });
         } else if args.tangent.is_some() {
-            bail!("--tangent applies to --anisotropy");
+            return Err(usage!("--tangent applies to --anisotropy"));
         }
         o.optics = Some(optics);
     }
@@ -126,14 +127,14 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
         }
         let f = scene.camera.center - scene.camera.eye;
         if f.length() == 0.0 {
-            bail!("--eye and --center must differ");
+            return Err(usage!("--eye and --center must differ"));
         }
         if f.normalize()
             .cross(scene.camera.up.normalize_or_zero())
             .length()
             < 1e-9
         {
-            bail!("--up must not be parallel to the view direction");
+            return Err(usage!("--up must not be parallel to the view direction"));
         }
         // keep the whole scene between near and far
         if let (Some((c, r)), Projection::Perspective { fovy_deg, .. }) = (
@@ -150,7 +151,7 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
     }
     if let Some(fov) = args.fov {
         if !(fov > 0.0 && fov < 180.0) {
-            bail!("--fov must be in (0, 180), got {fov}");
+            return Err(usage!("--fov must be in (0, 180), got {fov}"));
         }
         if let Projection::Perspective { near, far, .. } = scene.camera.projection {
             scene.camera.projection = Projection::Perspective {
@@ -161,15 +162,17 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
         }
     }
     if !args.lights.is_empty() {
-        scene.lights = args.lights.clone();
+        let view = scene.camera.view();
+        let (center, radius) =
+            autoframe::bounding_sphere(&scene.objects).unwrap_or((DVec3::ZERO, 1.0));
+        scene.lights = args
+            .lights
+            .iter()
+            .map(|l| l.resolve(view, center, radius))
+            .collect();
     }
     let named = match &args.material {
-        Some(name) => Some(polyshade::materials::preset(name).ok_or_else(|| {
-            anyhow!(
-                "unknown material '{name}' (known: {})",
-                polyshade::materials::preset_names().join(", ")
-            )
-        })?),
+        Some(name) => Some(material_preset(name)?),
         None => None,
     };
     let any_field = args.ambient.is_some()
@@ -205,6 +208,9 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
     if args.two_sided {
         scene.light_model.two_side = true;
     }
+    if args.one_sided {
+        scene.light_model.two_side = false;
+    }
     if args.local_viewer {
         scene.light_model.local_viewer = true;
     }
@@ -218,4 +224,73 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
         }
     }
     apply_optics(scene, args)
+}
+
+/// A preset by name, any case; an unknown name is a usage error that suggests the
+/// nearest names.
+pub fn material_preset(name: &str) -> Result<polyshade::Material> {
+    let lower = name.to_ascii_lowercase();
+    if let Some(m) = polyshade::materials::preset(&lower) {
+        return Ok(m);
+    }
+    let names = polyshade::materials::preset_names();
+    let mut near: Vec<(usize, &str)> = names
+        .iter()
+        .map(|n| (strsim::levenshtein(&lower, n), *n))
+        .filter(|(d, n)| *d <= 2.max(n.len() / 4) || n.contains(lower.as_str()))
+        .collect();
+    near.sort();
+    let hint = match near.as_slice() {
+        [] => String::new(),
+        [(_, one)] => format!("did you mean '{one}'? "),
+        many => format!(
+            "did you mean {}? ",
+            many.iter()
+                .take(3)
+                .map(|(_, n)| format!("'{n}'"))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        ),
+    };
+    Err(usage!(
+        "unknown material '{name}': {hint}(known: {})",
+        names.join(", ")
+    ))
+}
+
+/// `--environment checker` scaled to the scene: the ground at the bottom of the
+/// bounding sphere, squares one bounding radius on a side. The checker is a map of
+/// directions with its ground one unit below the viewer, so both are expressed in
+/// units of the eye's height above that ground.
+fn checker_for(scene: &Scene) -> polyshade::environment::EnvMap {
+    use polyshade::environment::EnvMap;
+    let mut map = EnvMap::default_checker();
+    if let (Some((c, r)), EnvMap::Checker { square, .. }) =
+        (autoframe::bounding_sphere(&scene.objects), &mut map)
+    {
+        let height = (scene.camera.eye.y - (c.y - r)).max(r);
+        let s = r / height;
+        if s.is_finite() && s > 0.0 {
+            *square = s as f32;
+        }
+    }
+    map
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn material_names_are_case_insensitive_with_suggestions() {
+        assert_eq!(
+            material_preset("Gold").unwrap(),
+            polyshade::materials::preset("gold").unwrap()
+        );
+        let e = material_preset("golld").unwrap_err();
+        assert_eq!(super::super::exit_status(&e), 2);
+        assert!(e.to_string().contains("did you mean 'gold'?"), "{e}");
+        let e = material_preset("xyzzy").unwrap_err().to_string();
+        assert!(!e.contains("did you mean"), "{e}");
+    }
 }

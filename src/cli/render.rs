@@ -1,86 +1,136 @@
 //! `polyshade render`: resolve the input into a scene, render it, write the image.
 
 use super::args::RenderArgs;
-use super::inputs::{case_scene, input_kind, mesh_scene, scene_file_scene, Input};
+use super::checks::{energy_warnings, TypedMaterial};
+use super::inputs::{case_scene, input_kind, mesh_scene, scene_file_scene, shape_scene, Input};
+use super::output::Format;
 use super::overrides::apply_overrides;
-use super::{options, warn};
-use anyhow::{anyhow, bail, Context, Result};
+use super::{options, print_out, usage, warn};
+use anyhow::{anyhow, Context, Result};
 use polyshade::case::load_case_file;
-use polyshade::render::render_supersampled;
+use polyshade::render::{render_supersampled, MAX_PIXELS};
+use polyshade::scene::{Scene, MAX_IMAGE_SIDE};
 use std::io::IsTerminal;
 use std::time::Instant;
 
+// 2 x 2 supersampling by default: smooth edges at a quarter of 3 x 3's memory
+// (a 1280x720 render of a 70k-triangle mesh stays under 50 MiB)
+const DEFAULT_AA: u32 = 2;
+
 pub fn render_command(args: RenderArgs) -> Result<()> {
-    if args.list_materials {
-        for name in polyshade::materials::preset_names() {
-            println!("{name}");
+    if args.list_materials || args.list_shapes {
+        let mut text = String::new();
+        if args.list_materials {
+            for name in polyshade::materials::preset_names() {
+                text.push_str(name);
+                text.push('\n');
+            }
         }
+        if args.list_shapes {
+            text.push_str(&super::shapes::listing());
+        }
+        print_out(&text)?;
         return Ok(());
     }
+    let output = args.output.clone().ok_or_else(|| {
+        usage!("-o/--output is required to render (-o - writes a PNG to standard output)")
+    })?;
+    let format = Format::for_path(&output).map_err(|e| usage!("{e}"))?;
     let started = Instant::now();
-    if let Some(path) = args.input.as_deref() {
-        if path.is_dir() {
-            bail!("{}: is a directory, not an input file", path.display());
-        }
-    }
-    // 2 x 2 supersampling by default: smooth edges at a quarter of 3 x 3's memory
-    // (a 1280x720 render of a 70k-triangle mesh stays under 50 MiB)
-    const DEFAULT_AA: u32 = 2;
-    let (scene, default_aa) = match input_kind(args.input.as_deref()) {
+    let mut typed: Vec<TypedMaterial> = Vec::new();
+    let (mut scene, default_aa) = match input_kind(args.input.as_deref())? {
         Input::Builtin => {
             let (w, h) = args.size.unwrap_or((1280, 720));
             let mut scene = polyshade::builtin::builtin_scene(w, h);
             apply_overrides(&mut scene, &args, false)?;
             (scene, DEFAULT_AA)
         }
-        Input::Case => {
-            let path = args.input.as_deref().unwrap();
-            let (case, mesh) = load_case_file(path).map_err(|e| anyhow!("{e}"))?;
+        Input::Case(path) => {
+            let (case, mesh) = load_case_file(&path).map_err(|e| anyhow!("{e}"))?;
             (case_scene(&case, mesh, &args)?, 1)
         }
-        Input::SceneFile => {
-            let path = args.input.as_deref().unwrap();
-            let mut scene = scene_file_scene(path, &args)?;
+        Input::SceneFile(path) => {
+            let (mut scene, from_file) = scene_file_scene(&path, &args)?;
+            typed = from_file;
             apply_overrides(&mut scene, &args, false)?;
             (scene, DEFAULT_AA)
         }
-        Input::Mesh => {
-            let path = args.input.as_deref().unwrap();
-            (mesh_scene(path, &args)?, DEFAULT_AA)
-        }
+        Input::Mesh(path) => (mesh_scene(&path, &args)?, DEFAULT_AA),
+        Input::Shape(g, spec) => (shape_scene(&g, &spec, &args)?, DEFAULT_AA),
     };
-    let aa = args.aa.unwrap_or(default_aa);
-    for (i, o) in scene.objects.iter().enumerate() {
-        let excess = o.material.energy_excess();
-        if !excess.is_empty() {
-            let channels: Vec<String> = excess
-                .iter()
-                .map(|(c, s)| format!("{} {s:.3}", ["red", "green", "blue"][*c]))
-                .collect();
-            warn(&format!(
-                "object {i}: ambient + diffuse + specular exceed 1 ({}): the surface reflects more light than it receives",
-                channels.join(", ")
-            ));
+    if command_line_colors(&args) {
+        // the command line's colors replace every object's
+        typed = scene
+            .objects
+            .iter()
+            .map(|o| TypedMaterial {
+                label: "the material of --ambient/--diffuse/--specular-color".into(),
+                material: o.material,
+                local_weight: 1.0 - o.optics.map_or(0.0, |op| op.reflectivity),
+                ward: o.optics.is_some_and(|op| op.anisotropy.is_some()),
+            })
+            .collect();
+    } else if let Some(r) = args.reflectivity {
+        for t in &mut typed {
+            t.local_weight = 1.0 - r;
         }
     }
-    let rendered = render_supersampled(&scene, aa, &options(args.threads)).with_context(|| {
-        format!(
-            "cannot render {}x{} at --aa {aa} ({}x{} samples)",
+    for w in energy_warnings(&typed) {
+        warn(&w);
+    }
+    let asked = args.aa.unwrap_or(default_aa);
+    let aa = fit_aa(scene.width, scene.height, asked);
+    if aa < asked {
+        warn(&format!(
+            "{}x{} at --aa {asked} would be {}x{} samples, past the limits ({MAX_IMAGE_SIDE} a side, {MAX_PIXELS} in all): rendering at --aa {aa}",
             scene.width,
             scene.height,
-            scene.width as u64 * aa as u64,
-            scene.height as u64 * aa as u64
-        )
-    })?;
-    if rendered.stats.dropped_nonfinite > 0 {
-        warn(&format!(
-            "{} triangles with NaN or infinite coordinates or normals were dropped",
-            rendered.stats.dropped_nonfinite
+            scene.width as u64 * asked as u64,
+            scene.height as u64 * asked as u64,
         ));
     }
-    let png = rendered.image.to_png()?;
-    super::output::write_atomic(&args.output, &png)
-        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    // an opaque background gives an opaque image unless the materials' alpha is
+    // asked for
+    let opaque = scene.clear_color.w >= 1.0 && !args.keep_alpha;
+    if opaque {
+        for o in &mut scene.objects {
+            o.material.diffuse.w = 1.0;
+            o.back_material.diffuse.w = 1.0;
+        }
+    }
+    let mut rendered =
+        render_supersampled(&scene, aa, &options(args.threads)).with_context(|| {
+            format!(
+                "cannot render {}x{} at --aa {aa} ({}x{} samples)",
+                scene.width,
+                scene.height,
+                scene.width as u64 * aa as u64,
+                scene.height as u64 * aa as u64
+            )
+        })?;
+    if opaque {
+        for p in rendered.image.data.chunks_exact_mut(4) {
+            p[3] = 255;
+        }
+    }
+    if rendered.stats.dropped_nonfinite > 0 {
+        warn(&nonfinite_message(&scene, rendered.stats.dropped_nonfinite));
+    }
+    let under = (scene
+        .clear_color
+        .truncate()
+        .clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
+        * 255.0)
+        .round()
+        .as_uvec3();
+    let bytes = format
+        .encode(
+            &rendered.image,
+            [under.x as u8, under.y as u8, under.z as u8],
+        )
+        .map_err(|e| anyhow!("{e}"))?;
+    super::output::write_atomic(&output, &bytes)
+        .with_context(|| format!("cannot write {}", output.display()))?;
     if std::io::stderr().is_terminal() {
         eprintln!(
             "polyshade: {}x{} ({} triangles, aa {aa}) in {:.0} ms -> {}",
@@ -88,8 +138,62 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
             scene.height,
             rendered.stats.triangles,
             started.elapsed().as_secs_f64() * 1e3,
-            args.output.display()
+            output.display()
         );
     }
     Ok(())
+}
+
+/// True when the command line sets material colors.
+fn command_line_colors(args: &RenderArgs) -> bool {
+    args.ambient.is_some() || args.diffuse.is_some() || args.specular_color.is_some()
+}
+
+/// The largest supersampling factor up to `aa` whose sample grid fits the renderer's
+/// limits.
+pub fn fit_aa(width: u32, height: u32, aa: u32) -> u32 {
+    let fits = |a: u32| {
+        let (w, h) = (width as u64 * a as u64, height as u64 * a as u64);
+        w <= MAX_IMAGE_SIDE as u64 && h <= MAX_IMAGE_SIDE as u64 && w * h <= MAX_PIXELS
+    };
+    (1..=aa.max(1)).rev().find(|&a| fits(a)).unwrap_or(1)
+}
+
+/// What the dropped triangles were: non-finite in the input, or finite numbers so
+/// large that the transform to the screen overflows f32.
+fn nonfinite_message(scene: &Scene, dropped: u64) -> String {
+    let mut input_nonfinite = false;
+    let mut largest = 0.0f32;
+    for o in &scene.objects {
+        for v in o.mesh.positions.iter().chain(o.mesh.normals.iter()) {
+            for c in v.to_array() {
+                if c.is_finite() {
+                    largest = largest.max(c.abs());
+                } else {
+                    input_nonfinite = true;
+                }
+            }
+        }
+    }
+    if input_nonfinite {
+        format!("{dropped} triangles with NaN or infinite coordinates or normals were dropped")
+    } else {
+        format!(
+            "{dropped} triangles were dropped: their coordinates (up to {largest:e}) overflow to infinity once transformed to the screen (f32 ends at 3.4e38)"
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_samples_are_lowered_to_fit_the_limits() {
+        assert_eq!(fit_aa(16384, 16384, 2), 1);
+        assert_eq!(fit_aa(8192, 8192, 2), 2);
+        assert_eq!(fit_aa(8192, 8192, 4), 2);
+        assert_eq!(fit_aa(1280, 720, 8), 8);
+        assert_eq!(fit_aa(16384, 1, 3), 1);
+    }
 }

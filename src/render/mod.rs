@@ -487,8 +487,11 @@ pub fn render_supersampled(
     Ok(Rendered { image, stats })
 }
 
-/// Box-filters an image by an integer factor (each output pixel is the rounded mean
-/// of a `factor x factor` block).
+/// Box-filters an image by an integer factor into straight (not premultiplied)
+/// alpha, as PNG stores it: each output pixel's alpha is the rounded mean of its
+/// `factor x factor` block's, its color the alpha-weighted mean `sum(c a) / sum(a)`
+/// (the plain mean where the block is wholly transparent). Where every sample has
+/// the same alpha (an opaque image) this is the plain rounded mean.
 pub fn downsample(img: &Image, factor: u32) -> Image {
     use rayon::prelude::*;
     let (w, h) = (img.width / factor, img.height / factor);
@@ -501,18 +504,29 @@ pub fn downsample(img: &Image, factor: u32) -> Image {
         .for_each(|(y, out)| {
             for (x, px) in out.chunks_exact_mut(4).enumerate() {
                 let mut sum = [0u32; 4];
+                let mut weighted = [0u32; 3];
                 for dy in 0..f {
                     let row = (y * f + dy) * img.width as usize;
                     for dx in 0..f {
                         let p = (row + x * f + dx) * 4;
+                        let a = img.data[p + 3] as u32;
                         for (c, s) in sum.iter_mut().enumerate() {
                             *s += img.data[p + c] as u32;
                         }
+                        for (c, w) in weighted.iter_mut().enumerate() {
+                            *w += img.data[p + c] as u32 * a;
+                        }
                     }
                 }
-                for (o, s) in px.iter_mut().zip(sum) {
-                    *o = ((s + n / 2) / n) as u8;
+                let alpha = sum[3];
+                for c in 0..3 {
+                    // with equal alphas a, (sum c * a + sum a / 2) / sum a rounds to
+                    // the same level as (sum c + n / 2) / n
+                    px[c] = (weighted[c] + alpha / 2)
+                        .checked_div(alpha)
+                        .unwrap_or((sum[c] + n / 2) / n) as u8;
                 }
+                px[3] = ((alpha + n / 2) / n) as u8;
             }
         });
     Image {
@@ -1965,6 +1979,23 @@ fn fragment_color(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn downsampling_writes_straight_alpha() {
+        // half a block opaque orange, half transparent black: orange at half alpha,
+        // not the premultiplied dark orange a plain mean gives
+        let mut img = Image::filled(2, 2, [0, 0, 0, 0]);
+        img.set_pixel(0, 0, [255, 128, 0, 255]);
+        img.set_pixel(1, 0, [255, 128, 0, 255]);
+        assert_eq!(downsample(&img, 2).pixel(0, 0), [255, 128, 0, 128]);
+        // opaque blocks keep the plain rounded mean
+        let mut img = Image::filled(2, 2, [10, 20, 30, 255]);
+        img.set_pixel(0, 0, [11, 22, 33, 255]);
+        assert_eq!(downsample(&img, 2).pixel(0, 0), [10, 21, 31, 255]);
+        // wholly transparent: the plain mean of the colors
+        let img = Image::filled(3, 3, [9, 9, 9, 0]);
+        assert_eq!(downsample(&img, 3).pixel(0, 0), [9, 9, 9, 0]);
+    }
 
     #[test]
     fn setup_corners_is_raster_setup() {
