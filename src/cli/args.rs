@@ -18,8 +18,10 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Render a mesh, a scene file (.toml), a conformance case (.json) or, with no
-    /// input, the built-in scene, to a PNG.
+    /// Render a mesh, a generated shape, a scene file (.toml), a conformance case
+    /// (.json) or, with no input, the built-in scene, to an image.
+    ///
+    /// Exit status 0 on success, 1 when the work failed, 2 for a usage error.
     Render(Box<RenderArgs>),
     /// Time the rendering of a conformance case (mesh loaded once, frames rendered
     /// into memory).
@@ -109,13 +111,15 @@ pub struct RenderArgs {
     /// Specular lobe [default: blinn, or the scene file's].
     #[arg(long, value_enum)]
     pub specular: Option<SpecularArg>,
-    /// Camera position, x,y,z (with --center and --up).
+    /// Camera position, x,y,z (with --center and --up) [default: framed on the
+    /// bounding sphere for meshes, the file's camera for scenes].
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
-    /// Point the camera looks at, x,y,z.
+    /// Point the camera looks at, x,y,z [default: the bounding sphere's center, or
+    /// the file's].
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub center: Option<Vec3>,
-    /// Camera up direction, x,y,z.
+    /// Camera up direction, x,y,z [default: 0,1,0, or the file's].
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub up: Option<Vec3>,
     /// Orbit camera: degrees about +y from +z (default 35).
@@ -183,7 +187,8 @@ pub struct RenderArgs {
     /// Face culling [default: none for meshes, the file's otherwise].
     #[arg(long, value_enum)]
     pub cull: Option<CullArg>,
-    /// How to compute vertex normals.
+    /// How to compute vertex normals [default: the file's normals where it has
+    /// them, else uniform].
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
     /// Anti-aliasing: supersampling factor per axis, 1..8 [default: 2 for meshes,

@@ -49,6 +49,10 @@ impl Format {
                 "{}: cannot write images of type .{e} (known: {EXTENSIONS})",
                 path.display()
             )),
+            // a device or FIFO (/dev/stdout, a named pipe) takes the default, PNG
+            None if fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) => {
+                Ok(Format::Png)
+            }
             None => Err(format!(
                 "{}: the output needs an extension naming its format ({EXTENSIONS}), or - for a PNG on standard output",
                 path.display()
@@ -260,6 +264,8 @@ mod tests {
         assert_eq!(Format::for_path(Path::new("-")), Ok(Format::Png));
         assert!(Format::for_path(Path::new("a.gif")).is_err());
         assert!(Format::for_path(Path::new("a")).is_err());
+        #[cfg(unix)]
+        assert_eq!(Format::for_path(Path::new("/dev/null")), Ok(Format::Png));
         let img = Image::filled(2, 2, [255, 0, 0, 128]);
         let jpg = Format::Jpeg.encode(&img, [0, 0, 0]).unwrap();
         assert_eq!(&jpg[..2], &[0xFF, 0xD8]);

@@ -179,7 +179,7 @@ fn nonfinite_message(scene: &Scene, dropped: u64) -> String {
         format!("{dropped} triangles with NaN or infinite coordinates or normals were dropped")
     } else {
         format!(
-            "{dropped} triangles were dropped: their coordinates (up to {largest:e}) overflow to infinity once transformed to the screen (f32 ends at 3.4e38)"
+            "{dropped} triangles were dropped: their positions overflow to infinity once transformed to the screen (the coordinates reach {largest:e}, f32 ends at 3.4e38)"
         )
     }
 }
