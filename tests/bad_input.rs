@@ -266,35 +266,18 @@ fn image_sizes_are_refused_before_any_work() {
             failures.push(e);
         }
     }
-    // a size each side of which is allowed, but not at this supersampling factor:
-    // the renderer refuses it (render::MAX_PIXELS) and the command says why
+    // a size each side of which is allowed, but not at the supersampling factor
+    // asked for: refused with the factor that fits (a default factor is lowered
+    // instead, tests/cli.rs)
     if let Err(e) = check_failure(
         cwd,
         "--aa 8 --size 8000x8000",
         &["--aa", "8", "--size", "8000x8000"],
-        1,
-        "cannot render 8000x8000 at --aa 8 (64000x64000 samples): image size 64000x64000 is too large",
+        2,
+        "8000x8000 at --aa 8 would be 64000x64000 samples, past the limits (16384 a side, 268435456 in all): the most that fits is --aa 2",
     ) {
         failures.push(e);
     }
-    // a scene file at the largest size, with its default aa 2
-    let dir = temp_dir("big-scene");
-    let scene = dir.join("big.toml");
-    std::fs::write(
-        &scene,
-        "[image]\nsize = [16384, 16384]\n[[objects]]\ngenerate = { cube = { divisions = 1 } }\n",
-    )
-    .unwrap();
-    if let Err(e) = check_failure(
-        cwd,
-        "big.toml",
-        &[scene.to_str().unwrap()],
-        1,
-        "cannot render 16384x16384 at --aa 2",
-    ) {
-        failures.push(e);
-    }
-    let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

@@ -501,6 +501,42 @@ fn the_samples_are_lowered_at_the_size_limit() {
     assert!(stderr(&o).contains("rendering at --aa 1"), "{}", stderr(&o));
     let img = Image::from_png(&std::fs::read(&out).unwrap()).unwrap();
     assert_eq!((img.width, img.height), (16384, 1));
+    // a scene file at the largest width, with its default aa 2
+    let scene = d.join("wide.toml");
+    std::fs::write(
+        &scene,
+        "[image]\nsize = [16384, 2]\n[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 1]\n[[objects]]\ngenerate = { cube = { divisions = 1 } }\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("16384x2 at --aa 2 would be 32768x4 samples"),
+        "{}",
+        stderr(&o)
+    );
+    // a factor asked for is not changed behind the user's back
+    let o = run(&[
+        "render",
+        "cube",
+        "--size",
+        "16384x1",
+        "--aa",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the most that fits is --aa 1"),
+        "{}",
+        stderr(&o)
+    );
     let _ = std::fs::remove_dir_all(d);
 }
 

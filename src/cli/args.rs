@@ -192,9 +192,9 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
     /// Anti-aliasing: supersampling factor per axis, 1..8 [default: 2 for meshes,
-    /// shapes, scenes and the built-in scene, 1 for conformance cases]; lowered,
-    /// with a warning, where the samples would pass the size limits (16384 samples a
-    /// side, 2^28 in all).
+    /// shapes, scenes and the built-in scene, 1 for conformance cases]. Where the
+    /// samples would pass the size limits (16384 a side, 2^28 in all) the default is
+    /// lowered with a warning and a given value is refused.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub aa: Option<u32>,
     /// Worker threads (default: one per core).

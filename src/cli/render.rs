@@ -80,6 +80,15 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
     }
     let asked = args.aa.unwrap_or(default_aa);
     let aa = fit_aa(scene.width, scene.height, asked);
+    if aa < asked && args.aa.is_some() {
+        return Err(usage!(
+            "{}x{} at --aa {asked} would be {}x{} samples, past the limits ({MAX_IMAGE_SIDE} a side, {MAX_PIXELS} in all): the most that fits is --aa {aa}",
+            scene.width,
+            scene.height,
+            scene.width as u64 * asked as u64,
+            scene.height as u64 * asked as u64,
+        ));
+    }
     if aa < asked {
         warn(&format!(
             "{}x{} at --aa {asked} would be {}x{} samples, past the limits ({MAX_IMAGE_SIDE} a side, {MAX_PIXELS} in all): rendering at --aa {aa}",
