@@ -95,8 +95,10 @@ pub struct RenderArgs {
     /// --list-shapes; a file of that name wins); none renders the built-in scene.
     pub input: Option<PathBuf>,
     /// The image to write, in the format its extension names: .png, .jpg/.jpeg,
-    /// .bmp, .tga, .ppm/.pnm (other extensions are refused); `-` writes a PNG to
-    /// standard output. Required unless a listing flag is given.
+    /// .bmp, .tga, .ppm/.pnm (other extensions are refused; a device or FIFO
+    /// without one gets PNG); `-` writes a PNG to standard output. Regular files
+    /// are replaced atomically, symlinks followed, devices and FIFOs written
+    /// through. Required unless a listing flag is given.
     #[arg(short, long, value_name = "OUT")]
     pub output: Option<PathBuf>,
     /// Image size, WxH, each side 1..16384 [default: 1024x768 for meshes and

@@ -6,8 +6,8 @@
 //! `dir:X,Y,Z` (towards the light), `point:X,Y,Z` or `spot:X,Y,Z:DX,DY,DZ:CUTOFF`
 //! (cutoff in [0, 90] or 180); the color sets GL_DIFFUSE and GL_SPECULAR (default
 //! white); the keys are `att=C,L,Q`, `exp=E` (spot exponent, 0..128, default 10 for a
-//! spot), `ambient=R,G,B`, `specular=R,G,B` and `space=world|eye|sphere`. A position
-//! written `@X,Y,Z` is in sphere space.
+//! spot), `ambient=R,G,B`, `specular=R,G,B` (`diffuse=R,G,B` alone) and
+//! `space=world|eye|sphere`. A position written `@X,Y,Z` is in sphere space.
 
 use super::args::{numbers, parse_color, parse_vec3};
 use glam::{DMat4, DVec3, DVec4, Vec3, Vec4};
