@@ -38,7 +38,9 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
     let format = Format::for_path(&output).map_err(|e| usage!("{e}"))?;
     let started = Instant::now();
     let mut typed: Vec<TypedMaterial> = Vec::new();
-    let (mut scene, default_aa) = match input_kind(args.input.as_deref())? {
+    let input = input_kind(args.input.as_deref())?;
+    let is_case = matches!(input, Input::Case(_));
+    let (mut scene, default_aa) = match input {
         Input::Builtin => {
             let (w, h) = args.size.unwrap_or((1280, 720));
             let mut scene = polyshade::builtin::builtin_scene(w, h);
@@ -99,8 +101,8 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
         ));
     }
     // an opaque background gives an opaque image unless the materials' alpha is
-    // asked for
-    let opaque = scene.clear_color.w >= 1.0 && !args.keep_alpha;
+    // asked for (a case is GL's framebuffer as it is)
+    let opaque = scene.clear_color.w >= 1.0 && !args.keep_alpha && !is_case;
     if opaque {
         for o in &mut scene.objects {
             o.material.diffuse.w = 1.0;
