@@ -144,7 +144,9 @@ pub struct RenderArgs {
     /// specular=R,G,B, space=world|eye|sphere. X,Y,Z are world coordinates; in eye
     /// space they follow the camera (dir:0,0,1:space=eye is a headlight); in sphere
     /// space, or written @X,Y,Z, they are in bounding radii from the bounding
-    /// sphere's center (attenuation distances too), so one light fits every mesh.
+    /// sphere's center (attenuation distances too), so one light fits every mesh
+    /// [default: a warm key and a cool fill light for meshes and shapes, the file's
+    /// lights for scenes].
     #[arg(long = "light", value_parser = super::lights::parse_light, allow_hyphen_values = true, value_name = "KIND:...")]
     pub lights: Vec<super::lights::LightSpec>,
     /// A named material preset, any case (see --list-materials) [default: a neutral
@@ -209,11 +211,13 @@ pub struct RenderArgs {
     #[arg(long)]
     pub list_shapes: bool,
     /// What reflections and refractions see, also drawn as the background:
-    /// `gradient`, `checker`, or an equirectangular PNG (beyond OpenGL).
+    /// `gradient`, `checker` (scaled to the bounding sphere), or an equirectangular
+    /// PNG (beyond OpenGL) [default: none, or the file's].
     #[arg(long, value_name = "gradient|checker|PATH.png")]
     pub environment: Option<String>,
     /// Mirror-reflection weight in [0, 1] of every object: color = (1 - W) local + W
-    /// environment (beyond OpenGL; per pixel under phong).
+    /// environment (beyond OpenGL; per pixel under phong) [default: 0, or the
+    /// file's].
     #[arg(long, value_name = "W", value_parser = parse_unit)]
     pub reflectivity: Option<f32>,
     /// Refractive index of every object: Fresnel-weighted reflection and refraction
