@@ -477,6 +477,13 @@ fn shapes_render_from_the_command_line_and_a_file_of_that_name_wins() {
         let img = render(&[spec, "--size", "24x24"]);
         assert!(img.data.chunks_exact(4).any(|p| p[3] > 0), "{spec}");
     }
+    let o = run(&["render", "uvsphere:16x8", "-o", "x.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("did you mean 'uv_sphere'?"),
+        "{}",
+        stderr(&o)
+    );
     let d = temp_dir("shape-file");
     std::fs::write(d.join("cube"), b"not a mesh").unwrap();
     let o = run_in(&d, &["render", "cube", "--size", "8x8", "-o", "x.png"]);

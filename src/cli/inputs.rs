@@ -41,6 +41,10 @@ pub fn input_kind(path: Option<&Path>) -> Result<Input> {
             if let Some(g) = parse_shape(spec).map_err(|e| usage!("{e}"))? {
                 return Ok(Input::Shape(g, spec.to_string()));
             }
+            // no file, no extension, no directory: a shape name mistyped
+            if p.extension().is_none() && p.components().count() == 1 {
+                return Err(usage!("{}", super::shapes::not_a_shape(spec)));
+            }
         }
     }
     Ok(

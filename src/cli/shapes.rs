@@ -26,20 +26,22 @@ pub const SHAPES: &[(&str, &str)] = &[
     ),
 ];
 
+/// The shape names.
+pub const NAMES: [&str; 6] = [
+    "uv_sphere",
+    "icosphere",
+    "torus",
+    "cube",
+    "open_box",
+    "plane_grid",
+];
+
 /// `Ok(None)` when `spec` does not start with a shape name (so it is a file name);
 /// an error when it does but its parameters are wrong.
 pub fn parse_shape(spec: &str) -> Result<Option<Generator>, String> {
     let mut fields = spec.split(':');
     let name = fields.next().unwrap_or("").to_ascii_lowercase();
-    let known = [
-        "uv_sphere",
-        "icosphere",
-        "torus",
-        "cube",
-        "open_box",
-        "plane_grid",
-    ];
-    if !known.contains(&name.as_str()) {
+    if !NAMES.contains(&name.as_str()) {
         return Ok(None);
     }
     let syntax = || {
@@ -127,6 +129,25 @@ pub fn parse_shape(spec: &str) -> Result<Option<Generator>, String> {
     Ok(Some(g))
 }
 
+/// The message for an input that is neither a file nor a shape, with the nearest
+/// shape name.
+pub fn not_a_shape(spec: &str) -> String {
+    let name = spec.split(':').next().unwrap_or("").to_ascii_lowercase();
+    let nearest = NAMES
+        .iter()
+        .map(|n| (strsim::levenshtein(&name, n), *n))
+        .min()
+        .filter(|(d, _)| *d <= 3);
+    let hint = match nearest {
+        Some((_, n)) => format!("did you mean '{n}'? "),
+        None => String::new(),
+    };
+    format!(
+        "{spec}: no such file, and not a shape: {hint}(shapes: {})",
+        NAMES.join(", ")
+    )
+}
+
 /// The `--list-shapes` text.
 pub fn listing() -> String {
     SHAPES
@@ -185,5 +206,7 @@ mod tests {
         assert!(parse_shape("cube:2,3").is_err());
         assert!(parse_shape("icosphere:x").is_err());
         assert!(parse_shape("torus:1,2:3,4").is_err());
+        assert!(not_a_shape("uvsphere:8x4").contains("did you mean 'uv_sphere'?"));
+        assert!(!not_a_shape("zzzzzzzzzz").contains("did you mean"));
     }
 }
