@@ -11,7 +11,7 @@ use cli::args::{
     BenchArgs, BrdfCommand, Cli, Command, CompareArgs, CullArg, NormalsArg, RenderArgs, ShadingArg,
     SpecularArg, TangentArg,
 };
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 use polyshade::autoframe::{self, Orbit};
 use polyshade::case::{load_case_file, Case};
 use polyshade::mesh::NormalWeighting;
@@ -222,16 +222,20 @@ fn weighting(n: NormalsArg) -> Option<NormalWeighting> {
     }
 }
 
-fn prepare_mesh(mut mesh: Mesh, normals: NormalsArg) -> Mesh {
-    match weighting(normals) {
-        Some(w) => mesh.compute_normals(w),
-        None if !mesh.has_normals() => mesh.compute_normals(NormalWeighting::Uniform),
+/// Computes the normals a mesh needs (with the crease angle; `facets` are the file's
+/// face normals for the crease test, see `Mesh::compute_creased_normals`).
+fn prepare_mesh(mut mesh: Mesh, facets: &[Vec3], args: &RenderArgs) -> Mesh {
+    match weighting(args.normals) {
+        Some(w) => mesh.compute_creased_normals(w, args.crease, facets),
+        None if !mesh.has_normals() => {
+            mesh.compute_creased_normals(NormalWeighting::Uniform, args.crease, facets)
+        }
         None => {}
     }
     mesh
 }
 
-fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
+fn load_parts(path: &Path, args: &RenderArgs) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
     let model = polyshade::io::load_model(path).map_err(|e| anyhow!("{e}"))?;
     for w in &model.warnings {
         warn(w);
@@ -245,12 +249,15 @@ fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Option
     Ok(model
         .parts
         .into_iter()
-        .map(|p| (Arc::new(prepare_mesh(p.mesh, normals)), p.material))
+        .map(|p| {
+            let mesh = prepare_mesh(p.mesh, &p.facet_normals, args);
+            (Arc::new(mesh), p.material)
+        })
         .collect())
 }
 
 fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
-    let parts = load_parts(path, args.normals)?;
+    let parts = load_parts(path, args)?;
     let (w, h) = args.size.unwrap_or((1024, 768));
     let orbit = Orbit {
         azimuth_deg: args.azimuth.unwrap_or(35.0),
@@ -276,13 +283,13 @@ fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
         match source {
             polyshade::scene_file::MeshSource::File(_) => {
                 let p = source.path_from(path).unwrap_or_default();
-                load_parts(&p, args.normals).with_context(|| at.clone())
+                load_parts(&p, args).with_context(|| at.clone())
             }
             polyshade::scene_file::MeshSource::Generate(spec) => {
                 let g = polyshade::generate::Generator::from_json(spec, "generate")
                     .map_err(|e| anyhow!("{at}: {e}"))?;
                 let mesh = polyshade::generate::generate(&g).map_err(|e| anyhow!("{at}: {e}"))?;
-                Ok(vec![(Arc::new(prepare_mesh(mesh, args.normals)), None)])
+                Ok(vec![(Arc::new(prepare_mesh(mesh, &[], args)), None)])
             }
         }
     })?;

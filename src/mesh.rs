@@ -199,6 +199,34 @@ pub fn texcoord_tangents(mesh: &Mesh) -> Option<Vec<Vec3>> {
     )
 }
 
+/// What one non-degenerate face adds to the normal sum at each of its corners under
+/// `weighting`, with its unit normal; `None` for a degenerate or non-finite face.
+fn face_contributions(
+    p: [glam::DVec3; 3],
+    weighting: NormalWeighting,
+) -> Option<(glam::DVec3, [glam::DVec3; 3])> {
+    let [p0, p1, p2] = p;
+    let cross = (p1 - p0).cross(p2 - p0);
+    let len = cross.length();
+    if !(len > 0.0 && len.is_finite()) {
+        return None;
+    }
+    let unit = cross / len;
+    let each = match weighting {
+        NormalWeighting::Uniform => [unit; 3],
+        NormalWeighting::Area => [cross; 3],
+        NormalWeighting::Angle => [(p0, p1, p2), (p1, p2, p0), (p2, p0, p1)].map(|(p, q, r)| {
+            let angle = (q - p).angle_between(r - p);
+            if angle.is_finite() {
+                unit * angle
+            } else {
+                glam::DVec3::ZERO
+            }
+        }),
+    };
+    Some((unit, each))
+}
+
 /// Per-vertex normals from the faces (see [`Mesh::compute_normals`]).
 ///
 /// The sums are accumulated in f64 so that the result does not depend on the order of
@@ -214,42 +242,272 @@ pub fn vertex_normals(
         if a >= positions.len() || b >= positions.len() || c >= positions.len() {
             continue;
         }
-        let (p0, p1, p2) = (
-            positions[a].as_dvec3(),
-            positions[b].as_dvec3(),
-            positions[c].as_dvec3(),
-        );
-        let cross = (p1 - p0).cross(p2 - p0);
-        let len = cross.length();
-        if !(len > 0.0 && len.is_finite()) {
-            continue;
-        }
-        let unit = cross / len;
-        match weighting {
-            NormalWeighting::Uniform => {
-                for i in [a, b, c] {
-                    sum[i] += unit;
-                }
-            }
-            NormalWeighting::Area => {
-                for i in [a, b, c] {
-                    sum[i] += cross;
-                }
-            }
-            NormalWeighting::Angle => {
-                let corners = [(a, p0, p1, p2), (b, p1, p2, p0), (c, p2, p0, p1)];
-                for (i, p, q, r) in corners {
-                    let angle = (q - p).angle_between(r - p);
-                    if angle.is_finite() {
-                        sum[i] += unit * angle;
-                    }
-                }
+        let p = [a, b, c].map(|i| positions[i].as_dvec3());
+        if let Some((_, each)) = face_contributions(p, weighting) {
+            for (i, add) in [a, b, c].into_iter().zip(each) {
+                sum[i] += add;
             }
         }
     }
     sum.into_iter()
         .map(|s| s.try_normalize().unwrap_or(glam::DVec3::ZERO).as_vec3())
         .collect()
+}
+
+/// The crease angle the command line uses by default, in degrees (see the README:
+/// right-angled CAD edges split, tessellations with 7 or more segments per circle stay
+/// smooth).
+pub const DEFAULT_CREASE_DEG: f32 = 60.0;
+
+/// The key two positions weld by: their bits, with -0 and +0 the same point.
+fn weld_key(p: Vec3) -> [u32; 3] {
+    p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+}
+
+/// Union-find root with path halving.
+fn root(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let up = parent[parent[i as usize] as usize];
+        parent[i as usize] = up;
+        i = up;
+    }
+    i
+}
+
+impl Mesh {
+    /// Appends a copy of vertex `v` with every per-vertex attribute the mesh carries and
+    /// returns its index. Every per-vertex array is copied here and only here, so a new
+    /// attribute is one more line.
+    ///
+    /// # Panics
+    ///
+    /// When `v` is not a vertex of the mesh (a caller bug, never input).
+    pub fn push_vertex_copy(&mut self, v: usize) -> u32 {
+        fn copy<T: Copy>(a: &mut Vec<T>, v: usize, n: usize) {
+            if a.len() == n {
+                a.push(a[v]);
+            }
+        }
+        let n = self.positions.len();
+        copy(&mut self.normals, v, n);
+        copy(&mut self.texcoords, v, n);
+        self.positions.push(self.positions[v]);
+        n as u32
+    }
+
+    /// Replaces the vertex normals by ones computed from the faces with a crease angle.
+    ///
+    /// Corners are first grouped by exact position (bit-identical coordinates, -0 = +0),
+    /// whatever other attributes their vertices carry: duplicated seam vertices
+    /// (texture seams, patch borders) are smoothed across. Around each position, the
+    /// corners whose faces share an edge there and whose face normals differ by at most
+    /// `crease_deg` degrees are one smooth group (transitively); each group gets the
+    /// normalized sum of its faces' contributions under `weighting` (for
+    /// [`NormalWeighting::Uniform`] the lecture's sum of unit face normals). A vertex
+    /// whose corners fall into several groups is split: the first group (in triangle
+    /// order) keeps the vertex, each other one gets a copy ([`Mesh::push_vertex_copy`])
+    /// and the triangles are re-pointed. Corners of degenerate faces join their vertex's
+    /// first group.
+    ///
+    /// `facet_normals`, one per triangle or empty, are normals the file gave its faces
+    /// (STL facets): one that is finite, non-zero and in the same hemisphere as the face's
+    /// winding normal replaces it in the crease test (never in the sums).
+    ///
+    /// `crease_deg >= 180` (or NaN) makes each position one group: on a mesh whose
+    /// positions are all distinct that is bit for bit [`Mesh::compute_normals`].
+    pub fn compute_creased_normals(
+        &mut self,
+        weighting: NormalWeighting,
+        crease_deg: f32,
+        facet_normals: &[Vec3],
+    ) {
+        use glam::DVec3;
+        let n = self.positions.len();
+        self.normals = Vec::new();
+        // weld: the position class of every vertex
+        let mut class_of = Vec::with_capacity(n);
+        let mut classes: std::collections::HashMap<[u32; 3], u32> =
+            std::collections::HashMap::with_capacity(n);
+        for &p in &self.positions {
+            let next = classes.len() as u32;
+            class_of.push(*classes.entry(weld_key(p)).or_insert(next));
+        }
+        let class_count = classes.len();
+        drop(classes);
+        // faces: unit normal (for the crease test) and per-corner contributions
+        let faces: Vec<Option<(DVec3, [DVec3; 3])>> = self
+            .triangles
+            .iter()
+            .enumerate()
+            .map(|(ti, t)| {
+                if t.iter().any(|&i| i as usize >= n) {
+                    return None;
+                }
+                let p = t.map(|i| self.positions[i as usize].as_dvec3());
+                let (unit, each) = face_contributions(p, weighting)?;
+                let test = facet_normals
+                    .get(ti)
+                    .and_then(|f| f.as_dvec3().try_normalize())
+                    .filter(|f| f.dot(unit) > 0.0)
+                    .unwrap_or(unit);
+                Some((test, each))
+            })
+            .collect();
+        // the corners (triangle * 3 + k) at each class, in triangle order
+        let mut start = vec![0u32; class_count + 1];
+        for t in &self.triangles {
+            if t.iter().all(|&i| (i as usize) < n) {
+                for &i in t {
+                    start[class_of[i as usize] as usize + 1] += 1;
+                }
+            }
+        }
+        for c in 0..class_count {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut corners = vec![0u32; start[class_count] as usize];
+        for (ti, t) in self.triangles.iter().enumerate() {
+            if t.iter().all(|&i| (i as usize) < n) {
+                for (k, &i) in t.iter().enumerate() {
+                    let c = class_of[i as usize] as usize;
+                    corners[fill[c] as usize] = (ti * 3 + k) as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        drop(fill);
+        let smooth_all = crease_deg.is_nan() || crease_deg >= 180.0;
+        let cos_crease = f64::from(crease_deg).to_radians().cos();
+        // group of every corner, as a global group id; the normal of every group
+        let mut group_of_corner = vec![u32::MAX; self.triangles.len() * 3];
+        let mut group_normal: Vec<Vec3> = Vec::new();
+        let mut parent: Vec<u32> = Vec::new();
+        let mut by_edge: Vec<(u32, u32)> = Vec::new();
+        let mut local_group: Vec<u32> = Vec::new();
+        for c in 0..class_count {
+            let here = &corners[start[c] as usize..start[c + 1] as usize];
+            let m = here.len();
+            parent.clear();
+            parent.extend(0..m as u32);
+            let valid = |corner: u32| faces[corner as usize / 3].as_ref();
+            if smooth_all {
+                parent.fill(0);
+            } else {
+                // corners whose faces share an edge through this position, by the
+                // class at the edge's other end
+                by_edge.clear();
+                for (l, &corner) in here.iter().enumerate() {
+                    if valid(corner).is_none() {
+                        continue;
+                    }
+                    let (t, k) = (corner as usize / 3, corner as usize % 3);
+                    let tri = self.triangles[t];
+                    for other in [tri[(k + 1) % 3], tri[(k + 2) % 3]] {
+                        by_edge.push((class_of[other as usize], l as u32));
+                    }
+                }
+                by_edge.sort_unstable();
+                for run in by_edge.chunk_by(|a, b| a.0 == b.0) {
+                    // a manifold edge has two faces; a non-manifold one with many
+                    // is compared with its neighbours in the run and with its first
+                    // face only, which keeps this linear
+                    for (i, &(_, li)) in run.iter().enumerate().skip(1) {
+                        let firsts: &[(u32, u32)] = if i <= 8 { &run[..i] } else { &run[..1] };
+                        let last = [run[i - 1]];
+                        for &(_, lj) in firsts.iter().chain(&last) {
+                            let (Some(a), Some(b)) =
+                                (valid(here[li as usize]), valid(here[lj as usize]))
+                            else {
+                                continue;
+                            };
+                            if a.0.dot(b.0) >= cos_crease {
+                                let (ra, rb) = (root(&mut parent, li), root(&mut parent, lj));
+                                parent[ra.max(rb) as usize] = ra.min(rb);
+                            }
+                        }
+                    }
+                }
+            }
+            // one global group per local root among valid corners
+            local_group.clear();
+            local_group.resize(m, u32::MAX);
+            let first_group = group_normal.len() as u32;
+            for (l, &corner) in here.iter().enumerate() {
+                if !smooth_all && valid(corner).is_none() {
+                    continue;
+                }
+                let r = root(&mut parent, l as u32) as usize;
+                if local_group[r] == u32::MAX {
+                    local_group[r] = group_normal.len() as u32;
+                    group_normal.push(Vec3::ZERO);
+                }
+                group_of_corner[corner as usize] = local_group[r];
+            }
+            // degenerate corners: their vertex's first group here, else the first group
+            for &corner in here {
+                if group_of_corner[corner as usize] != u32::MAX {
+                    continue;
+                }
+                let v = self.triangles[corner as usize / 3][corner as usize % 3];
+                let same_vertex = here.iter().find_map(|&o| {
+                    let g = group_of_corner[o as usize];
+                    (g != u32::MAX && self.triangles[o as usize / 3][o as usize % 3] == v)
+                        .then_some(g)
+                });
+                let g = same_vertex.unwrap_or_else(|| {
+                    if first_group as usize == group_normal.len() {
+                        group_normal.push(Vec3::ZERO);
+                    }
+                    first_group
+                });
+                group_of_corner[corner as usize] = g;
+            }
+            // the normal of each group: its corners' contributions in triangle order
+            let mut sums: Vec<DVec3> = vec![DVec3::ZERO; group_normal.len() - first_group as usize];
+            for &corner in here {
+                if let Some((_, each)) = valid(corner) {
+                    let g = group_of_corner[corner as usize] - first_group;
+                    sums[g as usize] += each[corner as usize % 3];
+                }
+            }
+            for (g, s) in sums.into_iter().enumerate() {
+                group_normal[first_group as usize + g] =
+                    s.try_normalize().unwrap_or(DVec3::ZERO).as_vec3();
+            }
+        }
+        // vertices: the first group seen at a vertex keeps it, others get copies
+        let mut vertex_group = vec![u32::MAX; n];
+        let mut copies: std::collections::HashMap<(u32, u32), u32> =
+            std::collections::HashMap::new();
+        let mut normals = vec![Vec3::ZERO; n];
+        for ti in 0..self.triangles.len() {
+            for k in 0..3 {
+                let g = group_of_corner[ti * 3 + k];
+                if g == u32::MAX {
+                    continue; // a triangle with an index out of range: left alone
+                }
+                let v = self.triangles[ti][k];
+                let slot = &mut vertex_group[v as usize];
+                if *slot == u32::MAX {
+                    *slot = g;
+                    normals[v as usize] = group_normal[g as usize];
+                } else if *slot != g {
+                    let id = match copies.get(&(v, g)) {
+                        Some(&id) => id,
+                        None => {
+                            let id = self.push_vertex_copy(v as usize);
+                            normals.push(group_normal[g as usize]);
+                            copies.insert((v, g), id);
+                            id
+                        }
+                    };
+                    self.triangles[ti][k] = id;
+                }
+            }
+        }
+        self.normals = normals;
+    }
 }
 
 #[cfg(test)]
@@ -320,6 +578,284 @@ mod tests {
         assert_eq!(m.normals[0], Vec3::Y);
         assert_eq!(m.normals[3], Vec3::Z);
         assert!(m.validate().is_ok());
+    }
+
+    /// A CAD-like box: 8 shared positions, 12 outward counter-clockwise triangles,
+    /// no normals.
+    pub(crate) fn cad_box() -> Mesh {
+        let positions = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        // each face as a quad (counter-clockwise seen from outside)
+        let quads = [
+            [0, 2, 3, 1], // z = 0, normal -z
+            [4, 5, 7, 6], // z = 1, +z
+            [0, 1, 5, 4], // y = 0, -y
+            [2, 6, 7, 3], // y = 1, +y
+            [0, 4, 6, 2], // x = 0, -x
+            [1, 3, 7, 5], // x = 1, +x
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        Mesh {
+            positions,
+            triangles,
+            ..Default::default()
+        }
+    }
+
+    /// A closed cylinder along z with `n` side segments: side quads and two cap fans
+    /// around centre vertices, sharing the rim vertices.
+    fn cylinder(n: u32) -> Mesh {
+        let mut m = Mesh::default();
+        for z in [0.0, 1.0] {
+            for i in 0..n {
+                let a = i as f32 / n as f32 * std::f32::consts::TAU;
+                m.positions.push(Vec3::new(a.cos(), a.sin(), z));
+            }
+        }
+        m.positions.push(Vec3::ZERO);
+        m.positions.push(Vec3::Z);
+        let (bottom, top) = (2 * n, 2 * n + 1);
+        for i in 0..n {
+            let j = (i + 1) % n;
+            m.triangles.push([i, j, n + j]);
+            m.triangles.push([i, n + j, n + i]);
+            m.triangles.push([bottom, j, i]);
+            m.triangles.push([top, n + i, n + j]);
+        }
+        m
+    }
+
+    #[test]
+    fn a_cad_box_without_normals_gets_three_normals_per_corner() {
+        let mut m = cad_box();
+        m.compute_creased_normals(NormalWeighting::Uniform, DEFAULT_CREASE_DEG, &[]);
+        assert!(m.validate().is_ok());
+        assert_eq!(m.positions.len(), 24, "8 corners x 3 faces");
+        for t in &m.triangles {
+            let p = t.map(|i| m.positions[i as usize]);
+            let face = face_normal(p[0], p[1], p[2]).unwrap();
+            for &i in t {
+                assert_eq!(m.normals[i as usize], face, "triangle {t:?}");
+            }
+        }
+        // each position carries its three face axes
+        for corner in 0..8 {
+            let p = cad_box().positions[corner];
+            let mut axes: Vec<Vec3> = (0..m.positions.len())
+                .filter(|&i| m.positions[i] == p)
+                .map(|i| m.normals[i])
+                .collect();
+            axes.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
+            assert_eq!(axes.len(), 3);
+            assert!(axes.iter().all(|n| n.abs().max_element() == 1.0));
+        }
+        // 180 degrees: today's smooth blob (one normal per corner, along the diagonal)
+        let mut smooth = cad_box();
+        smooth.compute_creased_normals(NormalWeighting::Uniform, 180.0, &[]);
+        assert_eq!(smooth.positions.len(), 8);
+    }
+
+    #[test]
+    fn a_cylinder_side_stays_smooth_while_its_caps_split() {
+        let n = 16;
+        let mut m = cylinder(n);
+        m.compute_creased_normals(NormalWeighting::Uniform, DEFAULT_CREASE_DEG, &[]);
+        assert!(m.validate().is_ok());
+        // every rim vertex splits in two (side, cap); the cap centres stay
+        assert_eq!(m.positions.len() as u32, 2 * n * 2 + 2);
+        for (ti, t) in m.triangles.iter().enumerate() {
+            for &i in t {
+                let (p, nv) = (m.positions[i as usize], m.normals[i as usize]);
+                if ti % 4 < 2 {
+                    // side: horizontal, near the radial direction (not exactly: the
+                    // lecture's rule counts each triangle once, and a rim vertex has
+                    // two triangles of one side quad and one of the other)
+                    let radial = Vec3::new(p.x, p.y, 0.0).normalize();
+                    assert!(nv.z.abs() < 1e-6 && nv.dot(radial) > 0.99, "{p} {nv}");
+                } else {
+                    let cap = if ti % 4 == 2 { -Vec3::Z } else { Vec3::Z };
+                    assert!((nv - cap).length() < 1e-6, "{p} {nv}");
+                }
+            }
+        }
+        // a four-sided "cylinder" (90 degree edges) is a box: its side splits too
+        let mut square = cylinder(4);
+        square.compute_creased_normals(NormalWeighting::Uniform, DEFAULT_CREASE_DEG, &[]);
+        assert_eq!(square.positions.len(), 8 * 3 + 2);
+    }
+
+    /// An n x n grid of quads with bumpy heights: every position distinct, creases
+    /// of all sizes.
+    fn heightfield(n: u32) -> Mesh {
+        let mut m = Mesh::default();
+        for j in 0..=n {
+            for i in 0..=n {
+                let h = ((i * 7 + j * 13) % 5) as f32 * 0.3 + (i as f32 * 0.7).sin();
+                m.positions.push(Vec3::new(i as f32, j as f32, h));
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * (n + 1) + i;
+                m.triangles.push([a, a + 1, a + n + 2]);
+                m.triangles.push([a, a + n + 2, a + n + 1]);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn crease_180_is_the_smooth_result_bit_for_bit() {
+        let meshes = [cad_box(), cylinder(7), quad_fan(), heightfield(9)];
+        for w in [
+            NormalWeighting::Uniform,
+            NormalWeighting::Area,
+            NormalWeighting::Angle,
+        ] {
+            for m in &meshes {
+                let mut old = m.clone();
+                old.compute_normals(w);
+                let mut new = m.clone();
+                new.compute_creased_normals(w, 180.0, &[]);
+                assert_eq!(new.positions, old.positions);
+                assert_eq!(new.triangles, old.triangles);
+                let bits = |v: &[Vec3]| {
+                    v.iter()
+                        .map(|n| n.to_array().map(f32::to_bits))
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(bits(&new.normals), bits(&old.normals), "{w:?}");
+            }
+        }
+    }
+
+    /// A UV sphere whose seam column and poles are duplicated vertices (as a texture
+    /// atlas or a patch export has them), with texture coordinates.
+    fn seam_sphere(segments: u32, rings: u32) -> Mesh {
+        let mut m = Mesh::default();
+        for j in 0..=rings {
+            let theta = j as f32 / rings as f32 * std::f32::consts::PI;
+            for i in 0..=segments {
+                let phi = if i == segments {
+                    0.0
+                } else {
+                    i as f32 / segments as f32 * std::f32::consts::TAU
+                };
+                let p = if j == 0 {
+                    Vec3::Z
+                } else if j == rings {
+                    -Vec3::Z
+                } else {
+                    Vec3::new(
+                        theta.sin() * phi.cos(),
+                        theta.sin() * phi.sin(),
+                        theta.cos(),
+                    )
+                };
+                m.positions.push(p);
+                m.texcoords.push(Vec2::new(
+                    i as f32 / segments as f32,
+                    j as f32 / rings as f32,
+                ));
+            }
+        }
+        let at = |i: u32, j: u32| j * (segments + 1) + i;
+        for j in 0..rings {
+            for i in 0..segments {
+                let (a, b, c, d) = (at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+                m.triangles.push([a, b, c]);
+                m.triangles.push([a, c, d]);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn a_seam_duplicated_sphere_gets_no_seam() {
+        let mesh = seam_sphere(16, 8);
+        // without welding the seam and the poles show: the duplicates disagree
+        let mut unwelded = mesh.clone();
+        unwelded.compute_normals(NormalWeighting::Uniform);
+        let seam = |m: &Mesh| {
+            let mut worst = 0f32;
+            for a in 0..m.positions.len() {
+                for b in 0..a {
+                    if m.positions[a] == m.positions[b] {
+                        worst = worst.max((m.normals[a] - m.normals[b]).length());
+                    }
+                }
+            }
+            worst
+        };
+        assert!(seam(&unwelded) > 0.1, "{}", seam(&unwelded));
+        let mut m = mesh.clone();
+        m.compute_creased_normals(NormalWeighting::Uniform, DEFAULT_CREASE_DEG, &[]);
+        assert_eq!(seam(&m), 0.0);
+        assert_eq!(m.positions.len(), mesh.positions.len(), "nothing split");
+        assert_eq!(m.texcoords, mesh.texcoords, "attributes are not merged");
+        for (p, nv) in m.positions.iter().zip(&m.normals) {
+            assert!(p.dot(*nv) > 0.99, "{p} {nv}");
+        }
+    }
+
+    #[test]
+    fn facet_normals_decide_creases_when_they_agree_with_the_winding() {
+        // two triangles folded by 90 degrees (+y and +z); facet normals that call them
+        // coplanar make the fold smooth; a facet normal not in the face's hemisphere
+        // is ignored
+        let fold = quad_fan();
+        let diagonal = Vec3::new(0.0, 1.0, 1.0).normalize();
+        let mut m = fold.clone();
+        m.compute_creased_normals(NormalWeighting::Uniform, 60.0, &[diagonal, diagonal]);
+        assert_eq!(
+            m.positions.len(),
+            4,
+            "smooth: the facets say the faces are coplanar"
+        );
+        // the sums still use the winding's face normals
+        let mut smooth = fold.clone();
+        smooth.compute_normals(NormalWeighting::Uniform);
+        assert_eq!(m.normals, smooth.normals);
+        let mut m = fold.clone();
+        m.compute_creased_normals(NormalWeighting::Uniform, 60.0, &[Vec3::Y, Vec3::Y]);
+        assert_eq!(
+            m.positions.len(),
+            6,
+            "+y is not in the hemisphere of the +z face"
+        );
+        let mut m = fold.clone();
+        m.compute_creased_normals(NormalWeighting::Uniform, 60.0, &[Vec3::ZERO, Vec3::NAN]);
+        assert_eq!(m.positions.len(), 6);
+    }
+
+    #[test]
+    fn split_vertices_copy_every_attribute() {
+        let mut m = cad_box();
+        m.texcoords = (0..8).map(|i| Vec2::new(i as f32, 0.5)).collect();
+        m.compute_creased_normals(NormalWeighting::Uniform, 30.0, &[]);
+        assert!(m.validate().is_ok());
+        for (i, p) in m.positions.iter().enumerate() {
+            let original = cad_box().positions.iter().position(|q| q == p).unwrap();
+            assert_eq!(m.texcoords[i], Vec2::new(original as f32, 0.5));
+        }
+    }
+
+    #[test]
+    fn degenerate_faces_do_not_split_vertices() {
+        let mut m = quad_fan();
+        m.triangles.push([0, 1, 1]);
+        m.triangles.push([2, 2, 2]);
+        m.compute_creased_normals(NormalWeighting::Uniform, 60.0, &[]);
+        assert!(m.validate().is_ok());
+        assert_eq!(
+            m.positions.len(),
+            6,
+            "the fold splits vertices 0 and 1, nothing else"
+        );
     }
 
     #[test]

@@ -160,6 +160,11 @@ pub struct RenderArgs {
     /// How to compute vertex normals.
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
+    /// Crease angle in degrees for computed normals: faces meeting at a sharper edge
+    /// get their own normals there (0 to 180; 180 smooths everything).
+    #[arg(long, value_name = "DEG", value_parser = parse_crease,
+          default_value_t = polyshade::mesh::DEFAULT_CREASE_DEG)]
+    pub crease: f32,
     /// Anti-aliasing: supersampling factor per axis (default 2 for meshes and scenes,
     /// 1 for conformance cases).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
@@ -317,6 +322,16 @@ pub fn parse_shininess(s: &str) -> Result<f32, String> {
     let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
     if !(0.0..=128.0).contains(&v) {
         return Err(format!("shininess must be in [0, 128], got {s}"));
+    }
+    Ok(v)
+}
+
+pub fn parse_crease(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(0.0..=180.0).contains(&v) {
+        return Err(format!(
+            "the crease angle must be in [0, 180] degrees, got {s}"
+        ));
     }
     Ok(v)
 }

@@ -58,6 +58,11 @@ pub struct Part {
     pub mesh: Mesh,
     /// The material the file gives the part, if any (else the renderer's default).
     pub material: Option<Material>,
+    /// Face normals the file states, one per triangle of `mesh` (STL facets), or
+    /// empty. They are not shading normals: they only help decide which edges are
+    /// creases when vertex normals are computed
+    /// ([`Mesh::compute_creased_normals`](crate::mesh::Mesh::compute_creased_normals)).
+    pub facet_normals: Vec<glam::Vec3>,
 }
 
 /// Why a mesh file could not be loaded. The `Display` form always starts with the file
@@ -220,6 +225,7 @@ pub(crate) fn checked_part(
         name,
         mesh,
         material,
+        facet_normals: Vec::new(),
     })
 }
 
@@ -232,6 +238,116 @@ pub(crate) fn push_fan(triangles: &mut Vec<[u32; 3]>, polygon: &[u32]) {
             }
         }
     }
+}
+
+/// Appends the triangulation of a polygon face (corner indices into `positions`,
+/// counter-clockwise seen from the front).
+///
+/// Triangles as they are; convex polygons (and ones that cannot be projected: NaN or
+/// infinite corners, no area) as a fan (0, i, i + 1); concave ones by ear clipping
+/// (`earcutr`, the Rust port of mapbox's earcut) in the plane the polygon faces most
+/// (the dominant axis of its Newell normal), each triangle wound like the polygon.
+/// A polygon that ear clipping cannot cover (self-intersecting beyond repair) falls
+/// back to the fan.
+pub(crate) fn push_polygon(
+    triangles: &mut Vec<[u32; 3]>,
+    polygon: &[u32],
+    positions: &[glam::Vec3],
+) {
+    if polygon.len() > 3 && is_concave(polygon, positions) {
+        if let Some(ears) = ear_clip(polygon, positions) {
+            triangles.extend(ears);
+            return;
+        }
+    }
+    push_fan(triangles, polygon);
+}
+
+/// The polygon's corners projected onto the plane it faces most, counter-clockwise
+/// when seen from its front, in f64; `None` when a corner is missing or not finite or
+/// the polygon has no area.
+fn project(polygon: &[u32], positions: &[glam::Vec3]) -> Option<Vec<[f64; 2]>> {
+    let p: Vec<glam::DVec3> = polygon
+        .iter()
+        .map(|&i| positions.get(i as usize).map(|p| p.as_dvec3()))
+        .collect::<Option<_>>()?;
+    if p.iter().any(|q| !q.is_finite()) {
+        return None;
+    }
+    // Newell's normal (Sutherland, Sproull & Schumacker 1974): twice the vector area
+    let mut normal = glam::DVec3::ZERO;
+    for (k, a) in p.iter().enumerate() {
+        let b = p[(k + 1) % p.len()];
+        normal += glam::DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    let axis = normal.abs().max_position();
+    if !(normal[axis] != 0.0 && normal.is_finite()) {
+        return None;
+    }
+    // drop the dominant axis; keep (u, v) right-handed about the normal so that the
+    // front-facing winding is counter-clockwise in 2D
+    let (u, v) = match axis {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let flip = normal[axis] < 0.0;
+    Some(
+        p.iter()
+            .map(|q| if flip { [q[v], q[u]] } else { [q[u], q[v]] })
+            .collect(),
+    )
+}
+
+/// True when the projected polygon turns clockwise somewhere, or winds around more
+/// than once (a pentagram turns one way at every corner).
+fn is_concave(polygon: &[u32], positions: &[glam::Vec3]) -> bool {
+    let Some(q) = project(polygon, positions) else {
+        return false;
+    };
+    let n = q.len();
+    let mut turning = 0.0;
+    for k in 0..n {
+        let (a, b, c) = (q[k], q[(k + 1) % n], q[(k + 2) % n]);
+        let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        if cross < 0.0 {
+            return true;
+        }
+        turning += cross.atan2(e1[0] * e2[0] + e1[1] * e2[1]);
+    }
+    turning > 3.0 * std::f64::consts::PI
+}
+
+/// Twice the signed area of a 2D triangle (positive counter-clockwise).
+fn cross2(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+/// Ear clipping of a polygon, or `None` when it cannot be projected or the ears do
+/// not cover exactly its area (earcut drops collinear corners, so the count of
+/// triangles may be below n - 2; a self-intersecting polygon covers a different area).
+fn ear_clip(polygon: &[u32], positions: &[glam::Vec3]) -> Option<Vec<[u32; 3]>> {
+    let q = project(polygon, positions)?;
+    let flat: Vec<f64> = q.iter().flatten().copied().collect();
+    let ears = earcutr::earcut(&flat, &[], 2).ok()?;
+    let area: f64 = (1..q.len().saturating_sub(1))
+        .map(|k| cross2(q[0], q[k], q[k + 1]))
+        .sum();
+    let mut covered = 0.0;
+    let mut out = Vec::with_capacity(ears.len() / 3);
+    for t in ears.chunks_exact(3) {
+        let (a, b, c) = (t[0], t[1], t[2]);
+        let twice = cross2(*q.get(a)?, *q.get(b)?, *q.get(c)?);
+        covered += twice.abs();
+        let (b, c) = if twice < 0.0 { (c, b) } else { (b, c) };
+        out.push([polygon[a], polygon[b], polygon[c]]);
+    }
+    ((covered - area).abs() <= 1e-7 * area.abs()).then_some(out)
 }
 
 /// English plural for messages: `plural(1, "vertex", "vertices")`.
@@ -314,6 +430,143 @@ mod tests {
         std::fs::write(&path, b"{\"asset\": {\"version\": \"2.0\"}}").unwrap();
         let msg = load_model(&path).unwrap_err().to_string();
         assert!(msg.contains("not a GLB file"), "{msg}");
+    }
+
+    /// A concave 60-gon in the plane z = 0.5 (tilted copies below): a C-shaped ring,
+    /// the outer arc counter-clockwise and the inner one back, 30 corners each.
+    fn c_ring() -> Vec<glam::Vec3> {
+        let arc = |r: f32, k: usize| {
+            let a = 0.4 + k as f32 / 29.0 * (std::f32::consts::TAU - 0.8);
+            glam::Vec3::new(r * a.cos(), r * a.sin(), 0.5)
+        };
+        (0..30)
+            .map(|k| arc(2.0, k))
+            .chain((0..30).rev().map(|k| arc(1.0, k)))
+            .collect()
+    }
+
+    fn shoelace(p: &[[f64; 2]]) -> f64 {
+        (0..p.len())
+            .map(|k| {
+                let (a, b) = (p[k], p[(k + 1) % p.len()]);
+                a[0] * b[1] - a[1] * b[0]
+            })
+            .sum::<f64>()
+            / 2.0
+    }
+
+    fn inside(p: &[[f64; 2]], x: [f64; 2]) -> bool {
+        let mut c = false;
+        for k in 0..p.len() {
+            let (a, b) = (p[k], p[(k + 1) % p.len()]);
+            if (a[1] > x[1]) != (b[1] > x[1])
+                && x[0] < (b[0] - a[0]) * (x[1] - a[1]) / (b[1] - a[1]) + a[0]
+            {
+                c = !c;
+            }
+        }
+        c
+    }
+
+    #[test]
+    fn a_concave_ring_is_not_filled_across_its_concavity() {
+        let rotations = [
+            glam::Mat3::IDENTITY,
+            glam::Mat3::from_rotation_x(1.2),
+            glam::Mat3::from_rotation_y(-2.0) * glam::Mat3::from_rotation_x(0.3),
+            glam::Mat3::from_rotation_x(std::f32::consts::PI), // seen from below
+        ];
+        for r in rotations {
+            let positions: Vec<glam::Vec3> = c_ring().into_iter().map(|p| r * p).collect();
+            let polygon: Vec<u32> = (0..60).collect();
+            let mut t = Vec::new();
+            push_polygon(&mut t, &polygon, &positions);
+            let q = project(&polygon, &positions).unwrap();
+            let area = shoelace(&q);
+            assert!(area > 0.0, "projected counter-clockwise");
+            let mut covered = 0.0;
+            for tri in &t {
+                let [a, b, c] = tri.map(|i| q[i as usize]);
+                let twice = cross2(a, b, c);
+                assert!(twice > 0.0, "wound like the polygon: {tri:?}");
+                covered += twice / 2.0;
+                let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
+                assert!(inside(&q, centroid), "{tri:?} lies outside the ring");
+                // the winding in 3D agrees with the polygon's Newell normal
+                let n = (positions[tri[1] as usize] - positions[tri[0] as usize])
+                    .cross(positions[tri[2] as usize] - positions[tri[0] as usize]);
+                assert!(n.dot(r * glam::Vec3::Z) > 0.0);
+            }
+            assert!((covered - area).abs() < 1e-6 * area, "{covered} vs {area}");
+            // the fan would cover the gap of the C (and more than the area)
+            let mut fan = Vec::new();
+            push_fan(&mut fan, &polygon);
+            let fan_abs: f64 = fan
+                .iter()
+                .map(|tri| {
+                    cross2(q[tri[0] as usize], q[tri[1] as usize], q[tri[2] as usize]).abs() / 2.0
+                })
+                .sum();
+            assert!(fan_abs > area * 1.1);
+        }
+    }
+
+    #[test]
+    fn convex_polygons_keep_the_fan_order() {
+        let square = [
+            glam::Vec3::ZERO,
+            glam::Vec3::X,
+            glam::Vec3::new(1.0, 1.0, 0.0),
+            glam::Vec3::Y,
+        ];
+        let mut t = Vec::new();
+        push_polygon(&mut t, &[0, 1, 2, 3], &square);
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3]]);
+        // a concave quad (an arrow head) is split at its reflex corner
+        let arrow = [
+            glam::Vec3::ZERO,
+            glam::Vec3::new(2.0, 1.0, 0.0),
+            glam::Vec3::new(0.0, 2.0, 0.0),
+            glam::Vec3::new(0.5, 1.0, 0.0),
+        ];
+        let mut t = Vec::new();
+        push_polygon(&mut t, &[0, 1, 2, 3], &arrow);
+        assert_eq!(t.len(), 2);
+        assert!(t.iter().all(|tri| tri.contains(&3)), "{t:?}");
+        // a pentagram turns the same way at every corner but is not convex
+        let star: Vec<glam::Vec3> = (0..5)
+            .map(|k| {
+                let a = k as f32 * 2.0 * std::f32::consts::TAU / 5.0;
+                glam::Vec3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        assert!(is_concave(&[0, 1, 2, 3, 4], &star));
+        // unprojectable polygons fall back to the fan
+        let mut t = Vec::new();
+        push_polygon(&mut t, &[0, 1, 2, 3], &[glam::Vec3::NAN; 4]);
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn random_polygons_triangulate_without_panicking() {
+        let mut rng = crate::test_rng::XorShift64(19);
+        for n in 4..40 {
+            for _ in 0..20 {
+                let positions: Vec<glam::Vec3> = (0..n)
+                    .map(|_| {
+                        glam::Vec3::new(
+                            rng.unit() * 4.0 - 2.0,
+                            rng.unit() * 4.0 - 2.0,
+                            rng.unit() * 0.01,
+                        )
+                    })
+                    .collect();
+                let polygon: Vec<u32> = (0..n as u32).collect();
+                let mut t = Vec::new();
+                push_polygon(&mut t, &polygon, &positions);
+                assert!(!t.is_empty() && t.iter().flatten().all(|&i| i < n as u32));
+            }
+        }
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //! - `v x y z [w | r g b [a]]` (only x, y, z are kept), `vt u [v [w]]`, `vn x y z`;
 //! - `f` with `v`, `v/vt`, `v//vn` or `v/vt/vn` corners, positive (1-based) or
 //!   negative (relative) indices referring to elements defined earlier in the file;
-//!   polygons are triangulated as fans;
+//!   convex polygons are triangulated as fans, concave ones by ear clipping;
 //! - `g` and `o` name the part the following faces belong to, `usemtl` its material;
 //!   faces with the same name and material form one [`Part`](super::Part) wherever they are;
 //! - `mtllib` names MTL files (whitespace-separated; names with spaces are not
@@ -47,7 +47,7 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::{checked_part, default_part_name, push_fan, read_mesh_file, LoadError, Model};
+use super::{checked_part, default_part_name, push_polygon, read_mesh_file, LoadError, Model};
 use crate::lighting::Material;
 use crate::mesh::Mesh;
 
@@ -557,7 +557,7 @@ impl Parser<'_> {
                 corners.len()
             )));
         }
-        push_fan(&mut part.mesh.triangles, &corners);
+        push_polygon(&mut part.mesh.triangles, &corners, &part.mesh.positions);
         self.corners = corners;
         Ok(())
     }

@@ -15,7 +15,8 @@
 //!   texture coordinates as `u`/`v`, `s`/`t`, `texture_u`/`texture_v` or
 //!   `texture_s`/`texture_t`; other properties are skipped;
 //! - `face`: a list named `vertex_indices` or `vertex_index` of any integer type;
-//!   polygons are triangulated as fans, faces with fewer than 3 indices are skipped
+//!   convex polygons are triangulated as fans, concave ones by ear clipping (when
+//!   the vertex element comes first), faces with fewer than 3 indices are skipped
 //!   with a warning;
 //! - `tristrips`: a `vertex_indices` list where -1 restarts the strip; strips alternate
 //!   winding (triangle k of a strip is (k, k+1, k+2) for even k, (k+1, k, k+2) for odd
@@ -30,7 +31,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::{checked_part, default_part_name, plural, push_fan, LoadError, Model};
+use super::{checked_part, default_part_name, plural, push_polygon, LoadError, Model};
 use crate::mesh::Mesh;
 
 /// Parses a PLY file held in memory; `file` names it in errors.
@@ -166,7 +167,7 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
                             if list.len() < 3 {
                                 short_faces += 1;
                             } else {
-                                push_fan(&mut mesh.triangles, &list);
+                                push_polygon(&mut mesh.triangles, &list, &mesh.positions);
                             }
                         } else {
                             push_strips(&mut mesh.triangles, &list);

@@ -19,17 +19,20 @@
 //!
 //! STL repeats every corner in every triangle. Corners with bit-identical positions are
 //! welded into one vertex (so the renderer can smooth across edges; -0 and +0 weld,
-//! NaNs with the same bits weld). The facet normals are not used: they are per face,
-//! often zero or stale, and a [`Mesh`] carries per-vertex normals only when the file
-//! has them, so the renderer computes its own. The vertex order is taken as
+//! NaNs with the same bits weld). The facet normals are not shading normals: they are
+//! per face, often zero or stale, and a [`Mesh`] carries per-vertex normals only when
+//! the file has them, so the renderer computes its own; they are handed out as
+//! [`Part::facet_normals`](super::Part::facet_normals) for the crease test, which uses
+//! those that agree with the winding. The vertex order is taken as
 //! counter-clockwise, as the format prescribes. Each ASCII `solid` is one part;
-//! ASCII facets with more than three vertices are triangulated as fans.
+//! ASCII facets with more than three vertices are triangulated as fans when convex,
+//! by ear clipping when concave.
 
 use std::collections::HashMap;
 
 use glam::Vec3;
 
-use super::{checked_part, default_part_name, plural, push_fan, LoadError, Model};
+use super::{checked_part, default_part_name, plural, push_polygon, LoadError, Model};
 use crate::mesh::Mesh;
 
 /// Parses an STL file held in memory; `file` names it in errors.
@@ -57,6 +60,8 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
 struct Welder {
     mesh: Mesh,
     ids: HashMap<[u32; 3], u32>,
+    /// The facet normal of every triangle.
+    facets: Vec<Vec3>,
 }
 
 impl Welder {
@@ -124,6 +129,7 @@ fn parse_binary(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
             w.vertex(corner(2)),
         ];
         w.mesh.triangles.push(t);
+        w.facets.push(Vec3::new(f(0), f(4), f(8)));
     }
     let name = bytes
         .get(..80)
@@ -133,7 +139,8 @@ fn parse_binary(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
         })
         .filter(|s| !s.is_empty() && !s.eq_ignore_ascii_case("solid"))
         .unwrap_or_else(|| default_part_name(file));
-    let part = checked_part(file, name, w.mesh, None)?;
+    let mut part = checked_part(file, name, w.mesh, None)?;
+    part.facet_normals = w.facets;
     Ok(Model {
         parts: vec![part],
         warnings,
@@ -221,8 +228,9 @@ fn parse_ascii(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
         let word = next(&mut words, "'facet' or 'endsolid'")?;
         if word.0.eq_ignore_ascii_case("facet") {
             expect(&next(&mut words, "'normal'")?, "normal")?;
-            for _ in 0..3 {
-                number(&next(&mut words, "a normal coordinate")?)?;
+            let mut facet = [0f32; 3];
+            for c in &mut facet {
+                *c = number(&next(&mut words, "a normal coordinate")?)?;
             }
             expect(&next(&mut words, "'outer'")?, "outer")?;
             expect(&next(&mut words, "'loop'")?, "loop")?;
@@ -247,19 +255,18 @@ fn parse_ascii(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
                     format!("a facet needs at least 3 vertices, found {}", polygon.len()),
                 ));
             }
-            push_fan(&mut w.mesh.triangles, &polygon);
+            push_polygon(&mut w.mesh.triangles, &polygon, &w.mesh.positions);
+            w.facets
+                .resize(w.mesh.triangles.len(), Vec3::from_array(facet));
         } else if word.0.eq_ignore_ascii_case("endsolid") {
             words.rest_of_line();
             if name.is_empty() {
                 name = default_part_name(file);
             }
             let done = std::mem::take(&mut w);
-            parts.push(checked_part(
-                file,
-                std::mem::take(&mut name),
-                done.mesh,
-                None,
-            )?);
+            let mut part = checked_part(file, std::mem::take(&mut name), done.mesh, None)?;
+            part.facet_normals = done.facets;
+            parts.push(part);
             match words.next() {
                 None => break,
                 Some((s, _)) if s.eq_ignore_ascii_case("solid") => {
