@@ -63,15 +63,30 @@ pub fn parse(bytes: &[u8], file: &str, base_dir: Option<&Path>) -> Result<Model,
     } else {
         bytes
     };
-    let gltf = gltf_crate::Gltf::from_slice_without_validation(bytes)
-        .map_err(|e| bad(format!("not a valid glTF file: {e}")))?;
+    let gltf = gltf_crate::Gltf::from_slice_without_validation(bytes).map_err(|e| {
+        // a glTF 1.0 file (objects where 2.0 has arrays) fails to parse: say so
+        match declared_version(bytes) {
+            Some(v) if !v.starts_with('2') => bad(unsupported_version(&v)),
+            _ => bad(format!("not a valid glTF file: {e}")),
+        }
+    })?;
     let root = gltf.document.as_json();
+    if !root.asset.version.starts_with('2') {
+        return Err(bad(unsupported_version(&root.asset.version)));
+    }
+    for name in &root.extensions_required {
+        if !SUPPORTED_REQUIRED.contains(&name.as_str()) {
+            return Err(bad(unsupported_extension(name)));
+        }
+    }
     let mut warnings = Vec::new();
     let buffers = load_buffers(root, gltf.blob.as_deref(), file, base_dir, &mut warnings)?;
+    let decoded = decode_meshopt_views(root, &buffers).map_err(bad)?;
     let mut loader = Loader {
         file,
         root,
         buffers: &buffers,
+        decoded: &decoded,
         warnings,
         warned_texture: false,
         parts: Vec::new(),
@@ -126,16 +141,304 @@ pub fn parse(bytes: &[u8], file: &str, base_dir: Option<&Path>) -> Result<Model,
         }
         let world = parent * local_transform(node);
         if let Some(m) = node.mesh {
+            if node.skin.is_some() {
+                loader.warnings.push(format!(
+                    "{file}: node {n} is skinned; its mesh is drawn in the bind pose (skins are not animated)"
+                ));
+            }
             loader.mesh(m.value(), world)?;
         }
         for c in node.children.iter().flatten().rev() {
             stack.push((c.value(), world));
         }
     }
+    if loader.parts.is_empty() {
+        let why = if root.nodes.is_empty() {
+            "no nodes"
+        } else {
+            "no node with a triangle mesh"
+        };
+        loader.warnings.push(format!(
+            "{file}: the glTF has {why}; there is nothing to draw"
+        ));
+    }
     Ok(Model {
         parts: loader.parts,
         warnings: loader.warnings,
     })
+}
+
+/// The extensions a file may require: the two that change how geometry is stored,
+/// which are read here, and the texture ones (textures are not drawn anyway).
+const SUPPORTED_REQUIRED: &[&str] = &[
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_texture_transform",
+    "KHR_texture_basisu",
+    "EXT_texture_webp",
+    "EXT_texture_avif",
+];
+
+fn unsupported_extension(name: &str) -> String {
+    match name {
+        "KHR_draco_mesh_compression" => "the file requires KHR_draco_mesh_compression \
+            (Draco-compressed geometry), which polyshade cannot decode; export it without \
+            Draco, or with meshopt compression (gltfpack -c) instead"
+            .to_owned(),
+        _ => {
+            format!("the file requires the glTF extension {name}, which polyshade does not support")
+        }
+    }
+}
+
+fn unsupported_version(version: &str) -> String {
+    format!(
+        "glTF version {version:?}: only glTF 2.0 is supported (convert older files, e.g. \
+         with the Khronos glTF 1.0 to 2.0 converters)"
+    )
+}
+
+/// `asset.version` of a glTF JSON document that the crate could not parse.
+fn declared_version(bytes: &[u8]) -> Option<String> {
+    let json: serde_json::Value = serde_json::from_slice(bytes).ok()?;
+    match json.get("asset")?.get("version")? {
+        serde_json::Value::String(v) => Some(v.clone()),
+        v => Some(v.to_string()),
+    }
+}
+
+/// The `EXT_meshopt_compression` object of a buffer view or buffer, if any.
+fn meshopt_extension(
+    others: Option<&serde_json::Map<String, serde_json::Value>>,
+) -> Option<&serde_json::Map<String, serde_json::Value>> {
+    others?.get("EXT_meshopt_compression")?.as_object()
+}
+
+/// How much larger than its compressed bytes a meshopt stream may claim to decode:
+/// the vertex codec's best case (a constant stream) is a few header bits per 16
+/// bytes, the index codecs need at least a byte per triangle or index. Checked before
+/// anything is allocated, so a lying count cannot exhaust memory.
+const MESHOPT_MAX_RATIO: u64 = 1024;
+
+/// The decoded data of every buffer view compressed with `EXT_meshopt_compression`
+/// (`None` for the others), decoded by the `meshopt` crate (the reference C++
+/// decoder, which checks its input), filters included.
+fn decode_meshopt_views(
+    root: &json::Root,
+    buffers: &[Cow<'_, [u8]>],
+) -> Result<Vec<Option<Vec<u8>>>, String> {
+    let mut out = Vec::with_capacity(root.buffer_views.len());
+    for (vi, view) in root.buffer_views.iter().enumerate() {
+        let Some(ext) = meshopt_extension(view.extensions.as_ref().map(|e| &e.others)) else {
+            out.push(None);
+            continue;
+        };
+        let at = format!("buffer view {vi} (EXT_meshopt_compression)");
+        let int = |key: &str| -> Result<Option<u64>, String> {
+            match ext.get(key) {
+                None => Ok(None),
+                Some(v) => v
+                    .as_u64()
+                    .map(Some)
+                    .ok_or_else(|| format!("{at}: {key} is {v}, not a non-negative integer")),
+            }
+        };
+        let need = |key: &str| int(key)?.ok_or_else(|| format!("{at}: {key} is missing"));
+        let text = |key: &str, default: &'static str| -> Result<String, String> {
+            match ext.get(key) {
+                None => Ok(default.to_owned()),
+                Some(serde_json::Value::String(s)) => Ok(s.clone()),
+                Some(v) => Err(format!("{at}: {key} is {v}, not a string")),
+            }
+        };
+        let buffer = need("buffer")?;
+        let offset = int("byteOffset")?.unwrap_or(0);
+        let length = need("byteLength")?;
+        let stride = need("byteStride")?;
+        let count = need("count")?;
+        let mode = text("mode", "")?;
+        let filter = text("filter", "NONE")?;
+        let data = buffers.get(buffer as usize).ok_or_else(|| {
+            format!(
+                "{at}: buffer {buffer}, but there are {} buffers",
+                buffers.len()
+            )
+        })?;
+        let end = offset.saturating_add(length);
+        let src = data
+            .get(offset as usize..end.min(usize::MAX as u64) as usize)
+            .ok_or_else(|| {
+                format!(
+                    "{at}: bytes {offset}..{end} of buffer {buffer}, which has {} bytes",
+                    data.len()
+                )
+            })?;
+        let size = count.saturating_mul(stride);
+        if size != view.byte_length.0 {
+            return Err(format!(
+                "{at}: count {count} x byteStride {stride} = {size} bytes, but the view declares byteLength {}",
+                view.byte_length.0
+            ));
+        }
+        if size
+            > MESHOPT_MAX_RATIO
+                .saturating_mul(length)
+                .saturating_add(4096)
+        {
+            return Err(format!(
+                "{at}: {length} compressed bytes cannot decode to the {size} bytes declared"
+            ));
+        }
+        let (count, stride) = (count as usize, stride as usize); // bounded just above
+        let undecodable = |e: meshopt::Error| format!("{at}: the {mode} data does not decode: {e}");
+        let bytes = match mode.as_str() {
+            "ATTRIBUTES" => {
+                if stride == 0 || !stride.is_multiple_of(4) || stride > 256 {
+                    return Err(format!(
+                        "{at}: byteStride {stride} for ATTRIBUTES (a multiple of 4 up to 256)"
+                    ));
+                }
+                decode_attributes(src, count, stride, &filter).map_err(|e| match e {
+                    Some(e) => undecodable(e),
+                    None => format!("{at}: filter {filter} with byteStride {stride} is not valid"),
+                })?
+            }
+            "TRIANGLES" | "INDICES" => {
+                if filter != "NONE" {
+                    return Err(format!("{at}: filter {filter} on {mode} data"));
+                }
+                if mode == "TRIANGLES" && !count.is_multiple_of(3) {
+                    return Err(format!(
+                        "{at}: TRIANGLES with a count of {count}, not a multiple of 3"
+                    ));
+                }
+                let tri = mode == "TRIANGLES";
+                match stride {
+                    2 if tri => words(meshopt::decode_index_buffer::<u16>(src, count)),
+                    4 if tri => words(meshopt::decode_index_buffer::<u32>(src, count)),
+                    2 => words(meshopt::decode_index_sequence::<u16>(src, count)),
+                    4 => words(meshopt::decode_index_sequence::<u32>(src, count)),
+                    _ => return Err(format!("{at}: byteStride {stride} for {mode} (2 or 4)")),
+                }
+                .map_err(undecodable)?
+            }
+            m => {
+                return Err(format!(
+                    "{at}: unknown mode {m:?} (ATTRIBUTES, TRIANGLES or INDICES)"
+                ))
+            }
+        };
+        out.push(Some(bytes));
+    }
+    Ok(out)
+}
+
+/// Little-endian bytes of decoded indices.
+fn words<T: IndexBytes>(decoded: meshopt::Result<Vec<T>>) -> meshopt::Result<Vec<u8>> {
+    Ok(decoded?.iter().flat_map(|w| w.le_bytes()).collect())
+}
+
+trait IndexBytes {
+    fn le_bytes(&self) -> Vec<u8>;
+}
+
+impl IndexBytes for u16 {
+    fn le_bytes(&self) -> Vec<u8> {
+        self.to_le_bytes().to_vec()
+    }
+}
+
+impl IndexBytes for u32 {
+    fn le_bytes(&self) -> Vec<u8> {
+        self.to_le_bytes().to_vec()
+    }
+}
+
+/// One vertex of `N` 4-byte words: the element type the generic decoder fills.
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+struct Vertex<const N: usize>([u32; N]);
+
+impl<const N: usize> Default for Vertex<N> {
+    fn default() -> Self {
+        Vertex([0; N])
+    }
+}
+
+/// Decodes an ATTRIBUTES stream of `count` vertices of `stride` bytes (a multiple
+/// of 4, at most 256) and applies its filter; `Err(None)` for a filter that does not
+/// fit the stride.
+fn decode_attributes(
+    src: &[u8],
+    count: usize,
+    stride: usize,
+    filter: &str,
+) -> Result<Vec<u8>, Option<meshopt::Error>> {
+    fn run<const N: usize>(
+        src: &[u8],
+        count: usize,
+        filter: &str,
+    ) -> Result<Vec<u8>, Option<meshopt::Error>> {
+        let mut v: Vec<Vertex<N>> = meshopt::decode_vertex_buffer(src, count).map_err(Some)?;
+        // the decoder writes bytes in file order: native-endian words give them back
+        let bytes = |v: &[Vertex<N>]| -> Vec<u8> {
+            v.iter()
+                .flat_map(|w| w.0)
+                .flat_map(u32::to_ne_bytes)
+                .collect()
+        };
+        match (filter, N) {
+            ("NONE", _) => Ok(bytes(&v)),
+            ("EXPONENTIAL", _) => {
+                let mut words: Vec<[u32; N]> = v.iter().map(|w| w.0).collect();
+                meshopt::decode_filter_exp(&mut words);
+                v = words.into_iter().map(Vertex).collect();
+                Ok(bytes(&v))
+            }
+            ("OCTAHEDRAL" | "COLOR", 1) => {
+                let mut c: Vec<[i8; 4]> = bytes(&v)
+                    .chunks_exact(4)
+                    .map(|b| [b[0], b[1], b[2], b[3]].map(|x| x as i8))
+                    .collect();
+                if filter == "OCTAHEDRAL" {
+                    meshopt::decode_filter_oct(&mut c);
+                } else {
+                    let mut u: Vec<[u8; 4]> = c.iter().map(|x| x.map(|b| b as u8)).collect();
+                    meshopt::decode_filter_color(&mut u);
+                    return Ok(u.into_iter().flatten().collect());
+                }
+                Ok(c.into_iter().flatten().map(|x| x as u8).collect())
+            }
+            ("OCTAHEDRAL" | "QUATERNION" | "COLOR", 2) => {
+                let mut c: Vec<[i16; 4]> = bytes(&v)
+                    .chunks_exact(8)
+                    .map(|b| [0, 2, 4, 6].map(|k| i16::from_ne_bytes([b[k], b[k + 1]])))
+                    .collect();
+                match filter {
+                    "OCTAHEDRAL" => meshopt::decode_filter_oct(&mut c),
+                    "QUATERNION" => meshopt::decode_filter_quat(&mut c),
+                    _ => {
+                        let mut u: Vec<[u16; 4]> = c.iter().map(|x| x.map(|w| w as u16)).collect();
+                        meshopt::decode_filter_color(&mut u);
+                        return Ok(u.into_iter().flatten().flat_map(u16::to_ne_bytes).collect());
+                    }
+                }
+                Ok(c.into_iter().flatten().flat_map(i16::to_ne_bytes).collect())
+            }
+            _ => Err(None),
+        }
+    }
+    macro_rules! by_words {
+        ($($n:literal)*) => {
+            match stride / 4 {
+                $($n => run::<$n>(src, count, filter),)*
+                _ => Err(None),
+            }
+        };
+    }
+    by_words!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30
+        31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59
+        60 61 62 63 64)
 }
 
 /// Checks the 12-byte GLB header (the crate underflows on a declared length below 12)
@@ -199,6 +502,14 @@ fn load_buffers<'a>(
 ) -> Result<Vec<Cow<'a, [u8]>>, LoadError> {
     let mut out = Vec::with_capacity(root.buffers.len());
     for (i, b) in root.buffers.iter().enumerate() {
+        let fallback = meshopt_extension(b.extensions.as_ref().map(|e| &e.others))
+            .is_some_and(|e| e.get("fallback") == Some(&serde_json::Value::Bool(true)));
+        if fallback {
+            // EXT_meshopt_compression: a placeholder for the uncompressed data, never
+            // read (the views that point into it carry their compressed bytes)
+            out.push(Cow::Borrowed(&[][..]));
+            continue;
+        }
         let data: Cow<'a, [u8]> = match b.uri.as_deref() {
             None => match blob {
                 Some(blob) if i == 0 => Cow::Borrowed(blob),
@@ -273,6 +584,8 @@ struct Loader<'a> {
     file: &'a str,
     root: &'a json::Root,
     buffers: &'a [Cow<'a, [u8]>],
+    /// The decoded bytes of the meshopt-compressed buffer views.
+    decoded: &'a [Option<Vec<u8>>],
     warnings: Vec<String>,
     warned_texture: bool,
     parts: Vec<Part>,
@@ -402,12 +715,16 @@ impl<'a> Loader<'a> {
             ))
         })?;
         let buffer_index = view.buffer.value();
-        let data: &'a [u8] = self.buffers.get(buffer_index).map(|b| b.as_ref()).ok_or_else(|| {
-            self.bad(format!(
-                "buffer view {view_index} refers to buffer {buffer_index}, but there are {} buffers",
-                self.buffers.len()
-            ))
-        })?;
+        let decoded = self.decoded.get(view_index).and_then(|d| d.as_deref());
+        let data: &'a [u8] = match decoded {
+            Some(d) => d,
+            None => self.buffers.get(buffer_index).map(|b| b.as_ref()).ok_or_else(|| {
+                self.bad(format!(
+                    "buffer view {view_index} refers to buffer {buffer_index}, but there are {} buffers",
+                    self.buffers.len()
+                ))
+            })?,
+        };
         let elem = (components(ty) * component_size(comp)) as u64;
         let stride = view.byte_stride.map(|s| s.0 as u64).unwrap_or(elem);
         if stride < elem {
@@ -416,7 +733,11 @@ impl<'a> Loader<'a> {
             )));
         }
         let count = a.count.0;
-        let view_offset = view.byte_offset.map(|o| o.0).unwrap_or(0);
+        // a decoded meshopt view is its own buffer
+        let view_offset = match decoded {
+            Some(_) => 0,
+            None => view.byte_offset.map(|o| o.0).unwrap_or(0),
+        };
         let acc_offset = a.byte_offset.map(|o| o.0).unwrap_or(0);
         let span = if count == 0 {
             0
@@ -490,19 +811,28 @@ impl<'a> Loader<'a> {
             }
             if prim.targets.as_ref().is_some_and(|t| !t.is_empty()) {
                 self.warnings.push(format!(
-                    "{file}: {place} has morph targets; they are ignored"
+                    "{file}: {place} has morph targets; it is drawn in its base shape \
+                     (the bind pose, no target applied)"
                 ));
             }
             let attr = |s: Semantic| prim.attributes.get(&Checked::Valid(s)).map(|a| a.value());
             let Some(pos_index) = attr(Semantic::Positions) else {
                 return Err(self.bad(format!("{place} has no POSITION attribute")));
             };
-            let f32_only = [ComponentType::F32];
+            // floats, or KHR_mesh_quantization's integers (normalized or not; the node
+            // transform dequantizes them)
+            let quantized = [
+                ComponentType::F32,
+                ComponentType::I8,
+                ComponentType::U8,
+                ComponentType::I16,
+                ComponentType::U16,
+            ];
             let pos = self.accessor(
                 pos_index,
                 &format!("POSITION of {place}"),
                 &[Type::Vec3],
-                &f32_only,
+                &quantized,
             )?;
             let n = pos.count;
             let mut out = Mesh {
@@ -515,8 +845,12 @@ impl<'a> Loader<'a> {
                 ..Mesh::default()
             };
             if let Some(ni) = attr(Semantic::Normals) {
-                let nv =
-                    self.accessor(ni, &format!("NORMAL of {place}"), &[Type::Vec3], &f32_only)?;
+                let nv = self.accessor(
+                    ni,
+                    &format!("NORMAL of {place}"),
+                    &[Type::Vec3],
+                    &[ComponentType::F32, ComponentType::I8, ComponentType::I16],
+                )?;
                 if nv.count != n {
                     return Err(self.bad(format!(
                         "accessor {ni} (NORMAL of {place}) has {} elements, POSITION has {n}",
@@ -532,21 +866,11 @@ impl<'a> Loader<'a> {
             }
             if let Some(ti) = attr(Semantic::TexCoords(0)) {
                 let what = format!("TEXCOORD_0 of {place}");
-                let tv = self.accessor(
-                    ti,
-                    &what,
-                    &[Type::Vec2],
-                    &[ComponentType::F32, ComponentType::U8, ComponentType::U16],
-                )?;
+                let tv = self.accessor(ti, &what, &[Type::Vec2], &quantized)?;
                 if tv.count != n {
                     return Err(self.bad(format!(
                         "accessor {ti} ({what}) has {} elements, POSITION has {n}",
                         tv.count
-                    )));
-                }
-                if tv.component != ComponentType::F32 && !tv.normalized {
-                    return Err(self.bad(format!(
-                        "accessor {ti} ({what}) has integer components that are not normalized"
                     )));
                 }
                 out.texcoords = (0..n)
@@ -979,6 +1303,283 @@ mod tests {
         assert!(
             e.to_string().starts_with("s.gltf: not a valid glTF file"),
             "{e}"
+        );
+    }
+}
+
+/// glTF as shipped: KHR_mesh_quantization, EXT_meshopt_compression (encoded here with
+/// the meshopt crate's encoder), and the extensions and versions that are refused.
+#[cfg(test)]
+mod shipped_tests {
+    use super::*;
+
+    /// A `.gltf` document: `body` (JSON members, without braces) plus one base64
+    /// buffer holding `bin`, appended as the first entry of `buffers`, followed by
+    /// `more_buffers` (JSON objects, comma-led).
+    fn document(bin: &[u8], body: &str, more_buffers: &str) -> Vec<u8> {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},{body},
+            "buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}{more_buffers}]}}"#,
+            bin.len(),
+            base64::encode(bin)
+        )
+        .into_bytes()
+    }
+
+    fn pad4(bin: &mut Vec<u8>) {
+        while !bin.len().is_multiple_of(4) {
+            bin.push(0);
+        }
+    }
+
+    /// gltfpack's default layout: u16 positions padded to 8 bytes, dequantized by
+    /// the node's scale and translation; i8 normalized normals padded to 4; u16
+    /// normalized texture coordinates; u8 indices.
+    fn quantized(required: &str) -> Vec<u8> {
+        let mut bin = Vec::new();
+        for p in [[0u16, 0, 0], [1000, 0, 0], [0, 1000, 0]] {
+            for c in p {
+                bin.extend(c.to_le_bytes());
+            }
+            bin.extend([0, 0]);
+        }
+        for _ in 0..3 {
+            bin.extend([0u8, 0, 127, 0]);
+        }
+        for t in [[0u16, 0], [65535, 0], [0, 65535]] {
+            for c in t {
+                bin.extend(c.to_le_bytes());
+            }
+        }
+        bin.extend([0u8, 1, 2]);
+        pad4(&mut bin);
+        let body = format!(
+            r#""extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":[{required}],
+            "scene":0,"scenes":[{{"nodes":[0]}}],
+            "nodes":[{{"mesh":0,"scale":[0.001,0.001,0.001],"translation":[1,2,3]}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2}},"indices":3}}]}}],
+            "bufferViews":[{{"buffer":0,"byteLength":24,"byteStride":8}},
+                {{"buffer":0,"byteOffset":24,"byteLength":12,"byteStride":4}},
+                {{"buffer":0,"byteOffset":36,"byteLength":12}},
+                {{"buffer":0,"byteOffset":48,"byteLength":3}}],
+            "accessors":[{{"bufferView":0,"componentType":5123,"count":3,"type":"VEC3"}},
+                {{"bufferView":1,"componentType":5120,"normalized":true,"count":3,"type":"VEC3"}},
+                {{"bufferView":2,"componentType":5123,"normalized":true,"count":3,"type":"VEC2"}},
+                {{"bufferView":3,"componentType":5121,"count":3,"type":"SCALAR"}}]"#
+        );
+        document(&bin, &body, "")
+    }
+
+    fn close(a: &[Vec3], b: &[Vec3]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (*x - *y).length() < 1e-5)
+    }
+
+    #[test]
+    fn quantized_accessors_are_dequantized_by_the_node_transform() {
+        let m = parse(&quantized(r#""KHR_mesh_quantization""#), "q.gltf", None).unwrap();
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        let mesh = &m.parts[0].mesh;
+        let want = [
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(2.0, 2.0, 3.0),
+            Vec3::new(1.0, 3.0, 3.0),
+        ];
+        assert!(close(&mesh.positions, &want), "{:?}", mesh.positions);
+        assert!(close(&mesh.normals, &[Vec3::Z; 3]), "{:?}", mesh.normals);
+        assert_eq!(
+            mesh.texcoords,
+            vec![Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
+        );
+        assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+    }
+
+    /// A quad (4 vertices, 2 triangles) whose positions (u16, stride 8), normals
+    /// (octahedral i8, stride 4) and indices are meshopt-compressed into buffer 0,
+    /// with buffer 1 the uncompressed fallback that has no data.
+    fn meshopt_quad(edit: &dyn Fn(String) -> String) -> Vec<u8> {
+        let positions: Vec<[u16; 4]> = vec![[0, 0, 0, 0], [4, 0, 0, 0], [4, 4, 0, 0], [0, 4, 0, 0]];
+        let normals = meshopt::encode_filter_oct::<i8>(&[[0.0, 0.0, 1.0, 0.0]; 4], 8);
+        let indices = [0u32, 1, 2, 0, 2, 3];
+        let streams = [
+            meshopt::encode_vertex_buffer(&positions).unwrap(),
+            meshopt::encode_vertex_buffer(&normals).unwrap(),
+            meshopt::encode_index_buffer(&indices, 4).unwrap(),
+        ];
+        let mut bin = Vec::new();
+        let mut at = Vec::new();
+        for s in &streams {
+            at.push((bin.len(), s.len()));
+            bin.extend(s);
+            pad4(&mut bin);
+        }
+        let ext = |k: usize, stride: u32, count: u32, mode: &str, filter: &str| {
+            format!(
+                r#""extensions":{{"EXT_meshopt_compression":{{"buffer":0,"byteOffset":{},"byteLength":{},"byteStride":{stride},"count":{count},"mode":"{mode}","filter":"{filter}"}}}}"#,
+                at[k].0, at[k].1
+            )
+        };
+        let body = format!(
+            r#""extensionsUsed":["EXT_meshopt_compression","KHR_mesh_quantization"],
+            "extensionsRequired":["EXT_meshopt_compression","KHR_mesh_quantization"],
+            "scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0,"scale":[0.25,0.25,0.25]}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"NORMAL":1}},"indices":2}}]}}],
+            "bufferViews":[{{"buffer":1,"byteLength":32,"byteStride":8,{}}},
+                {{"buffer":1,"byteOffset":32,"byteLength":16,"byteStride":4,{}}},
+                {{"buffer":1,"byteOffset":48,"byteLength":12,{}}}],
+            "accessors":[{{"bufferView":0,"componentType":5123,"count":4,"type":"VEC3"}},
+                {{"bufferView":1,"componentType":5120,"normalized":true,"count":4,"type":"VEC3"}},
+                {{"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}}]"#,
+            ext(0, 8, 4, "ATTRIBUTES", "NONE"),
+            ext(1, 4, 4, "ATTRIBUTES", "OCTAHEDRAL"),
+            ext(2, 2, 6, "TRIANGLES", "NONE"),
+        );
+        let more =
+            r#",{"byteLength":60,"extensions":{"EXT_meshopt_compression":{"fallback":true}}}"#;
+        edit(String::from_utf8(document(&bin, &body, more)).unwrap()).into_bytes()
+    }
+
+    /// A triangle with its corners rotated so that the smallest index comes first
+    /// (the index codec may rotate triangles, never change their winding).
+    fn canonical(t: [u32; 3]) -> [u32; 3] {
+        let k = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
+        [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+    }
+
+    #[test]
+    fn meshopt_compressed_views_are_decoded() {
+        let m = parse(&meshopt_quad(&|j| j), "c.gltf", None).unwrap();
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        let mesh = &m.parts[0].mesh;
+        let want = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
+        assert!(close(&mesh.positions, &want), "{:?}", mesh.positions);
+        assert!(close(&mesh.normals, &[Vec3::Z; 4]), "{:?}", mesh.normals);
+        let mut t: Vec<[u32; 3]> = mesh.triangles.iter().map(|&t| canonical(t)).collect();
+        t.sort();
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn meshopt_data_that_lies_is_an_error_not_a_panic() {
+        // a count that would decode to far more than the compressed bytes can hold
+        let huge = |j: String| {
+            j.replacen(
+                r#""byteLength":32,"byteStride":8"#,
+                r#""byteLength":8000000000,"byteStride":8"#,
+                1,
+            )
+            .replacen(
+                r#""byteStride":8,"count":4"#,
+                r#""byteStride":8,"count":1000000000"#,
+                1,
+            )
+        };
+        let e = parse(&meshopt_quad(&huge), "c.gltf", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("buffer view 0 (EXT_meshopt_compression)") && e.contains("cannot decode"),
+            "{e}"
+        );
+        // a count that does not match the view's length
+        let wrong = |j: String| {
+            j.replacen(
+                r#""count":4,"mode":"ATTRIBUTES","filter":"NONE""#,
+                r#""count":3,"mode":"ATTRIBUTES","filter":"NONE""#,
+                1,
+            )
+        };
+        let e = parse(&meshopt_quad(&wrong), "c.gltf", None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("byteLength 32"), "{e}");
+        // a triangle stream read as an index sequence: garbage, never a panic nor an
+        // index out of range
+        let garbage = |j: String| j.replacen(r#""mode":"TRIANGLES""#, r#""mode":"INDICES""#, 1);
+        if let Ok(m) = parse(&meshopt_quad(&garbage), "c.gltf", None) {
+            assert!(m.parts.iter().all(|p| p.mesh.validate().is_ok()));
+        }
+        let filter =
+            |j: String| j.replacen(r#""filter":"OCTAHEDRAL""#, r#""filter":"QUATERNION""#, 1);
+        let e = parse(&meshopt_quad(&filter), "c.gltf", None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("QUATERNION with byteStride 4"), "{e}");
+        let mode = |j: String| j.replacen(r#""mode":"TRIANGLES""#, r#""mode":"LINES""#, 1);
+        let e = parse(&meshopt_quad(&mode), "c.gltf", None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown mode \"LINES\""), "{e}");
+    }
+
+    #[test]
+    fn unsupported_required_extensions_and_versions_are_named() {
+        let draco = quantized(r#""KHR_mesh_quantization","KHR_draco_mesh_compression""#);
+        let e = parse(&draco, "d.gltf", None).unwrap_err().to_string();
+        assert!(
+            e.starts_with("d.gltf: the file requires KHR_draco_mesh_compression"),
+            "{e}"
+        );
+        let other = quantized(r#""EXT_mesh_gpu_instancing""#);
+        let e = parse(&other, "i.gltf", None).unwrap_err().to_string();
+        assert!(
+            e.contains("requires the glTF extension EXT_mesh_gpu_instancing"),
+            "{e}"
+        );
+        // textures are not drawn, so the texture extensions do not stop a file
+        assert!(parse(&quantized(r#""KHR_texture_basisu""#), "t.gltf", None).is_ok());
+        let v1 = br#"{"asset":{"version":"1.0"},"meshes":{"box":{"primitives":[]}},"scene":"s"}"#;
+        let e = parse(v1, "old.gltf", None).unwrap_err().to_string();
+        assert!(
+            e.contains("glTF version \"1.0\": only glTF 2.0 is supported"),
+            "{e}"
+        );
+        let v3 = br#"{"asset":{"version":"3.0"}}"#;
+        let e = parse(v3, "new.gltf", None).unwrap_err().to_string();
+        assert!(e.contains("glTF version \"3.0\""), "{e}");
+    }
+
+    #[test]
+    fn a_gltf_without_nodes_is_an_empty_model_with_a_warning() {
+        for json in [
+            &br#"{"asset":{"version":"2.0"}}"#[..],
+            br#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[]}]}"#,
+        ] {
+            let m = parse(json, "e.gltf", None).unwrap();
+            assert!(m.parts.is_empty());
+            assert_eq!(
+                m.warnings,
+                vec!["e.gltf: the glTF has no nodes; there is nothing to draw"]
+            );
+        }
+    }
+
+    #[test]
+    fn skins_and_morph_targets_are_drawn_in_bind_pose_with_a_warning() {
+        let json = String::from_utf8(quantized("")).unwrap();
+        let skinned = json
+            .replace(
+                r#""nodes":[{"mesh":0,"#,
+                r#""skins":[{"joints":[0]}],"nodes":[{"mesh":0,"skin":0,"#,
+            )
+            .replace(
+                r#""indices":3}"#,
+                r#""indices":3,"targets":[{"POSITION":0}]}"#,
+            );
+        let m = parse(skinned.as_bytes(), "s.gltf", None).unwrap();
+        assert_eq!(m.triangle_count(), 1);
+        assert!(
+            m.warnings
+                .iter()
+                .any(|w| w.contains("node 0 is skinned") && w.contains("bind pose")),
+            "{:?}",
+            m.warnings
+        );
+        assert!(
+            m.warnings
+                .iter()
+                .any(|w| w.contains("morph targets") && w.contains("bind pose")),
+            "{:?}",
+            m.warnings
         );
     }
 }

@@ -154,6 +154,35 @@ impl LoadError {
 /// `.obj` (and the MTL files it names, looked up next to it), `.ply`, `.stl`, `.gltf`
 /// (with external buffers next to it) and `.glb`.
 pub fn load_model(path: &Path) -> Result<Model, LoadError> {
+    let mut model = load_by_extension(path)?;
+    warn_if_nothing_to_draw(&mut model, &path.display().to_string());
+    Ok(model)
+}
+
+/// Adds a warning when the model has faces but every one of them is degenerate
+/// (zero area, or a NaN or infinite corner): the picture will be empty.
+pub(crate) fn warn_if_nothing_to_draw(model: &mut Model, file: &str) {
+    let faces = model.triangle_count();
+    let drawable = |m: &Mesh| {
+        m.triangles.iter().any(|t| {
+            let p = t.map(|i| {
+                m.positions
+                    .get(i as usize)
+                    .copied()
+                    .unwrap_or(glam::Vec3::NAN)
+            });
+            crate::mesh::face_normal(p[0], p[1], p[2]).is_some()
+        })
+    };
+    if faces > 0 && !model.parts.iter().any(|p| drawable(&p.mesh)) {
+        model.warnings.push(format!(
+            "{file}: all {faces} {} degenerate (zero area or not finite): no faces to draw",
+            plural(faces as u64, "face is", "faces are")
+        ));
+    }
+}
+
+fn load_by_extension(path: &Path) -> Result<Model, LoadError> {
     let file = path.display().to_string();
     let extension = path
         .extension()
@@ -198,6 +227,58 @@ pub(crate) fn read_mesh_file(path: &Path) -> Result<Vec<u8>, LoadError> {
 /// Reads a whole file, with the file name in the error.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     std::fs::read(path).map_err(|e| LoadError::io(path.display().to_string(), e))
+}
+
+/// Text of a text-format file: UTF-8 (a byte-order mark is dropped), or UTF-16 of
+/// either byte order, recognized by its byte-order mark or, without one, by NUL bytes
+/// in every other position of the first line (what Windows tools write for "Unicode"),
+/// decoded with a warning naming the encoding. Invalid sequences become U+FFFD.
+pub(crate) fn decode_text<'a>(
+    bytes: &'a [u8],
+    file: &str,
+    warnings: &mut Vec<String>,
+) -> std::borrow::Cow<'a, str> {
+    let utf16 = |body: &[u8], big: bool| -> String {
+        let units: Vec<u16> = body
+            .chunks_exact(2)
+            .map(|b| {
+                if big {
+                    u16::from_be_bytes([b[0], b[1]])
+                } else {
+                    u16::from_le_bytes([b[0], b[1]])
+                }
+            })
+            .collect();
+        String::from_utf16_lossy(&units)
+    };
+    let head = &bytes[..bytes.len().min(64) & !1];
+    let nul_at = |k: usize| {
+        head.len() >= 4
+            && head
+                .chunks_exact(2)
+                .all(|c| (c[k] == 0) != (c[1 - k] == 0) && c[k] == 0)
+    };
+    let big = if bytes.starts_with(&[0xFE, 0xFF]) {
+        Some((true, 2))
+    } else if bytes.starts_with(&[0xFF, 0xFE]) {
+        Some((false, 2))
+    } else if nul_at(0) {
+        Some((true, 0))
+    } else if nul_at(1) {
+        Some((false, 0))
+    } else {
+        None
+    };
+    match big {
+        Some((big, skip)) => {
+            warnings.push(format!(
+                "{file}: the file is UTF-16 ({}) text, not UTF-8; decoded",
+                if big { "big-endian" } else { "little-endian" }
+            ));
+            std::borrow::Cow::Owned(utf16(bytes.get(skip..).unwrap_or_default(), big))
+        }
+        None => String::from_utf8_lossy(bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)),
+    }
 }
 
 /// The name a part gets when the file gives it none: the stem of the file name.
@@ -567,6 +648,33 @@ mod tests {
                 assert!(!t.is_empty() && t.iter().flatten().all(|&i| i < n as u32));
             }
         }
+    }
+
+    #[test]
+    fn a_mesh_of_degenerate_faces_warns_no_faces_to_draw() {
+        let path = temp_path("flat.obj");
+        // a zero-area triangle, one with a repeated corner, one with a NaN corner
+        std::fs::write(
+            &path,
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv nan 0 0\nf 1 2 3\nf 1 1 2\nf 4 1 2\n",
+        )
+        .unwrap();
+        let m = load_model(&path).unwrap();
+        assert_eq!(m.triangle_count(), 3);
+        let w = m.warnings.last().expect("a warning");
+        assert!(
+            w.ends_with(
+                "flat.obj: all 3 faces are degenerate (zero area or not finite): no faces to draw"
+            ),
+            "{w}"
+        );
+        // one good face is enough
+        std::fs::write(
+            &path,
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n",
+        )
+        .unwrap();
+        assert!(load_model(&path).unwrap().warnings.is_empty());
     }
 
     #[test]

@@ -47,7 +47,9 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::{checked_part, default_part_name, push_polygon, read_mesh_file, LoadError, Model};
+use super::{
+    checked_part, decode_text, default_part_name, push_polygon, read_mesh_file, LoadError, Model,
+};
 use crate::lighting::Material;
 use crate::mesh::Mesh;
 
@@ -68,7 +70,8 @@ pub fn load(path: &Path) -> Result<Model, LoadError> {
 
 /// Parses OBJ text; `file` names it in errors, `mtl_loader` supplies the MTL files.
 pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result<Model, LoadError> {
-    let text = String::from_utf8_lossy(bytes);
+    let mut warnings = Vec::new();
+    let text = decode_text(bytes, file, &mut warnings);
     let mut p = Parser {
         file,
         positions: Vec::new(),
@@ -80,7 +83,7 @@ pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result
         material: None,
         materials: HashMap::new(),
         mtl_seen: false,
-        warnings: Vec::new(),
+        warnings,
         warned: Vec::new(),
         corners: Vec::new(),
         first_use: Vec::new(),
@@ -115,9 +118,9 @@ pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result
 
 /// Parses MTL text into named materials (in file order) and warnings.
 pub fn parse_mtl(bytes: &[u8], file: &str) -> Result<(Vec<NamedMaterial>, Vec<String>), LoadError> {
-    let text = String::from_utf8_lossy(bytes);
-    let mut out: Vec<(String, RawMtl)> = Vec::new();
     let mut warnings = Vec::new();
+    let text = decode_text(bytes, file, &mut warnings);
+    let mut out: Vec<(String, RawMtl)> = Vec::new();
     let mut warned_maps = false;
     let mut warned_orphan = false;
     for (i, raw) in text.split('\n').enumerate() {
@@ -128,7 +131,12 @@ pub fn parse_mtl(bytes: &[u8], file: &str) -> Result<(Vec<NamedMaterial>, Vec<St
         if key == "newmtl" {
             let name = words.collect::<Vec<_>>().join(" ");
             if name.is_empty() {
-                return Err(err("'newmtl' needs a material name".into()));
+                // some exporters write it for an unnamed material: tinyobjloader and
+                // Blender read it, so it is kept, under the empty name
+                warnings.push(format!(
+                    "{file}:{line_no}: 'newmtl' without a name; the material is kept under \
+                     the empty name, which a bare 'usemtl' selects"
+                ));
             }
             out.push((name, RawMtl::default()));
             continue;
@@ -413,7 +421,8 @@ impl Parser<'_> {
             }
             "usemtl" => {
                 let name = words.collect::<Vec<_>>().join(" ");
-                self.material = (!name.is_empty()).then_some(name);
+                // a bare `usemtl` selects the material of a nameless `newmtl`, if any
+                self.material = Some(name);
             }
             "mtllib" => {
                 for name in words {
@@ -591,6 +600,7 @@ impl Parser<'_> {
                 None => None,
                 Some(m) => match self.materials.get(m) {
                     Some(mat) => Some(*mat),
+                    None if m.is_empty() => None,
                     None => {
                         if !unknown.contains(m) {
                             unknown.push(m.clone());
@@ -896,6 +906,65 @@ mod tests {
         let (_, _) = parse_mtl(b"Kd 1 1 1\nnewmtl b\nNs 1e9\n", "b.mtl").unwrap();
         let e = parse_mtl(b"newmtl b\nNs shiny\n", "b.mtl").unwrap_err();
         assert_eq!(e.line(), Some(2));
+    }
+
+    #[test]
+    fn utf16_files_are_decoded_with_a_warning() {
+        let text = "# a triangle\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let mut no_mtl = |_: &str| Ok(Vec::new());
+        let plain = parse(text.as_bytes(), "t.obj", &mut no_mtl).unwrap();
+        let units: Vec<u16> = text.encode_utf16().collect();
+        let le: Vec<u8> = units.iter().flat_map(|u| u.to_le_bytes()).collect();
+        let be: Vec<u8> = units.iter().flat_map(|u| u.to_be_bytes()).collect();
+        let cases = [
+            ([&[0xFF, 0xFE][..], &le].concat(), "little-endian"),
+            ([&[0xFE, 0xFF][..], &be].concat(), "big-endian"),
+            (le.clone(), "little-endian"), // no byte-order mark
+        ];
+        for (bytes, order) in cases {
+            let m = parse(&bytes, "t.obj", &mut no_mtl).unwrap();
+            assert_eq!(m.parts, plain.parts, "{order}");
+            assert_eq!(
+                m.warnings,
+                vec![format!(
+                    "t.obj: the file is UTF-16 ({order}) text, not UTF-8; decoded"
+                )]
+            );
+        }
+        // a UTF-8 byte-order mark is dropped silently
+        let bom = [&[0xEF, 0xBB, 0xBF][..], text.as_bytes()].concat();
+        let m = parse(&bom, "t.obj", &mut no_mtl).unwrap();
+        assert_eq!(m.parts, plain.parts);
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    }
+
+    #[test]
+    fn a_nameless_newmtl_is_kept_with_a_warning() {
+        let mut loader = |_: &str| Ok(b"newmtl\nKd 1 0 0\n".to_vec());
+        let obj = "mtllib a.mtl\nusemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let m = parse(obj.as_bytes(), "x.obj", &mut loader).unwrap();
+        assert_eq!(
+            m.warnings,
+            vec![
+                "a.mtl:1: 'newmtl' without a name; the material is kept under the empty name, \
+                 which a bare 'usemtl' selects"
+            ]
+        );
+        let mat = m.parts[0].material.expect("the nameless material");
+        assert_eq!(mat.diffuse, Vec4::new(1.0, 0.0, 0.0, 1.0));
+        // a bare usemtl with no such material is the default material, silently
+        let mut none = |_: &str| Ok(Vec::new());
+        let m = parse(
+            b"usemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "y.obj",
+            &mut none,
+        )
+        .unwrap();
+        assert!(
+            m.parts[0].material.is_none() && m.warnings.is_empty(),
+            "{:?}",
+            m.warnings
+        );
     }
 
     #[test]

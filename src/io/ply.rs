@@ -36,10 +36,10 @@ use crate::mesh::Mesh;
 
 /// Parses a PLY file held in memory; `file` names it in errors.
 pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
-    let header = parse_header(bytes, file)?;
+    let mut header = parse_header(bytes, file)?;
     let body = bytes.get(header.body_start..).unwrap_or_default();
     check_sizes(&header, body.len(), file)?;
-    let mut warnings = Vec::new();
+    let mut warnings = std::mem::take(&mut header.warnings);
     let mut source = match header.format {
         Format::Ascii => Source::Ascii(Ascii {
             data: body,
@@ -335,6 +335,8 @@ struct Element {
 
 #[derive(Debug)]
 struct Header {
+    /// What the header needed leniency for (upper case, CRLF line ends).
+    warnings: Vec<String>,
     format: Format,
     elements: Vec<Element>,
     body_start: usize,
@@ -347,6 +349,7 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<Header, LoadError> {
     let mut line_no = 0usize;
     let mut format = None;
     let mut elements: Vec<Element> = Vec::new();
+    let (mut upper, mut crlf) = (false, false);
     loop {
         line_no += 1;
         let rest = bytes.get(pos..).unwrap_or_default();
@@ -363,8 +366,15 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<Header, LoadError> {
         };
         let raw = rest.get(..len).unwrap_or_default();
         pos += len + 1;
-        let text = String::from_utf8_lossy(raw);
+        crlf |= raw.ends_with(b"\r");
+        // keywords, types and names are read case-insensitively (some exporters write
+        // the header in upper case; rply and Blender read it)
+        let original = String::from_utf8_lossy(raw);
+        let text = original.to_ascii_lowercase();
         let mut words = text.split_ascii_whitespace();
+        if !matches!(words.clone().next(), Some("comment" | "obj_info")) {
+            upper |= text != original;
+        }
         let err = |m: String| LoadError::syntax(file, line_no, m);
         if line_no == 1 {
             if text.trim_end() != "ply" {
@@ -450,7 +460,25 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<Header, LoadError> {
             }
             "end_header" => {
                 let format = format.ok_or_else(|| err("the header has no 'format' line".into()))?;
+                let mut warnings = Vec::new();
+                if upper {
+                    warnings.push(format!(
+                        "{file}: the PLY header is (partly) in upper case; read case-insensitively"
+                    ));
+                }
+                if crlf {
+                    let binary = if format == Format::Ascii {
+                        ""
+                    } else {
+                        " (if the file went through a text-mode transfer, its binary data \
+                         may be damaged too)"
+                    };
+                    warnings.push(format!(
+                        "{file}: the PLY header has CRLF (Windows) line ends; read as LF{binary}"
+                    ));
+                }
                 return Ok(Header {
+                    warnings,
                     format,
                     elements,
                     body_start: pos,
@@ -811,9 +839,30 @@ mod tests {
             assert_eq!(mesh.texcoords[2], Vec2::new(1.0, 1.0));
             assert!(mesh.normals.is_empty());
             assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
-            assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+            assert_eq!(m.warnings.len(), 1, "{:?}", m.warnings);
+            assert!(m.warnings[0].contains("CRLF (Windows) line ends; read as LF (if the file went through a text-mode transfer"), "{:?}", m.warnings);
         }
         assert_eq!(le.parts[0].mesh, be.parts[0].mesh);
+    }
+
+    #[test]
+    fn an_upper_case_or_crlf_header_is_read_with_a_warning() {
+        let plain = parse(TET_ASCII.as_bytes(), "t.ply").unwrap();
+        let upper = TET_ASCII.to_uppercase();
+        assert!(upper.starts_with("PLY\nFORMAT ASCII 1.0\n"));
+        let m = parse(upper.as_bytes(), "t.ply").unwrap();
+        assert_eq!(m.parts[0].mesh, plain.parts[0].mesh);
+        assert_eq!(
+            m.warnings,
+            vec!["t.ply: the PLY header is (partly) in upper case; read case-insensitively"]
+        );
+        let crlf = TET_ASCII.replace('\n', "\r\n");
+        let m = parse(crlf.as_bytes(), "t.ply").unwrap();
+        assert_eq!(m.parts[0].mesh, plain.parts[0].mesh);
+        assert_eq!(
+            m.warnings,
+            vec!["t.ply: the PLY header has CRLF (Windows) line ends; read as LF"]
+        );
     }
 
     #[test]
