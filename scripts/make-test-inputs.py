@@ -167,6 +167,12 @@ put(BAD, "glb-bad-magic.glb", b"glTX" + good_glb[4:])
 put(BAD, "glb-json-chunk-length-lies.glb", glb(gltf_doc(None, len(BUF)), BUF, json_len=0x7FFFFFF0))
 put(BAD, "glb-accessor-beyond-buffer.glb", glb(gltf_doc(None, len(BUF), pos_count=50), BUF))
 put(BAD, "empty.glb", b"")
+draco = gltf_doc(data_uri(BUF), len(BUF))
+draco["extensionsUsed"] = ["KHR_draco_mesh_compression"]
+draco["extensionsRequired"] = ["KHR_draco_mesh_compression"]
+put(BAD, "gltf-draco-required.gltf", json.dumps(draco, indent=1))
+put(BAD, "gltf-version-1.gltf", json.dumps(
+    {"asset": {"version": "1.0"}, "meshes": {"box": {"primitives": []}}, "scene": "default"}, indent=1))
 
 # ---------------------------------------------------------------- scene TOML
 LIGHT = "[[lights]]\ndirection = [0, 0, 1]\n"
@@ -248,6 +254,13 @@ put(ODD, "huge-coordinates.ply",
 put(ODD, "no-faces.obj", TRI_V + "vn 0 0 1\n")
 put(ODD, "points-and-lines.obj", TRI_V + "l 1 2 3\np 1\n")
 put(ODD, "binary-zero-triangles.stl", stl_binary([]))
+put(ODD, "gltf-no-nodes.gltf", json.dumps({"asset": {"version": "2.0"}}, indent=1))
+put(ODD, "obj-utf16.obj", "\ufeff# saved as Unicode\r\n".encode("utf-16-le")
+    + (TRI_V + "f 1 2 3\n").replace("\n", "\r\n").encode("utf-16-le"))
+put(ODD, "ply-upper-case-crlf.ply", ("PLY\nFORMAT ASCII 1.0\nELEMENT VERTEX 3\nPROPERTY FLOAT X\n"
+    "PROPERTY FLOAT Y\nPROPERTY FLOAT Z\nELEMENT FACE 1\nPROPERTY LIST UCHAR INT VERTEX_INDICES\n"
+    "END_HEADER\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").replace("\n", "\r\n"))
+put(ODD, "all-degenerate.obj", TRI_V + "v 2 0 0\nf 1 2 4\nf 1 1 3\n")
 put(ODD, "near-plane.json", case(
     name="near_plane", size=[48, 32],
     projection={"perspective": {"fovy_deg": 60, "near": 1.5, "far": 20}},
