@@ -14,14 +14,26 @@
 //! The nodes of the default scene (`scene`, else scene 0; with no scene at all, every
 //! mesh untransformed, with a warning), with their transforms (`matrix` or TRS)
 //! composed down the hierarchy. Every primitive of mode TRIANGLES, TRIANGLE_STRIP or
-//! TRIANGLE_FAN becomes a [`Part`] named after its mesh: POSITION (float
-//! VEC3, required), NORMAL (float VEC3), TEXCOORD_0 (float, or normalized unsigned
-//! byte/short, VEC2), and indices of u8, u16 or u32 (or none: the vertices in order).
+//! TRIANGLE_FAN becomes a [`Part`] named after its mesh: POSITION (VEC3,
+//! required), NORMAL (VEC3), TEXCOORD_0 (VEC2), and indices of u8, u16 or u32 (or
+//! none: the vertices in order). Attributes are floats or, as `KHR_mesh_quantization`
+//! allows, (normalized) 8- and 16-bit integers; the node transform dequantizes them,
+//! as gltfpack writes it.
 //! Positions are transformed by the node's world matrix, normals by the inverse
 //! transpose of its upper 3x3 (then renormalized); a world matrix with a negative
 //! determinant flips the triangles so that front faces stay counter-clockwise, as the
-//! glTF specification says. Points and lines, sparse accessors and morph targets are
-//! skipped with a warning.
+//! glTF specification says. Points and lines are skipped with a warning; sparse
+//! accessors are an error; skinned meshes and morph targets are drawn in the bind
+//! pose (the base shape under the node transform) with a warning. A file with no
+//! nodes (or no meshes) is an empty model with a warning.
+//!
+//! # Extensions and versions
+//!
+//! `EXT_meshopt_compression` buffer views are decoded with the `meshopt` crate (the
+//! reference decoder, filters included) before any accessor reads them; the fallback
+//! buffer they point into is never read. A file that requires an extension outside
+//! `SUPPORTED_REQUIRED` (Draco's `KHR_draco_mesh_compression`, say), or that is not
+//! glTF 2.x, is an error naming the extension or the version.
 //!
 //! # Materials: PBR metallic-roughness to Blinn-Phong
 //!
