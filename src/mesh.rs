@@ -385,6 +385,7 @@ impl Mesh {
         let mut parent: Vec<u32> = Vec::new();
         let mut by_edge: Vec<(u32, u32)> = Vec::new();
         let mut local_group: Vec<u32> = Vec::new();
+        let mut sums: Vec<DVec3> = Vec::new();
         for c in 0..class_count {
             let here = &corners[start[c] as usize..start[c + 1] as usize];
             let m = here.len();
@@ -464,14 +465,15 @@ impl Mesh {
                 group_of_corner[corner as usize] = g;
             }
             // the normal of each group: its corners' contributions in triangle order
-            let mut sums: Vec<DVec3> = vec![DVec3::ZERO; group_normal.len() - first_group as usize];
+            sums.clear();
+            sums.resize(group_normal.len() - first_group as usize, DVec3::ZERO);
             for &corner in here {
                 if let Some((_, each)) = valid(corner) {
                     let g = group_of_corner[corner as usize] - first_group;
                     sums[g as usize] += each[corner as usize % 3];
                 }
             }
-            for (g, s) in sums.into_iter().enumerate() {
+            for (g, s) in sums.iter().enumerate() {
                 group_normal[first_group as usize + g] =
                     s.try_normalize().unwrap_or(DVec3::ZERO).as_vec3();
             }

@@ -697,6 +697,39 @@ pub(crate) use tests::temp_path;
 mod shared_meshes {
     use super::*;
 
+    /// What the crease-angle normals cost beside the plain ones (printed, never
+    /// compared: no timing decides a test).
+    #[test]
+    #[ignore = "reads /work/shared/meshes, outside the repository"]
+    fn crease_normals_cost() {
+        use crate::mesh::{NormalWeighting, DEFAULT_CREASE_DEG};
+        for name in [
+            "stanford-bunny.obj",
+            "igea.ply",
+            "teapot.obj",
+            "fandisk.obj",
+        ] {
+            let m = load_model(&Path::new("/work/shared/meshes").join(name)).unwrap();
+            let mesh = &m.parts[0].mesh;
+            let t = std::time::Instant::now();
+            let mut plain = mesh.clone();
+            plain.compute_normals(NormalWeighting::Uniform);
+            let dt_plain = t.elapsed();
+            let t = std::time::Instant::now();
+            let mut creased = mesh.clone();
+            creased.compute_creased_normals(NormalWeighting::Uniform, DEFAULT_CREASE_DEG, &[]);
+            let dt = t.elapsed();
+            println!(
+                "{name:20} {:7} triangles: plain {:6.1} ms, creased {:6.1} ms; {} -> {} vertices",
+                mesh.triangles.len(),
+                dt_plain.as_secs_f64() * 1e3,
+                dt.as_secs_f64() * 1e3,
+                mesh.positions.len(),
+                creased.positions.len()
+            );
+        }
+    }
+
     #[test]
     #[ignore = "reads /work/shared/meshes, outside the repository"]
     fn load_every_shared_mesh() {

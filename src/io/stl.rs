@@ -382,6 +382,25 @@ mod tests {
     }
 
     #[test]
+    fn facet_normals_are_handed_out_one_per_triangle() {
+        let m = parse(TWO.as_bytes(), "sq.stl").unwrap();
+        assert_eq!(m.parts[0].facet_normals, vec![Vec3::Z; 2]);
+        // a five-corner facet gives its normal to each of its triangles
+        let five = TWO.replacen(
+            "vertex 1 1 0\n    endloop",
+            "vertex 1 1 0\n vertex 0.5 2 0\n vertex -1 1 0\n    endloop",
+            1,
+        );
+        let p = &parse(five.as_bytes(), "sq.stl").unwrap().parts[0];
+        assert_eq!(p.mesh.triangles.len(), 4);
+        assert_eq!(p.facet_normals, vec![Vec3::Z; 4]);
+        let mut b = binary(b"x", &TRIS, 2);
+        b[84..96].copy_from_slice(&[0.0f32, 0.0, -1.0].map(f32::to_le_bytes).concat());
+        let p = &parse(&b, "b.stl").unwrap().parts[0];
+        assert_eq!(p.facet_normals, vec![-Vec3::Z, Vec3::ZERO]);
+    }
+
+    #[test]
     fn binary_whose_header_says_solid_is_binary() {
         // the size matches 84 + 50 n: binary, whatever the header says
         let mut header = b"solid made by some exporter".to_vec();
