@@ -195,6 +195,11 @@ pub struct RenderArgs {
     /// them, else uniform].
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
+    /// Crease angle in degrees for computed normals: faces meeting at a sharper edge
+    /// get their own normals there (0 to 180; 180 smooths everything).
+    #[arg(long, value_name = "DEG", value_parser = parse_crease,
+          default_value_t = polyshade::mesh::DEFAULT_CREASE_DEG)]
+    pub crease: f32,
     /// Anti-aliasing: supersampling factor per axis, 1..8 [default: 2 for meshes,
     /// shapes, scenes and the built-in scene, 1 for conformance cases]. Where the
     /// samples would pass the size limits (16384 a side, 2^28 in all) the default is
@@ -376,6 +381,16 @@ pub fn parse_fov(s: &str) -> Result<f64, String> {
     if !(v > 0.0 && v < 180.0) {
         return Err(format!(
             "the field of view must be in (0, 180) degrees, got {s}"
+        ));
+    }
+    Ok(v)
+}
+
+pub fn parse_crease(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(0.0..=180.0).contains(&v) {
+        return Err(format!(
+            "the crease angle must be in [0, 180] degrees, got {s}"
         ));
     }
     Ok(v)

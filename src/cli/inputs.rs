@@ -7,6 +7,7 @@ use super::overrides::{apply_overrides, shading_of};
 use super::shapes::parse_shape;
 use super::{usage, warn};
 use anyhow::{anyhow, bail, Context, Result};
+use glam::Vec3;
 use polyshade::autoframe::{self, Orbit};
 use polyshade::case::Case;
 use polyshade::generate::Generator;
@@ -114,16 +115,20 @@ fn weighting(n: NormalsArg) -> Option<NormalWeighting> {
     }
 }
 
-pub fn prepare_mesh(mut mesh: Mesh, normals: NormalsArg) -> Mesh {
-    match weighting(normals) {
-        Some(w) => mesh.compute_normals(w),
-        None if !mesh.has_normals() => mesh.compute_normals(NormalWeighting::Uniform),
+/// Computes the normals a mesh needs, with the crease angle (`facets` are the file's
+/// face normals for the crease test, see `Mesh::compute_creased_normals`).
+pub fn prepare_mesh(mut mesh: Mesh, facets: &[Vec3], args: &RenderArgs) -> Mesh {
+    match weighting(args.normals) {
+        Some(w) => mesh.compute_creased_normals(w, args.crease, facets),
+        None if !mesh.has_normals() => {
+            mesh.compute_creased_normals(NormalWeighting::Uniform, args.crease, facets)
+        }
         None => {}
     }
     mesh
 }
 
-pub fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
+pub fn load_parts(path: &Path, args: &RenderArgs) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
     let model = polyshade::io::load_model(path).map_err(|e| anyhow!("{e}"))?;
     for w in &model.warnings {
         warn(w);
@@ -137,22 +142,22 @@ pub fn load_parts(path: &Path, normals: NormalsArg) -> Result<Vec<(Arc<Mesh>, Op
     Ok(model
         .parts
         .into_iter()
-        .map(|p| (Arc::new(prepare_mesh(p.mesh, normals)), p.material))
+        .map(|p| {
+            let mesh = prepare_mesh(p.mesh, &p.facet_normals, args);
+            (Arc::new(mesh), p.material)
+        })
         .collect())
 }
 
 /// A bare mesh file: framed automatically, lit two-sided unless `--one-sided`.
 pub fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
-    framed(load_parts(path, args.normals)?, args)
+    framed(load_parts(path, args)?, args)
 }
 
 /// A generated shape, framed as a bare mesh.
 pub fn shape_scene(g: &Generator, spec: &str, args: &RenderArgs) -> Result<Scene> {
     let mesh = polyshade::generate::generate(g).map_err(|e| usage!("{spec}: {e}"))?;
-    framed(
-        vec![(Arc::new(prepare_mesh(mesh, args.normals)), None)],
-        args,
-    )
+    framed(vec![(Arc::new(prepare_mesh(mesh, &[], args)), None)], args)
 }
 
 fn framed(parts: Vec<(Arc<Mesh>, Option<Material>)>, args: &RenderArgs) -> Result<Scene> {
@@ -184,13 +189,13 @@ pub fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<(Scene, Vec<Ty
         match source {
             polyshade::scene_file::MeshSource::File(_) => {
                 let p = source.path_from(path).unwrap_or_default();
-                load_parts(&p, args.normals).with_context(|| at.clone())
+                load_parts(&p, args).with_context(|| at.clone())
             }
             polyshade::scene_file::MeshSource::Generate(spec) => {
                 let g = polyshade::generate::Generator::from_json(spec, "generate")
                     .map_err(|e| anyhow!("{at}: {e}"))?;
                 let mesh = polyshade::generate::generate(&g).map_err(|e| anyhow!("{at}: {e}"))?;
-                Ok(vec![(Arc::new(prepare_mesh(mesh, args.normals)), None)])
+                Ok(vec![(Arc::new(prepare_mesh(mesh, &[], args)), None)])
             }
         }
     })?;

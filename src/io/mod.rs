@@ -58,6 +58,11 @@ pub struct Part {
     pub mesh: Mesh,
     /// The material the file gives the part, if any (else the renderer's default).
     pub material: Option<Material>,
+    /// Face normals the file states, one per triangle of `mesh` (STL facets), or
+    /// empty. They are not shading normals: they only help decide which edges are
+    /// creases when vertex normals are computed
+    /// ([`Mesh::compute_creased_normals`](crate::mesh::Mesh::compute_creased_normals)).
+    pub facet_normals: Vec<glam::Vec3>,
 }
 
 /// Why a mesh file could not be loaded. The `Display` form always starts with the file
@@ -149,6 +154,35 @@ impl LoadError {
 /// `.obj` (and the MTL files it names, looked up next to it), `.ply`, `.stl`, `.gltf`
 /// (with external buffers next to it) and `.glb`.
 pub fn load_model(path: &Path) -> Result<Model, LoadError> {
+    let mut model = load_by_extension(path)?;
+    warn_if_nothing_to_draw(&mut model, &path.display().to_string());
+    Ok(model)
+}
+
+/// Adds a warning when the model has faces but every one of them is degenerate
+/// (zero area, or a NaN or infinite corner): the picture will be empty.
+pub(crate) fn warn_if_nothing_to_draw(model: &mut Model, file: &str) {
+    let faces = model.triangle_count();
+    let drawable = |m: &Mesh| {
+        m.triangles.iter().any(|t| {
+            let p = t.map(|i| {
+                m.positions
+                    .get(i as usize)
+                    .copied()
+                    .unwrap_or(glam::Vec3::NAN)
+            });
+            crate::mesh::face_normal(p[0], p[1], p[2]).is_some()
+        })
+    };
+    if faces > 0 && !model.parts.iter().any(|p| drawable(&p.mesh)) {
+        model.warnings.push(format!(
+            "{file}: all {faces} {} degenerate (zero area or not finite): no faces to draw",
+            plural(faces as u64, "face is", "faces are")
+        ));
+    }
+}
+
+fn load_by_extension(path: &Path) -> Result<Model, LoadError> {
     let file = path.display().to_string();
     let extension = path
         .extension()
@@ -195,6 +229,58 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     std::fs::read(path).map_err(|e| LoadError::io(path.display().to_string(), e))
 }
 
+/// Text of a text-format file: UTF-8 (a byte-order mark is dropped), or UTF-16 of
+/// either byte order, recognized by its byte-order mark or, without one, by NUL bytes
+/// in every other position of the first line (what Windows tools write for "Unicode"),
+/// decoded with a warning naming the encoding. Invalid sequences become U+FFFD.
+pub(crate) fn decode_text<'a>(
+    bytes: &'a [u8],
+    file: &str,
+    warnings: &mut Vec<String>,
+) -> std::borrow::Cow<'a, str> {
+    let utf16 = |body: &[u8], big: bool| -> String {
+        let units: Vec<u16> = body
+            .chunks_exact(2)
+            .map(|b| {
+                if big {
+                    u16::from_be_bytes([b[0], b[1]])
+                } else {
+                    u16::from_le_bytes([b[0], b[1]])
+                }
+            })
+            .collect();
+        String::from_utf16_lossy(&units)
+    };
+    let head = &bytes[..bytes.len().min(64) & !1];
+    let nul_at = |k: usize| {
+        head.len() >= 4
+            && head
+                .chunks_exact(2)
+                .all(|c| (c[k] == 0) != (c[1 - k] == 0) && c[k] == 0)
+    };
+    let big = if bytes.starts_with(&[0xFE, 0xFF]) {
+        Some((true, 2))
+    } else if bytes.starts_with(&[0xFF, 0xFE]) {
+        Some((false, 2))
+    } else if nul_at(0) {
+        Some((true, 0))
+    } else if nul_at(1) {
+        Some((false, 0))
+    } else {
+        None
+    };
+    match big {
+        Some((big, skip)) => {
+            warnings.push(format!(
+                "{file}: the file is UTF-16 ({}) text, not UTF-8; decoded",
+                if big { "big-endian" } else { "little-endian" }
+            ));
+            std::borrow::Cow::Owned(utf16(bytes.get(skip..).unwrap_or_default(), big))
+        }
+        None => String::from_utf8_lossy(bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)),
+    }
+}
+
 /// The name a part gets when the file gives it none: the stem of the file name.
 pub(crate) fn default_part_name(file: &str) -> String {
     Path::new(file)
@@ -220,6 +306,7 @@ pub(crate) fn checked_part(
         name,
         mesh,
         material,
+        facet_normals: Vec::new(),
     })
 }
 
@@ -232,6 +319,116 @@ pub(crate) fn push_fan(triangles: &mut Vec<[u32; 3]>, polygon: &[u32]) {
             }
         }
     }
+}
+
+/// Appends the triangulation of a polygon face (corner indices into `positions`,
+/// counter-clockwise seen from the front).
+///
+/// Triangles as they are; convex polygons (and ones that cannot be projected: NaN or
+/// infinite corners, no area) as a fan (0, i, i + 1); concave ones by ear clipping
+/// (`earcutr`, the Rust port of mapbox's earcut) in the plane the polygon faces most
+/// (the dominant axis of its Newell normal), each triangle wound like the polygon.
+/// A polygon that ear clipping cannot cover (self-intersecting beyond repair) falls
+/// back to the fan.
+pub(crate) fn push_polygon(
+    triangles: &mut Vec<[u32; 3]>,
+    polygon: &[u32],
+    positions: &[glam::Vec3],
+) {
+    if polygon.len() > 3 && is_concave(polygon, positions) {
+        if let Some(ears) = ear_clip(polygon, positions) {
+            triangles.extend(ears);
+            return;
+        }
+    }
+    push_fan(triangles, polygon);
+}
+
+/// The polygon's corners projected onto the plane it faces most, counter-clockwise
+/// when seen from its front, in f64; `None` when a corner is missing or not finite or
+/// the polygon has no area.
+fn project(polygon: &[u32], positions: &[glam::Vec3]) -> Option<Vec<[f64; 2]>> {
+    let p: Vec<glam::DVec3> = polygon
+        .iter()
+        .map(|&i| positions.get(i as usize).map(|p| p.as_dvec3()))
+        .collect::<Option<_>>()?;
+    if p.iter().any(|q| !q.is_finite()) {
+        return None;
+    }
+    // Newell's normal (Sutherland, Sproull & Schumacker 1974): twice the vector area
+    let mut normal = glam::DVec3::ZERO;
+    for (k, a) in p.iter().enumerate() {
+        let b = p[(k + 1) % p.len()];
+        normal += glam::DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    let axis = normal.abs().max_position();
+    if !(normal[axis] != 0.0 && normal.is_finite()) {
+        return None;
+    }
+    // drop the dominant axis; keep (u, v) right-handed about the normal so that the
+    // front-facing winding is counter-clockwise in 2D
+    let (u, v) = match axis {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let flip = normal[axis] < 0.0;
+    Some(
+        p.iter()
+            .map(|q| if flip { [q[v], q[u]] } else { [q[u], q[v]] })
+            .collect(),
+    )
+}
+
+/// True when the projected polygon turns clockwise somewhere, or winds around more
+/// than once (a pentagram turns one way at every corner).
+fn is_concave(polygon: &[u32], positions: &[glam::Vec3]) -> bool {
+    let Some(q) = project(polygon, positions) else {
+        return false;
+    };
+    let n = q.len();
+    let mut turning = 0.0;
+    for k in 0..n {
+        let (a, b, c) = (q[k], q[(k + 1) % n], q[(k + 2) % n]);
+        let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        if cross < 0.0 {
+            return true;
+        }
+        turning += cross.atan2(e1[0] * e2[0] + e1[1] * e2[1]);
+    }
+    turning > 3.0 * std::f64::consts::PI
+}
+
+/// Twice the signed area of a 2D triangle (positive counter-clockwise).
+fn cross2(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+/// Ear clipping of a polygon, or `None` when it cannot be projected or the ears do
+/// not cover exactly its area (earcut drops collinear corners, so the count of
+/// triangles may be below n - 2; a self-intersecting polygon covers a different area).
+fn ear_clip(polygon: &[u32], positions: &[glam::Vec3]) -> Option<Vec<[u32; 3]>> {
+    let q = project(polygon, positions)?;
+    let flat: Vec<f64> = q.iter().flatten().copied().collect();
+    let ears = earcutr::earcut(&flat, &[], 2).ok()?;
+    let area: f64 = (1..q.len().saturating_sub(1))
+        .map(|k| cross2(q[0], q[k], q[k + 1]))
+        .sum();
+    let mut covered = 0.0;
+    let mut out = Vec::with_capacity(ears.len() / 3);
+    for t in ears.chunks_exact(3) {
+        let (a, b, c) = (t[0], t[1], t[2]);
+        let twice = cross2(*q.get(a)?, *q.get(b)?, *q.get(c)?);
+        covered += twice.abs();
+        let (b, c) = if twice < 0.0 { (c, b) } else { (b, c) };
+        out.push([polygon[a], polygon[b], polygon[c]]);
+    }
+    ((covered - area).abs() <= 1e-7 * area.abs()).then_some(out)
 }
 
 /// English plural for messages: `plural(1, "vertex", "vertices")`.
@@ -316,6 +513,170 @@ mod tests {
         assert!(msg.contains("not a GLB file"), "{msg}");
     }
 
+    /// A concave 60-gon in the plane z = 0.5 (tilted copies below): a C-shaped ring,
+    /// the outer arc counter-clockwise and the inner one back, 30 corners each.
+    fn c_ring() -> Vec<glam::Vec3> {
+        let arc = |r: f32, k: usize| {
+            let a = 0.4 + k as f32 / 29.0 * (std::f32::consts::TAU - 0.8);
+            glam::Vec3::new(r * a.cos(), r * a.sin(), 0.5)
+        };
+        (0..30)
+            .map(|k| arc(2.0, k))
+            .chain((0..30).rev().map(|k| arc(1.0, k)))
+            .collect()
+    }
+
+    fn shoelace(p: &[[f64; 2]]) -> f64 {
+        (0..p.len())
+            .map(|k| {
+                let (a, b) = (p[k], p[(k + 1) % p.len()]);
+                a[0] * b[1] - a[1] * b[0]
+            })
+            .sum::<f64>()
+            / 2.0
+    }
+
+    fn inside(p: &[[f64; 2]], x: [f64; 2]) -> bool {
+        let mut c = false;
+        for k in 0..p.len() {
+            let (a, b) = (p[k], p[(k + 1) % p.len()]);
+            if (a[1] > x[1]) != (b[1] > x[1])
+                && x[0] < (b[0] - a[0]) * (x[1] - a[1]) / (b[1] - a[1]) + a[0]
+            {
+                c = !c;
+            }
+        }
+        c
+    }
+
+    #[test]
+    fn a_concave_ring_is_not_filled_across_its_concavity() {
+        let rotations = [
+            glam::Mat3::IDENTITY,
+            glam::Mat3::from_rotation_x(1.2),
+            glam::Mat3::from_rotation_y(-2.0) * glam::Mat3::from_rotation_x(0.3),
+            glam::Mat3::from_rotation_x(std::f32::consts::PI), // seen from below
+        ];
+        for r in rotations {
+            let positions: Vec<glam::Vec3> = c_ring().into_iter().map(|p| r * p).collect();
+            let polygon: Vec<u32> = (0..60).collect();
+            let mut t = Vec::new();
+            push_polygon(&mut t, &polygon, &positions);
+            let q = project(&polygon, &positions).unwrap();
+            let area = shoelace(&q);
+            assert!(area > 0.0, "projected counter-clockwise");
+            let mut covered = 0.0;
+            for tri in &t {
+                let [a, b, c] = tri.map(|i| q[i as usize]);
+                let twice = cross2(a, b, c);
+                assert!(twice > 0.0, "wound like the polygon: {tri:?}");
+                covered += twice / 2.0;
+                let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
+                assert!(inside(&q, centroid), "{tri:?} lies outside the ring");
+                // the winding in 3D agrees with the polygon's Newell normal
+                let n = (positions[tri[1] as usize] - positions[tri[0] as usize])
+                    .cross(positions[tri[2] as usize] - positions[tri[0] as usize]);
+                assert!(n.dot(r * glam::Vec3::Z) > 0.0);
+            }
+            assert!((covered - area).abs() < 1e-6 * area, "{covered} vs {area}");
+            // the fan would cover the gap of the C (and more than the area)
+            let mut fan = Vec::new();
+            push_fan(&mut fan, &polygon);
+            let fan_abs: f64 = fan
+                .iter()
+                .map(|tri| {
+                    cross2(q[tri[0] as usize], q[tri[1] as usize], q[tri[2] as usize]).abs() / 2.0
+                })
+                .sum();
+            assert!(fan_abs > area * 1.1);
+        }
+    }
+
+    #[test]
+    fn convex_polygons_keep_the_fan_order() {
+        let square = [
+            glam::Vec3::ZERO,
+            glam::Vec3::X,
+            glam::Vec3::new(1.0, 1.0, 0.0),
+            glam::Vec3::Y,
+        ];
+        let mut t = Vec::new();
+        push_polygon(&mut t, &[0, 1, 2, 3], &square);
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3]]);
+        // a concave quad (an arrow head) is split at its reflex corner
+        let arrow = [
+            glam::Vec3::ZERO,
+            glam::Vec3::new(2.0, 1.0, 0.0),
+            glam::Vec3::new(0.0, 2.0, 0.0),
+            glam::Vec3::new(0.5, 1.0, 0.0),
+        ];
+        let mut t = Vec::new();
+        push_polygon(&mut t, &[0, 1, 2, 3], &arrow);
+        assert_eq!(t.len(), 2);
+        assert!(t.iter().all(|tri| tri.contains(&3)), "{t:?}");
+        // a pentagram turns the same way at every corner but is not convex
+        let star: Vec<glam::Vec3> = (0..5)
+            .map(|k| {
+                let a = k as f32 * 2.0 * std::f32::consts::TAU / 5.0;
+                glam::Vec3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        assert!(is_concave(&[0, 1, 2, 3, 4], &star));
+        // unprojectable polygons fall back to the fan
+        let mut t = Vec::new();
+        push_polygon(&mut t, &[0, 1, 2, 3], &[glam::Vec3::NAN; 4]);
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn random_polygons_triangulate_without_panicking() {
+        let mut rng = crate::test_rng::XorShift64(19);
+        for n in 4..40 {
+            for _ in 0..20 {
+                let positions: Vec<glam::Vec3> = (0..n)
+                    .map(|_| {
+                        glam::Vec3::new(
+                            rng.unit() * 4.0 - 2.0,
+                            rng.unit() * 4.0 - 2.0,
+                            rng.unit() * 0.01,
+                        )
+                    })
+                    .collect();
+                let polygon: Vec<u32> = (0..n as u32).collect();
+                let mut t = Vec::new();
+                push_polygon(&mut t, &polygon, &positions);
+                assert!(!t.is_empty() && t.iter().flatten().all(|&i| i < n as u32));
+            }
+        }
+    }
+
+    #[test]
+    fn a_mesh_of_degenerate_faces_warns_no_faces_to_draw() {
+        let path = temp_path("flat.obj");
+        // a zero-area triangle, one with a repeated corner, one with a NaN corner
+        std::fs::write(
+            &path,
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv nan 0 0\nf 1 2 3\nf 1 1 2\nf 4 1 2\n",
+        )
+        .unwrap();
+        let m = load_model(&path).unwrap();
+        assert_eq!(m.triangle_count(), 3);
+        let w = m.warnings.last().expect("a warning");
+        assert!(
+            w.ends_with(
+                "flat.obj: all 3 faces are degenerate (zero area or not finite): no faces to draw"
+            ),
+            "{w}"
+        );
+        // one good face is enough
+        std::fs::write(
+            &path,
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n",
+        )
+        .unwrap();
+        assert!(load_model(&path).unwrap().warnings.is_empty());
+    }
+
     #[test]
     fn fans() {
         let mut t = Vec::new();
@@ -335,6 +696,39 @@ pub(crate) use tests::temp_path;
 #[cfg(test)]
 mod shared_meshes {
     use super::*;
+
+    /// What the crease-angle normals cost beside the plain ones (printed, never
+    /// compared: no timing decides a test).
+    #[test]
+    #[ignore = "reads /work/shared/meshes, outside the repository"]
+    fn crease_normals_cost() {
+        use crate::mesh::{NormalWeighting, DEFAULT_CREASE_DEG};
+        for name in [
+            "stanford-bunny.obj",
+            "igea.ply",
+            "teapot.obj",
+            "fandisk.obj",
+        ] {
+            let m = load_model(&Path::new("/work/shared/meshes").join(name)).unwrap();
+            let mesh = &m.parts[0].mesh;
+            let t = std::time::Instant::now();
+            let mut plain = mesh.clone();
+            plain.compute_normals(NormalWeighting::Uniform);
+            let dt_plain = t.elapsed();
+            let t = std::time::Instant::now();
+            let mut creased = mesh.clone();
+            creased.compute_creased_normals(NormalWeighting::Uniform, DEFAULT_CREASE_DEG, &[]);
+            let dt = t.elapsed();
+            println!(
+                "{name:20} {:7} triangles: plain {:6.1} ms, creased {:6.1} ms; {} -> {} vertices",
+                mesh.triangles.len(),
+                dt_plain.as_secs_f64() * 1e3,
+                dt.as_secs_f64() * 1e3,
+                mesh.positions.len(),
+                creased.positions.len()
+            );
+        }
+    }
 
     #[test]
     #[ignore = "reads /work/shared/meshes, outside the repository"]
