@@ -49,6 +49,11 @@ pub struct Case {
     pub model: glam::DMat4,
     pub material: Material,
     pub back_material: Material,
+    /// GL_COLOR_MATERIAL with `glColorMaterial(GL_FRONT_AND_BACK,
+    /// GL_AMBIENT_AND_DIFFUSE)`: the mesh's vertex colors (`v x y z r g b`) drive
+    /// both materials' ambient and diffuse. Optional in the file, default false
+    /// (GL's default); true needs a mesh with colors.
+    pub color_material: bool,
 }
 
 impl Case {
@@ -64,6 +69,7 @@ impl Case {
             normalize: self.normalize,
             cull: self.cull,
             optics: None,
+            color_material: self.color_material,
         }];
         scene
     }
@@ -286,7 +292,7 @@ fn validate(c: &Value) -> R<Case> {
             "material",
             "lights",
         ],
-        &["back_material"],
+        &["back_material", "color_material"],
     )?;
     let name = top["name"].as_str().unwrap_or("");
     if name.is_empty()
@@ -455,6 +461,10 @@ fn validate(c: &Value) -> R<Case> {
         _ => Shading::Phong,
     };
     let normalize = boolean(&top["normalize"], "case.normalize")?;
+    let color_material = match top.get("color_material") {
+        Some(v) => boolean(v, "case.color_material")?,
+        None => false,
+    };
     let cull = match choice(&top["cull"], "case.cull", &["none", "back", "front"])? {
         "none" => Cull::None,
         "back" => Cull::Back,
@@ -523,12 +533,14 @@ fn validate(c: &Value) -> R<Case> {
         model: crate::scene::model_matrix(&transforms),
         material: front,
         back_material: back,
+        color_material,
     })
 }
 
 /// Parses the strict OBJ subset of the suite: `v x y z`, `vn x y z`,
-/// `f a//na b//nb c//nc` (1-based, triangles only), `#` comments and blank lines.
-/// Errors name the file and line.
+/// `f a//na b//nb c//nc` (1-based, triangles only), `#` comments and blank lines;
+/// `v x y z r g b` gives the vertex a color (each in [0, 1], alpha 1), on every `v`
+/// of the file or on none. Errors name the file and line.
 pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
     let err = |line: usize, message: String| CaseError {
         file: if line > 0 {
@@ -539,6 +551,7 @@ pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
         message,
     };
     let mut positions: Vec<DVec3> = Vec::new();
+    let mut colors: Vec<glam::Vec4> = Vec::new();
     let mut normals: Vec<DVec3> = Vec::new();
     let mut faces: Vec<[(u32, u32); 3]> = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -550,11 +563,24 @@ pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
         let parts: Vec<&str> = s.split_whitespace().collect();
         match parts[0] {
             tag @ ("v" | "vn") => {
-                if parts.len() != 4 {
-                    return Err(err(lineno, format!("'{tag}' needs exactly 3 numbers")));
+                let colored = tag == "v" && parts.len() == 7;
+                if parts.len() != 4 && !colored {
+                    return Err(err(
+                        lineno,
+                        match tag {
+                            "v" => "'v' needs exactly 3 numbers, or 6 (x y z r g b)".into(),
+                            _ => format!("'{tag}' needs exactly 3 numbers"),
+                        },
+                    ));
                 }
-                let mut xyz = [0.0; 3];
-                for k in 0..3 {
+                if tag == "v" && !positions.is_empty() && colored != !colors.is_empty() {
+                    return Err(err(
+                        lineno,
+                        "either every 'v' has a color (x y z r g b) or none".into(),
+                    ));
+                }
+                let mut xyz = [0.0; 6];
+                for k in 0..parts.len() - 1 {
                     xyz[k] = parts[k + 1]
                         .parse::<f64>()
                         .ok()
@@ -563,6 +589,19 @@ pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
                             err(lineno, format!("'{}' is not a finite number", parts[k + 1]))
                         })?;
                 }
+                if colored {
+                    let rgb = [xyz[3], xyz[4], xyz[5]];
+                    if rgb.iter().any(|c| !(0.0..=1.0).contains(c)) {
+                        return Err(err(lineno, "vertex colors must be in [0, 1]".into()));
+                    }
+                    colors.push(glam::Vec4::new(
+                        rgb[0] as f32,
+                        rgb[1] as f32,
+                        rgb[2] as f32,
+                        1.0,
+                    ));
+                }
+                let xyz = [xyz[0], xyz[1], xyz[2]];
                 if tag == "v" {
                     positions.push(dvec3(xyz));
                 } else {
@@ -625,7 +664,18 @@ pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
             }
         }
     }
-    Ok(generate::expand(&positions, &normals, &faces))
+    let mut mesh = generate::expand(&positions, &normals, &faces);
+    if !colors.is_empty() {
+        // each vertex of the expansion takes its position's color (the corners in
+        // order name every vertex)
+        mesh.colors = vec![glam::Vec4::ZERO; mesh.positions.len()];
+        for (face, tri) in faces.iter().zip(&mesh.triangles) {
+            for (&(p, _), &v) in face.iter().zip(tri) {
+                mesh.colors[v as usize] = colors[p as usize];
+            }
+        }
+    }
+    Ok(mesh)
 }
 
 /// Builds the case's mesh: `read` returns the text of a file named relative to the
@@ -634,16 +684,28 @@ pub fn load_case_mesh(
     case: &Case,
     read: impl FnOnce(&str) -> Result<String, CaseError>,
 ) -> Result<Mesh, CaseError> {
-    match &case.mesh {
+    let (mesh, file) = match &case.mesh {
         CaseMesh::File(rel) => {
             let text = read(rel)?;
-            parse_case_obj(&text, rel)
+            (parse_case_obj(&text, rel)?, rel.clone())
         }
-        CaseMesh::Generate(g) => generate::generate(g).map_err(|e| CaseError {
-            file: case.name.clone(),
-            message: e.to_string(),
-        }),
+        CaseMesh::Generate(g) => (
+            generate::generate(g).map_err(|e| CaseError {
+                file: case.name.clone(),
+                message: e.to_string(),
+            })?,
+            case.name.clone(),
+        ),
+    };
+    if case.color_material && !mesh.has_colors() {
+        return Err(CaseError {
+            file,
+            message:
+                "the case has color_material, but its mesh has no vertex colors (v x y z r g b)"
+                    .into(),
+        });
     }
+    Ok(mesh)
 }
 
 /// The dimensions of a case's image, for callers that only need them.

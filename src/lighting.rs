@@ -58,6 +58,19 @@ impl Default for Material {
 }
 
 impl Material {
+    /// This material under `glColorMaterial(GL_FRONT_AND_BACK,
+    /// GL_AMBIENT_AND_DIFFUSE)` with GL_COLOR_MATERIAL enabled: the current (vertex)
+    /// color replaces the ambient and the diffuse reflectance, alpha included (the
+    /// fragment's alpha is the diffuse alpha, so the color's). The caller builds it
+    /// per vertex or fragment and shades with it; the equation is unchanged.
+    pub fn with_color(&self, color: Rgba) -> Material {
+        Material {
+            ambient: color,
+            diffuse: color,
+            ..*self
+        }
+    }
+
     /// The lecture's rule that reflected light should not exceed the incident light:
     /// returns, for each RGB channel where `ka + kd + ks > 1`, the channel index and
     /// the sum.

@@ -1,11 +1,12 @@
-//! Triangle meshes: indexed vertices with a position and a normal each.
+//! Triangle meshes: indexed vertices with a position and a normal each (and,
+//! optionally, a texture coordinate and an RGBA color).
 //!
 //! A [`Mesh`] is what every loader and generator produces and what the renderer
 //! consumes. A vertex is one (position, normal[, texcoord]) combination; formats that
 //! index positions and normals separately (OBJ) are expanded to unique combinations
 //! by their loader. Triangles are counter-clockwise seen from the front.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 /// How per-vertex normals are computed for a mesh that has none.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -30,6 +31,10 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Texture coordinates, one per position, or empty.
     pub texcoords: Vec<Vec2>,
+    /// Vertex colors, RGBA in [0, 1], one per position, or empty. With an object's
+    /// `color_material` they replace the material's ambient and diffuse colors, as
+    /// `glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)` does.
+    pub colors: Vec<Vec4>,
     /// Triangles as indices into the vertex arrays, counter-clockwise front faces.
     pub triangles: Vec<[u32; 3]>,
 }
@@ -43,6 +48,11 @@ impl Mesh {
     /// True when the mesh carries one normal per vertex.
     pub fn has_normals(&self) -> bool {
         !self.positions.is_empty() && self.normals.len() == self.positions.len()
+    }
+
+    /// True when the mesh carries one color per vertex.
+    pub fn has_colors(&self) -> bool {
+        !self.positions.is_empty() && self.colors.len() == self.positions.len()
     }
 
     /// Replaces the vertex normals by ones computed from the faces.
@@ -61,6 +71,7 @@ impl Mesh {
     pub fn faceted(&self) -> Mesh {
         let mut out = Mesh::default();
         let has_uv = self.texcoords.len() == self.positions.len();
+        let has_colors = self.has_colors();
         for t in &self.triangles {
             let p = t.map(|i| self.positions[i as usize]);
             let n = face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
@@ -70,6 +81,9 @@ impl Mesh {
                 out.normals.push(n);
                 if has_uv {
                     out.texcoords.push(self.texcoords[t[k] as usize]);
+                }
+                if has_colors {
+                    out.colors.push(self.colors[t[k] as usize]);
                 }
             }
             out.triangles.push([base, base + 1, base + 2]);
@@ -114,6 +128,12 @@ impl Mesh {
                 self.texcoords.len(),
                 n
             ));
+        }
+        if !self.colors.is_empty() && self.colors.len() != n {
+            return Err(format!("{} colors for {} positions", self.colors.len(), n));
+        }
+        if let Some(i) = self.colors.iter().position(|c| !c.is_finite()) {
+            return Err(format!("vertex {i}'s color is not finite"));
         }
         // the largest index first (a reduction the compiler vectorizes: this runs
         // every frame), then the first offender only when there is one
@@ -267,6 +287,7 @@ mod tests {
             ],
             normals: vec![],
             texcoords: vec![],
+            colors: vec![],
             triangles: vec![[0, 1, 2], [0, 1, 3]],
         }
     }
@@ -320,6 +341,33 @@ mod tests {
         assert_eq!(m.normals[0], Vec3::Y);
         assert_eq!(m.normals[3], Vec3::Z);
         assert!(m.validate().is_ok());
+    }
+
+    #[test]
+    fn faceted_copy_keeps_the_corner_colors() {
+        let mut m = quad_fan();
+        m.colors = (0..4)
+            .map(|i| Vec4::new(i as f32 / 4.0, 0.5, 0.25, 1.0))
+            .collect();
+        let f = m.faceted();
+        assert_eq!(f.colors.len(), 6);
+        assert_eq!(f.colors[3], m.colors[0]);
+        assert_eq!(f.colors[5], m.colors[3]);
+        assert!(f.validate().is_ok());
+    }
+
+    #[test]
+    fn validate_rejects_colors_of_the_wrong_count_or_not_finite() {
+        let mut m = quad_fan();
+        m.colors = vec![Vec4::ONE; 3];
+        assert!(m
+            .validate()
+            .unwrap_err()
+            .contains("3 colors for 4 positions"));
+        m.colors = vec![Vec4::ONE; 4];
+        assert!(m.validate().is_ok());
+        m.colors[2].x = f32::NAN;
+        assert!(m.validate().unwrap_err().contains("vertex 2's color"));
     }
 
     #[test]

@@ -193,11 +193,24 @@ pub struct Object {
     /// Environment reflection, refraction and anisotropic highlights (beyond
     /// OpenGL); `None` renders exactly as OpenGL's fixed-function pipeline.
     pub optics: Option<SurfaceOptics>,
+    /// GL_COLOR_MATERIAL with `glColorMaterial(GL_FRONT_AND_BACK,
+    /// GL_AMBIENT_AND_DIFFUSE)`: where the mesh has vertex colors, each replaces the
+    /// ambient and diffuse colors of both materials at its vertex
+    /// ([`Material::with_color`]). Without vertex colors it changes nothing.
+    pub color_material: bool,
+}
+
+impl Object {
+    /// The vertex colors that drive the materials ([`Object::color_material`] and
+    /// one color per vertex), else `None`.
+    pub fn vertex_colors(&self) -> Option<&[glam::Vec4]> {
+        (self.color_material && self.mesh.has_colors()).then_some(&self.mesh.colors[..])
+    }
 }
 
 impl Object {
     /// A mesh with the identity transform, one material on both sides, normalized
-    /// normals, no culling.
+    /// normals, no culling, its vertex colors (if any) driving the material.
     pub fn new(mesh: Arc<Mesh>, material: Material, shading: Shading) -> Object {
         Object {
             mesh,
@@ -208,6 +221,7 @@ impl Object {
             normalize: true,
             cull: Cull::None,
             optics: None,
+            color_material: true,
         }
     }
 }

@@ -13,7 +13,8 @@
 //! [materials.NAME]                # preset, ambient, diffuse, specular, emission, shininess
 //! [[lights]]                      # type, direction | position, colors, spot_*, attenuation
 //! [[objects]]                     # mesh | generate, material, back_material, shading, cull,
-//!                                 # normalize, transform; beyond OpenGL: reflectivity,
+//!                                 # normalize, color_material, transform; beyond
+//!                                 # OpenGL: reflectivity,
 //!                                 # ior, fresnel, tint, anisotropy
 //! [environment]                   # beyond OpenGL: type, background, sky_*, ground*, square, image
 //! ```
@@ -169,6 +170,10 @@ pub struct ObjectDesc {
     /// `reflectivity`, `ior`, `fresnel`, `tint`, `anisotropy` (beyond OpenGL); `None`
     /// when the object gives none of them.
     pub optics: Option<SurfaceOptics>,
+    /// `color_material`: the mesh's vertex colors (if it has any) drive the
+    /// ambient and diffuse colors, GL_COLOR_MATERIAL with GL_FRONT_AND_BACK,
+    /// GL_AMBIENT_AND_DIFFUSE. Default true.
+    pub color_material: bool,
 }
 
 /// The `[environment]` table, validated.
@@ -324,6 +329,7 @@ impl SceneDesc {
                     normalize: o.normalize,
                     cull: o.cull,
                     optics: o.optics,
+                    color_material: o.color_material,
                 });
             }
         }
@@ -1103,6 +1109,7 @@ impl Cx<'_> {
                 "shading",
                 "cull",
                 "normalize",
+                "color_material",
                 "transform",
                 "reflectivity",
                 "ior",
@@ -1173,6 +1180,10 @@ impl Cx<'_> {
             Some(n) => self.boolean(&n)?,
             None => false,
         };
+        let color_material = match t.get("color_material") {
+            Some(c) => self.boolean(&c)?,
+            None => true,
+        };
         let mut transforms = Vec::new();
         if let Some(list) = t.get("transform") {
             for item in self.array(&list, None)? {
@@ -1189,6 +1200,7 @@ impl Cx<'_> {
             normalize,
             transforms,
             optics: self.optics(&t)?,
+            color_material,
         })
     }
 

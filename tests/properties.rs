@@ -88,6 +88,7 @@ fn planar_triangle(r: &mut Pcg64) -> Mesh {
             positions: p,
             normals: vec![n; 3],
             texcoords: vec![],
+            colors: vec![],
             triangles: vec![[0, 1, 2]],
         };
     }
@@ -671,6 +672,7 @@ fn the_clear_happens_once_before_the_first_object() {
         ],
         normals: vec![Vec3::Z; 3],
         texcoords: vec![],
+        colors: vec![],
         triangles: vec![[0, 1, 2]],
     };
     let light = Light {
@@ -738,6 +740,7 @@ fn band_depth_buffers_test_as_the_frames_depth_does() {
         positions: vec![Vec3::ZERO; 3],
         normals: vec![Vec3::Z; 3],
         texcoords: vec![],
+        colors: vec![],
         triangles: vec![[0, 1, 2]],
     };
     let mut renderer = Renderer::new();

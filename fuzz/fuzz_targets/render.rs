@@ -149,6 +149,7 @@ fn mesh(b: &mut Bytes) -> Mesh {
         positions,
         normals,
         texcoords: Vec::new(),
+        colors: Vec::new(),
         triangles,
     }
 }

@@ -416,6 +416,10 @@ fn draw_scene(
         .then(|| fast::Width::detect(options.max_lanes))
         .flatten();
     for object in &scene.objects {
+        // Vertex colors under GL_COLOR_MATERIAL take the scalar reference path
+        // (a material per vertex or fragment, `Material::with_color`), as optics
+        // do: the SIMD kernels light with one material an object.
+        let width = width.filter(|_| object.vertex_colors().is_none());
         let prepared = prepare_object(
             scene,
             object,
@@ -528,6 +532,8 @@ pub(crate) const BACK: usize = 7; // back primary rgba + back secondary rgb
 pub(crate) const POS_EYE: usize = 0; // xyz
 pub(crate) const NORMAL_EYE: usize = 3; // xyz
 const TANGENT_EYE: usize = 6; // xyz, Phong with optics' texture-coordinate tangents only
+                              // Phong with vertex colors under GL_COLOR_MATERIAL: the rgba color after the
+                              // geometry's varyings (`PreparedObject::color_at`)
 
 pub(crate) fn put_shade(v: &mut [f32], at: usize, s: &Shade) {
     v[at..at + 4].copy_from_slice(&s.primary.to_array());
@@ -636,6 +642,9 @@ struct PreparedObject {
     two_side: bool,
     /// The object's optics (beyond OpenGL), `None` for plain GL lighting.
     surface: Option<SurfaceShader>,
+    /// Phong with vertex colors: where the interpolated rgba color is in a
+    /// vertex's varyings.
+    color_at: Option<usize>,
 }
 
 /// One vertex after the vertex stage: what the primitive stage needs of every
@@ -837,12 +846,13 @@ fn vertex_stage(
     two_side: bool,
     width: Option<fast::Width>,
     surface: Option<(&SurfaceShader, Option<&[Vec3]>)>,
-    stride: usize,
+    (stride, color_at): (usize, Option<usize>),
     scratch: (Vec<VertexOut>, Vec<f32>),
 ) -> Vertices {
     use rayon::prelude::*;
     let simd = width.is_some();
     let mesh = &object.mesh;
+    let colors = object.vertex_colors();
     let (mut all, mut varyings) = scratch;
     // Optics (beyond OpenGL): the eye-space texture-coordinate tangents.
     let mv3 = Mat3::from_mat4(t.mv);
@@ -865,7 +875,8 @@ fn vertex_stage(
                 if let Some((s, _)) = surface {
                     let tangent_eye = tangents.get(i).copied().unwrap_or(Vec3::ZERO);
                     let lit = |m: &Material, n: Vec3| {
-                        s.shade(m, lighting, pos_eye, n, normal_eye, tangent_eye)
+                        let m = colored(m, colors, i);
+                        s.shade(&m, lighting, pos_eye, n, normal_eye, tangent_eye)
                     };
                     put_shade(vary, PRIMARY, &lit(&object.material, normal_eye));
                     if two_side {
@@ -879,6 +890,9 @@ fn vertex_stage(
                 vary[NORMAL_EYE..NORMAL_EYE + 3].copy_from_slice(&normal_eye.to_array());
                 if let Some(tangent) = tangents.get(i) {
                     vary[TANGENT_EYE..TANGENT_EYE + 3].copy_from_slice(&tangent.to_array());
+                }
+                if let (Some(at), Some(c)) = (color_at, colors) {
+                    vary[at..at + 4].copy_from_slice(&c[i].to_array());
                 }
             }
             // none: the primitive stage lights each polygon from the mesh
@@ -929,7 +943,16 @@ fn vertex_stage(
                 for (k, v) in verts.iter_mut().enumerate() {
                     eye.push(one(start + k, v, &mut vary[k * stride..(k + 1) * stride]));
                 }
-                light_vertices(object, lighting, two_side, simd, &eye, vary, stride);
+                let colors = colors.map(|c| &c[start..start + verts.len()]);
+                light_vertices(
+                    object,
+                    lighting,
+                    two_side,
+                    simd,
+                    (&eye, colors),
+                    vary,
+                    stride,
+                );
             } else {
                 for (k, v) in verts.iter_mut().enumerate() {
                     one(start + k, v, &mut vary[k * stride..(k + 1) * stride]);
@@ -951,13 +974,13 @@ fn light_vertices(
     lighting: &Lighting,
     two_side: bool,
     simd: bool,
-    eye: &[(Vec3, Vec3)],
+    (eye, colors): (&[(Vec3, Vec3)], Option<&[Vec4]>),
     vary: &mut [f32],
     stride: usize,
 ) {
     let mut start = 0;
     #[cfg(target_arch = "x86_64")]
-    if simd {
+    if simd && colors.is_none() {
         while start + 8 <= eye.len() {
             // SAFETY: `simd` is only set when a `fast::Width` was detected (AVX2).
             unsafe {
@@ -976,12 +999,35 @@ fn light_vertices(
     let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
     for (k, &(p, n)) in eye.iter().enumerate().skip(start) {
         let vary = &mut vary[k * stride..(k + 1) * stride];
-        let front = shade(&object.material, lighting, p, n);
+        let front = shade(&colored(&object.material, colors, k), lighting, p, n);
         put_shade(vary, PRIMARY, &front);
         if two_side {
-            let back = shade(&object.back_material, lighting, p, -n);
+            let back = shade(&colored(&object.back_material, colors, k), lighting, p, -n);
             put_shade(vary, BACK, &back);
         }
+    }
+}
+
+/// `material` with vertex `i`'s color for its ambient and diffuse
+/// ([`Material::with_color`]) where there are vertex colors, else itself.
+#[inline]
+fn colored(material: &Material, colors: Option<&[Vec4]>, i: usize) -> Material {
+    match colors.and_then(|c| c.get(i)) {
+        Some(&c) => material.with_color(c),
+        None => *material,
+    }
+}
+
+/// The vertex color a flat-shaded polygon is lit with, where there are vertex
+/// colors: GL_FLAT's provoking (last) vertex's, as GL takes it; the centroid
+/// mode's polygon is lit at its centroid, so it takes the color there, the mean
+/// of its three corners' (one color for a face whose corners share it, as STL
+/// facet colors do).
+fn flat_vertex_color(object: &Object, idx: &[usize; 3]) -> Option<Vec4> {
+    let c = object.vertex_colors()?;
+    match object.shading {
+        Shading::FlatProvoking => Some(c[idx[2]]),
+        _ => Some((c[idx[0]] + c[idx[1]] + c[idx[2]]) / 3.0),
     }
 }
 
@@ -1040,6 +1086,10 @@ fn prepare_object(
         Shading::Phong => 6,
         Shading::Flat | Shading::FlatProvoking => 0,
     };
+    // Phong's vertex colors are interpolated after the geometry's varyings
+    let color_at = (object.shading == Shading::Phong && object.vertex_colors().is_some())
+        .then_some(n_varyings);
+    let n_varyings = n_varyings + if color_at.is_some() { 4 } else { 0 };
     let verts = vertex_stage(
         object,
         &normals,
@@ -1048,7 +1098,7 @@ fn prepare_object(
         two_side,
         width,
         surface.as_ref().map(|s| (s, tangents.as_deref())),
-        n_varyings,
+        (n_varyings, color_at),
         (vertices, varyings),
     );
     let vertex_done = std::time::Instant::now();
@@ -1088,6 +1138,7 @@ fn prepare_object(
         n_varyings,
         two_side,
         surface,
+        color_at,
     }
 }
 
@@ -1470,6 +1521,14 @@ fn flat_colors(
     surface: Option<&SurfaceShader>,
 ) -> Option<([u8; 4], [u8; 4])> {
     let (pos_eye, normal_eye) = flat_input(object, idx, normals, t)?;
+    let color = flat_vertex_color(object, idx);
+    let (material, back_material) = match color {
+        Some(c) => (
+            object.material.with_color(c),
+            object.back_material.with_color(c),
+        ),
+        None => (object.material, object.back_material),
+    };
     // Optics (beyond OpenGL): lit once per polygon, environment included; the
     // tangent is the provoking vertex's or the mean of the three.
     if let Some(s) = surface {
@@ -1479,17 +1538,17 @@ fn flat_colors(
             _ => idx.iter().map(|&i| verts.tangent(i)).sum::<Vec3>(),
         };
         let lit = |m: &Material, n: Vec3| s.shade(m, lighting, pos_eye, n, normal_eye, tangent);
-        let front = lit(&object.material, normal_eye);
+        let front = lit(&material, normal_eye);
         let back = if two_side {
-            lit(&object.back_material, -normal_eye)
+            lit(&back_material, -normal_eye)
         } else {
             front
         };
         return Some((to_rgba8(front.color()), to_rgba8(back.color())));
     }
-    let front = shade(&object.material, lighting, pos_eye, normal_eye);
+    let front = shade(&material, lighting, pos_eye, normal_eye);
     let back = if two_side {
-        shade(&object.back_material, lighting, pos_eye, -normal_eye)
+        shade(&back_material, lighting, pos_eye, -normal_eye)
     } else {
         front
     };
@@ -1789,7 +1848,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             let rgba = to_rgba8(fragment_color(
                 object,
                 lighting,
-                prepared.surface.as_ref(),
+                (prepared.surface.as_ref(), prepared.color_at),
                 tri,
                 &vary,
                 &f.weights,
@@ -1909,7 +1968,7 @@ fn prefetch_ahead(
 fn fragment_color(
     object: &Object,
     lighting: &Lighting,
-    surface: Option<&SurfaceShader>,
+    (surface, color_at): (Option<&SurfaceShader>, Option<usize>),
     tri: &Prepared,
     vary: &[&[f32]; 3],
     wt: &[f32; 3],
@@ -1932,31 +1991,37 @@ fn fragment_color(
             };
             let pos_eye = interp(POS_EYE);
             let normal = interp(NORMAL_EYE);
+            // GL_COLOR_MATERIAL: the vertex color interpolated (perspective-correct,
+            // as every varying) drives both materials at this fragment
+            let color = color_at.map(|at| {
+                let c = [0, 1, 2].map(|v| Vec4::from_slice(&vary[v][at..at + 4]));
+                let alpha = c[2].w.mul_add(wt[2], c[1].w.mul_add(wt[1], c[0].w * wt[0]));
+                raster::interpolate(&c.map(|c| c.xyz()), wt).extend(alpha)
+            });
+            let material = match (color, tri.back_lit) {
+                (Some(c), false) => object.material.with_color(c),
+                (Some(c), true) => object.back_material.with_color(c),
+                (None, false) => object.material,
+                (None, true) => object.back_material,
+            };
+            // the geometry's varyings end where the color's begin
+            let geometry = color_at.unwrap_or(vary[0].len());
             // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
             // refraction, anisotropic highlights. Objects without optics skip this.
             if let Some(s) = surface {
                 let normal = normal.normalize_or_zero();
-                let tangent = if vary[0].len() > TANGENT_EYE {
+                let tangent = if geometry > TANGENT_EYE {
                     interp(TANGENT_EYE)
                 } else {
                     Vec3::ZERO
                 };
-                let (material, lit) = if tri.back_lit {
-                    (&object.back_material, -normal)
-                } else {
-                    (&object.material, normal)
-                };
+                let lit = if tri.back_lit { -normal } else { normal };
                 return s
-                    .shade(material, lighting, pos_eye, lit, normal, tangent)
+                    .shade(&material, lighting, pos_eye, lit, normal, tangent)
                     .color();
             }
             // ---- end of optics
-            let material: &Material = if tri.back_lit {
-                &object.back_material
-            } else {
-                &object.material
-            };
-            crate::lighting::shade_fragment(material, lighting, pos_eye, normal, tri.back_lit)
+            crate::lighting::shade_fragment(&material, lighting, pos_eye, normal, tri.back_lit)
                 .color()
         }
     }

@@ -982,6 +982,7 @@ mod tests {
                     positions,
                     normals: normals.clone(),
                     texcoords: Vec::new(),
+                    colors: Vec::new(),
                     triangles: Vec::new(),
                 });
                 let shadings = [
@@ -1015,7 +1016,7 @@ mod tests {
                                 two_side,
                                 width,
                                 None,
-                                stride,
+                                (stride, None),
                                 (Vec::new(), Vec::new()),
                             )
                         };
