@@ -30,6 +30,16 @@
 //! others gets none at all, with a warning: a [`Mesh`] carries them for every vertex or
 //! for none, and the loader does not invent them.
 //!
+//! # Vertex colors
+//!
+//! The common extension `v x y z r g b` (six numbers; seven, `v x y z r g b a`,
+//! with an alpha) gives a position a color, which every vertex made from it
+//! carries ([`Mesh::colors`]). Colors are in [0, 1]; a file where any component
+//! exceeds 1 is taken to use 0..255 and all its colors are divided by 255, with a
+//! warning. A part whose positions have colors only in part gets none, with a
+//! warning, as for normals. (`v x y z w`, four or five numbers, has no color; w
+//! is ignored.)
+//!
 //! # Materials
 //!
 //! MTL `Ka`, `Kd`, `Ks`, `Ke` (one or three numbers), `Ns`, `d` (or `Tr` = 1 - d) and
@@ -74,6 +84,7 @@ pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result
         positions: Vec::new(),
         texcoords: Vec::new(),
         normals: Vec::new(),
+        colors: Vec::new(),
         parts: Vec::new(),
         part_index: HashMap::new(),
         group: None,
@@ -314,13 +325,22 @@ struct PartBuilder {
     without_uv: usize,
     with_normal: usize,
     without_normal: usize,
+    with_color: usize,
+    without_color: usize,
 }
+
+/// A position without a color in [`Parser::colors`].
+const NO_COLOR: Vec4 = Vec4::splat(-1.0);
 
 struct Parser<'f> {
     file: &'f str,
     positions: Vec<Vec3>,
     texcoords: Vec<Vec2>,
     normals: Vec<Vec3>,
+    /// The positions' colors as written (`v x y z r g b [a]`), [`NO_COLOR`] for
+    /// one without; empty until the first color, shorter than `positions` after
+    /// the last.
+    colors: Vec<Vec4>,
     parts: Vec<PartBuilder>,
     part_index: HashMap<(Option<String>, Option<String>), usize>,
     group: Option<String>,
@@ -362,7 +382,7 @@ impl Parser<'_> {
         };
         match key {
             "v" => {
-                let mut xyz = [0.0f32; 3];
+                let mut xyz = [0.0f32; 7];
                 let mut n = 0;
                 for w in words {
                     let v = number(w, "v").map_err(err)?;
@@ -374,7 +394,20 @@ impl Parser<'_> {
                 if !(3..=7).contains(&n) {
                     return Err(err(format!("'v' needs 3 to 7 numbers, found {n}")));
                 }
-                self.positions.push(Vec3::from_array(xyz));
+                if n >= 6 {
+                    // x y z r g b [a]
+                    let alpha = if n == 7 { xyz[6] } else { 1.0 };
+                    let rgba = Vec4::new(xyz[3], xyz[4], xyz[5], alpha);
+                    if !rgba.is_finite() || rgba.min_element() < 0.0 {
+                        return Err(err(format!(
+                            "vertex color ({} {} {}) must be finite and not negative",
+                            xyz[3], xyz[4], xyz[5]
+                        )));
+                    }
+                    self.colors.resize(self.positions.len(), NO_COLOR);
+                    self.colors.push(rgba);
+                }
+                self.positions.push(Vec3::new(xyz[0], xyz[1], xyz[2]));
             }
             "vt" => {
                 let mut uv = [0.0f32; 2];
@@ -471,6 +504,8 @@ impl Parser<'_> {
                     without_uv: 0,
                     with_normal: 0,
                     without_normal: 0,
+                    with_color: 0,
+                    without_color: 0,
                 });
                 self.part_index.insert(key, i);
                 i
@@ -548,6 +583,13 @@ impl Parser<'_> {
                         part.without_normal += 1;
                     }
                 }
+                match self.colors.get(vi as usize).filter(|c| **c != NO_COLOR) {
+                    Some(&c) => {
+                        part.mesh.colors.push(c);
+                        part.with_color += 1;
+                    }
+                    None => part.without_color += 1,
+                }
             }
             corners.push(id);
         }
@@ -566,7 +608,34 @@ impl Parser<'_> {
         let file = self.file;
         let mut parts = Vec::with_capacity(self.parts.len());
         let mut unknown: Vec<String> = Vec::new();
+        // colors written as 0..255 (any component above 1): every color of the file
+        // scaled by 1/255
+        let max_color = self.colors.iter().fold(0.0f32, |m, c| m.max(c.max_element()));
+        let color_scale = if max_color > 1.0 {
+            self.warnings.push(format!(
+                "{file}: vertex colors go up to {max_color}: read as 0..255 and divided by 255"
+            ));
+            255.0
+        } else {
+            1.0
+        };
         for mut b in std::mem::take(&mut self.parts) {
+            if b.with_color == 0 || b.without_color > 0 {
+                if b.with_color > 0 {
+                    self.warnings.push(format!(
+                        "{file}: part '{}' has vertex colors on only some of its positions; \
+                         all of them are dropped",
+                        b.name
+                    ));
+                }
+                b.mesh.colors = Vec::new();
+            } else if color_scale != 1.0 {
+                for c in &mut b.mesh.colors {
+                    // (an alpha not above 1 is the default 1 of `v x y z r g b`)
+                    let alpha = if c.w > 1.0 { c.w / color_scale } else { c.w };
+                    *c = (c.truncate() / color_scale).extend(alpha).min(Vec4::ONE);
+                }
+            }
             if b.with_uv == 0 || b.without_uv > 0 {
                 if b.with_uv > 0 {
                     self.warnings.push(format!(
@@ -911,6 +980,52 @@ mod tests {
         let m = super::super::load_model(&path).unwrap();
         assert_eq!(m.triangle_count(), 2);
         assert!(m.parts[0].material.is_some(), "{:?}", m.warnings);
+    }
+
+    #[test]
+    fn vertex_colors_follow_their_positions() {
+        let m = obj("v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1 0.5\nf 1 2 3\n").unwrap();
+        let mesh = single_part(&m);
+        assert_eq!(
+            mesh.colors,
+            vec![
+                Vec4::new(1.0, 0.0, 0.0, 1.0),
+                Vec4::new(0.0, 1.0, 0.0, 1.0),
+                Vec4::new(0.0, 0.0, 1.0, 0.5)
+            ]
+        );
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        // a position used by two corners with different normals: both get its color
+        let m = obj("v 0 0 0 0.5 0.25 1\nv 1 0 0 0 0 0\nv 0 1 0 0 0 0\nvn 0 0 1\nvn 0 1 0\n\
+                     f 1//1 2//1 3//1\nf 1//2 3//2 2//2\n")
+        .unwrap();
+        let mesh = single_part(&m);
+        assert_eq!(mesh.colors.len(), mesh.positions.len());
+        for (p, c) in mesh.positions.iter().zip(&mesh.colors) {
+            let expect = if *p == Vec3::ZERO { 0.5 } else { 0.0 };
+            assert_eq!(c.x, expect);
+        }
+    }
+
+    #[test]
+    fn colors_in_0_to_255_are_scaled_with_a_warning() {
+        let m = obj("v 0 0 0 255 0 0\nv 1 0 0 0 51 0\nv 0 1 0 0 0 0\nf 1 2 3\n").unwrap();
+        let mesh = single_part(&m);
+        assert_eq!(mesh.colors[0], Vec4::new(1.0, 0.0, 0.0, 1.0));
+        assert_eq!(mesh.colors[1].y, 51.0 / 255.0);
+        assert!(m.warnings[0].contains("0..255"), "{:?}", m.warnings);
+    }
+
+    #[test]
+    fn colors_on_some_positions_only_are_dropped_with_a_warning() {
+        let m = obj("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert!(single_part(&m).colors.is_empty());
+        assert!(m.warnings[0].contains("vertex colors on only some"));
+        // positions without colors are fine when no face of the part uses the colored one
+        let m = obj("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 2 4 3\n").unwrap();
+        assert!(single_part(&m).colors.is_empty() && m.warnings.is_empty());
+        let e = obj("v 0 0 0 -1 0 0\n").unwrap_err().to_string();
+        assert!(e.contains("test.obj:1") && e.contains("not negative"), "{e}");
     }
 
     #[test]
