@@ -610,7 +610,10 @@ impl Parser<'_> {
         let mut unknown: Vec<String> = Vec::new();
         // colors written as 0..255 (any component above 1): every color of the file
         // scaled by 1/255
-        let max_color = self.colors.iter().fold(0.0f32, |m, c| m.max(c.max_element()));
+        let max_color = self
+            .colors
+            .iter()
+            .fold(0.0f32, |m, c| m.max(c.max_element()));
         let color_scale = if max_color > 1.0 {
             self.warnings.push(format!(
                 "{file}: vertex colors go up to {max_color}: read as 0..255 and divided by 255"
@@ -996,8 +999,10 @@ mod tests {
         );
         assert!(m.warnings.is_empty(), "{:?}", m.warnings);
         // a position used by two corners with different normals: both get its color
-        let m = obj("v 0 0 0 0.5 0.25 1\nv 1 0 0 0 0 0\nv 0 1 0 0 0 0\nvn 0 0 1\nvn 0 1 0\n\
-                     f 1//1 2//1 3//1\nf 1//2 3//2 2//2\n")
+        let m = obj(
+            "v 0 0 0 0.5 0.25 1\nv 1 0 0 0 0 0\nv 0 1 0 0 0 0\nvn 0 0 1\nvn 0 1 0\n\
+                     f 1//1 2//1 3//1\nf 1//2 3//2 2//2\n",
+        )
         .unwrap();
         let mesh = single_part(&m);
         assert_eq!(mesh.colors.len(), mesh.positions.len());
@@ -1025,7 +1030,10 @@ mod tests {
         let m = obj("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 2 4 3\n").unwrap();
         assert!(single_part(&m).colors.is_empty() && m.warnings.is_empty());
         let e = obj("v 0 0 0 -1 0 0\n").unwrap_err().to_string();
-        assert!(e.contains("test.obj:1") && e.contains("not negative"), "{e}");
+        assert!(
+            e.contains("test.obj:1") && e.contains("not negative"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -13,7 +13,11 @@
 //!
 //! - `vertex`: `x`, `y`, `z` (required), `nx`, `ny`, `nz` (all three, else no normals),
 //!   texture coordinates as `u`/`v`, `s`/`t`, `texture_u`/`texture_v` or
-//!   `texture_s`/`texture_t`; other properties are skipped;
+//!   `texture_s`/`texture_t`, colors as `red`, `green`, `blue` (all three, else
+//!   none) and optionally `alpha` (also `r`/`g`/`b`/`a` and `diffuse_red`, ...):
+//!   an integer type is divided by its largest value (`uchar` by 255, `ushort`
+//!   by 65535), a float type is taken as it is, clamped to [0, 1];
+//!   other properties are skipped;
 //! - `face`: a list named `vertex_indices` or `vertex_index` of any integer type;
 //!   polygons are triangulated as fans, faces with fewer than 3 indices are skipped
 //!   with a warning;
@@ -28,7 +32,7 @@
 //! against the bytes left before it is read. Indices are checked against the vertex
 //! count the header declares.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 use super::{checked_part, default_part_name, plural, push_fan, LoadError, Model};
 use crate::mesh::Mesh;
@@ -65,6 +69,9 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
     let mut mesh = Mesh::default();
     let mut has_normals = false;
     let mut has_uv = false;
+    let mut has_colors = false;
+    // what each color slot (red, green, blue, alpha) is divided by
+    let mut color_scale = [1.0f64; 4];
     let mut short_faces = 0u64;
     for element in &header.elements {
         let role = |p: &Property| -> Role {
@@ -78,6 +85,10 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
                     "nz" => Role::Slot(5),
                     "u" | "s" | "texture_u" | "texture_s" => Role::Slot(6),
                     "v" | "t" | "texture_v" | "texture_t" => Role::Slot(7),
+                    "red" | "r" | "diffuse_red" => Role::Slot(8),
+                    "green" | "g" | "diffuse_green" => Role::Slot(9),
+                    "blue" | "b" | "diffuse_blue" => Role::Slot(10),
+                    "alpha" | "a" | "diffuse_alpha" => Role::Slot(11),
                     _ => Role::Skip,
                 },
                 ("face", "vertex_indices" | "vertex_index", Kind::List { .. }) => Role::Face,
@@ -97,6 +108,16 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
             }
             has_normals = has(3) && has(4) && has(5);
             has_uv = has(6) && has(7);
+            has_colors = has(8) && has(9) && has(10);
+            for (prop, role) in element.props.iter().zip(&roles) {
+                if let (Role::Slot(k @ 8..=11), Kind::Scalar(t)) = (*role, prop.kind) {
+                    color_scale[k - 8] = if t.is_integer() {
+                        t.range().1 as f64
+                    } else {
+                        1.0
+                    };
+                }
+            }
             // The size check above bounds `count` by the file size.
             let n = usize::try_from(element.count).unwrap_or(0);
             mesh.positions.reserve(n);
@@ -105,6 +126,9 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
             }
             if has_uv {
                 mesh.texcoords.reserve(n);
+            }
+            if has_colors {
+                mesh.colors.reserve(n);
             }
         } else if roles.iter().any(|r| matches!(r, Role::Face | Role::Strip)) {
             mesh.triangles
@@ -117,7 +141,9 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
         }
         let mut list = Vec::new();
         for item in 0..element.count {
-            let mut row = [0.0f64; 8];
+            // (alpha 1 unless the file gives one)
+            let mut row = [0.0f64; 12];
+            row[11] = color_scale[3];
             for (prop, role) in element.props.iter().zip(&roles) {
                 let at = Place {
                     file,
@@ -182,6 +208,13 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
                 }
                 if has_uv {
                     mesh.texcoords.push(Vec2::new(f(6), f(7)));
+                }
+                if has_colors {
+                    let c = |k: usize| match row[8 + k] / color_scale[k] {
+                        v if v.is_nan() => 0.0,
+                        v => v.clamp(0.0, 1.0) as f32,
+                    };
+                    mesh.colors.push(Vec4::new(c(0), c(1), c(2), c(3)));
                 }
             }
         }
@@ -798,6 +831,63 @@ mod tests {
             2.5f64.to_le_bytes()
         });
         b
+    }
+
+    #[test]
+    fn ascii_uchar_colors_are_divided_by_255() {
+        let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                    property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+                    element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+                    0 0 0 255 0 0\n1 0 0 0 51 0\n0 1 0 0 0 255\n3 0 1 2\n";
+        let m = parse(text.as_bytes(), "c.ply").unwrap();
+        let mesh = &m.parts[0].mesh;
+        assert_eq!(
+            mesh.colors,
+            vec![
+                Vec4::new(1.0, 0.0, 0.0, 1.0),
+                Vec4::new(0.0, 0.2, 0.0, 1.0),
+                Vec4::new(0.0, 0.0, 1.0, 1.0)
+            ]
+        );
+        // two of the three channels: no colors
+        let partial = text
+            .replace("property uchar blue\n", "")
+            .replace(" 255\n3", "\n3");
+        let partial = partial
+            .replace("255 0 0\n", "255 0\n")
+            .replace("0 51 0\n", "0 51\n");
+        let m = parse(partial.as_bytes(), "c.ply").unwrap();
+        assert!(m.parts[0].mesh.colors.is_empty());
+    }
+
+    #[test]
+    fn binary_float_colors_with_alpha_are_taken_as_they_are() {
+        let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+                      property float y\nproperty float z\nproperty float red\nproperty float green\n\
+                      property float blue\nproperty ushort alpha\nelement face 1\n\
+                      property list uchar uint vertex_indices\nend_header\n"
+            .to_vec();
+        let rows = [
+            [0.0f32, 0.0, 0.0, 0.25, 0.5, 0.75],
+            [1.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 2.0, -1.0, 0.0],
+        ];
+        for (i, r) in rows.iter().enumerate() {
+            for v in r {
+                b.extend(v.to_le_bytes());
+            }
+            b.extend([0u16, 65535, 13107][i].to_le_bytes());
+        }
+        b.push(3);
+        for i in 0u32..3 {
+            b.extend(i.to_le_bytes());
+        }
+        let m = parse(&b, "c.ply").unwrap();
+        let c = &m.parts[0].mesh.colors;
+        assert_eq!(c[0], Vec4::new(0.25, 0.5, 0.75, 0.0));
+        assert_eq!(c[1], Vec4::new(1.0, 0.0, 0.0, 1.0));
+        // clamped to [0, 1]
+        assert_eq!(c[2], Vec4::new(1.0, 0.0, 0.0, 0.2));
     }
 
     #[test]
