@@ -16,7 +16,11 @@
 //! composed down the hierarchy. Every primitive of mode TRIANGLES, TRIANGLE_STRIP or
 //! TRIANGLE_FAN becomes a [`Part`] named after its mesh: POSITION (float
 //! VEC3, required), NORMAL (float VEC3), TEXCOORD_0 (float, or normalized unsigned
-//! byte/short, VEC2), and indices of u8, u16 or u32 (or none: the vertices in order).
+//! byte/short, VEC2), COLOR_0 (VEC3 or VEC4, float or normalized unsigned
+//! byte/short; times the material's `baseColorFactor`, which is how glTF combines
+//! them, so a white COLOR_0 keeps the material's color; they become the mesh's
+//! vertex colors, [`Mesh::colors`]), and indices of u8, u16 or u32 (or none: the
+//! vertices in order).
 //! Positions are transformed by the node's world matrix, normals by the inverse
 //! transpose of its upper 3x3 (then renormalized); a world matrix with a negative
 //! determinant flips the triangles so that front faces stay counter-clockwise, as the
@@ -287,6 +291,8 @@ struct View<'a> {
     count: usize,
     component: ComponentType,
     normalized: bool,
+    /// Components per element (VEC3: 3).
+    components: usize,
 }
 
 impl View<'_> {
@@ -457,6 +463,7 @@ impl<'a> Loader<'a> {
             count: to_usize(count)?,
             component: comp,
             normalized: a.normalized,
+            components: components(ty),
         })
     }
 
@@ -551,6 +558,41 @@ impl<'a> Loader<'a> {
                 }
                 out.texcoords = (0..n)
                     .map(|i| Vec2::new(tv.float(i, 0), tv.float(i, 1)))
+                    .collect();
+            }
+            if let Some(ci) = attr(Semantic::Colors(0)) {
+                let what = format!("COLOR_0 of {place}");
+                let cv = self.accessor(
+                    ci,
+                    &what,
+                    &[Type::Vec3, Type::Vec4],
+                    &[ComponentType::F32, ComponentType::U8, ComponentType::U16],
+                )?;
+                if cv.count != n {
+                    return Err(self.bad(format!(
+                        "accessor {ci} ({what}) has {} elements, POSITION has {n}",
+                        cv.count
+                    )));
+                }
+                if cv.component != ComponentType::F32 && !cv.normalized {
+                    return Err(self.bad(format!(
+                        "accessor {ci} ({what}) has integer components that are not normalized"
+                    )));
+                }
+                let base = prim
+                    .material
+                    .and_then(|m| self.root.materials.get(m.value()))
+                    .map_or(Vec4::ONE, |m| {
+                        Vec4::from_array(m.pbr_metallic_roughness.base_color_factor.0)
+                    });
+                let rgba = cv.components == 4;
+                out.colors = (0..n)
+                    .map(|i| {
+                        let a = if rgba { cv.float(i, 3) } else { 1.0 };
+                        let c = Vec4::new(cv.float(i, 0), cv.float(i, 1), cv.float(i, 2), a);
+                        // NaN (a short read) to 0, the rest into [0, 1]
+                        (c * base).max(Vec4::ZERO).min(Vec4::ONE)
+                    })
                     .collect();
             }
             let order: Vec<u32> = match prim.indices {
@@ -912,6 +954,56 @@ mod tests {
             matches!(e, LoadError::Invalid { .. }) && e.to_string().contains("nothing.bin"),
             "{e}"
         );
+    }
+
+    /// A triangle with COLOR_0 of `ty` and component type `comp` (`bytes` its data,
+    /// `normalized` as given) and a material of base color (1, 0.5, 1, 1).
+    fn colored(ty: &str, comp: u32, normalized: bool, bytes: &[u8]) -> Result<Model, LoadError> {
+        let positions: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"COLOR_0":1}},"material":0}}]}}],
+            "materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[1,0.5,1,1]}}}}],
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,{}"}},
+                {{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}],
+            "bufferViews":[{{"buffer":0,"byteLength":36}},{{"buffer":1,"byteLength":{}}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}},
+                {{"bufferView":1,"componentType":{comp},"normalized":{normalized},"count":3,"type":"{ty}"}}]}}"#,
+            base64::encode(&positions),
+            bytes.len(),
+            base64::encode(bytes),
+            bytes.len()
+        );
+        parse(json.as_bytes(), "c.gltf", None)
+    }
+
+    #[test]
+    fn color_0_float_vec3_and_normalized_vec4_times_the_base_color() {
+        let f: Vec<u8> = [1.0f32, 1.0, 1.0, 0.5, 0.25, 0.0, 0.0, 0.0, 1.0]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let m = colored("VEC3", 5126, false, &f).unwrap();
+        let c = &m.parts[0].mesh.colors;
+        assert_eq!(c[0], Vec4::new(1.0, 0.5, 1.0, 1.0));
+        assert_eq!(c[1], Vec4::new(0.5, 0.125, 0.0, 1.0));
+        let b = [255u8, 255, 255, 51, 0, 0, 0, 255, 255, 0, 0, 0];
+        let m = colored("VEC4", 5121, true, &b).unwrap();
+        let c = &m.parts[0].mesh.colors;
+        assert_eq!(c[0], Vec4::new(1.0, 0.5, 1.0, 0.2));
+        assert_eq!(c[1], Vec4::new(0.0, 0.0, 0.0, 1.0));
+        let s: Vec<u8> = [65535u16, 0, 0, 0, 65535, 0, 0, 0, 65535]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let m = colored("VEC3", 5123, true, &s).unwrap();
+        assert_eq!(m.parts[0].mesh.colors[1], Vec4::new(0.0, 0.5, 0.0, 1.0));
+        // integers that are not normalized are an error naming the accessor
+        let e = colored("VEC4", 5121, false, &b).unwrap_err().to_string();
+        assert!(e.contains("accessor 1 (COLOR_0 of mesh 0"), "{e}");
     }
 
     #[test]
