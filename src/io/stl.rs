@@ -24,10 +24,26 @@
 //! has them, so the renderer computes its own. The vertex order is taken as
 //! counter-clockwise, as the format prescribes. Each ASCII `solid` is one part;
 //! ASCII facets with more than three vertices are triangulated as fans.
+//!
+//! # Colors (binary STL)
+//!
+//! Two conventions put colors in binary STL; each facet's color goes to its three
+//! vertices ([`Mesh::colors`]; corners weld only where position and color agree):
+//!
+//! - Materialise Magics: the header holds `COLOR=` and four bytes, the object's
+//!   RGBA (0..255), optionally followed by `,MATERIAL=` and three RGBA colors
+//!   (diffuse, specular, ambient), whose diffuse is then the object's color (the
+//!   material is preferred over the color). A facet's 16-bit attribute with bit 15
+//!   clear is its own color, red in bits 0-4, green 5-9, blue 10-14 (0..31); with
+//!   bit 15 set it takes the object's color.
+//! - VisCAM and SolidView (a header without `COLOR=`): an attribute with bit 15 set
+//!   is the facet's color, blue in bits 0-4, green 5-9, red 10-14. When some facet
+//!   has one, the facets without take light grey (0.8, OpenGL's default diffuse).
+//!   A file where no facet has one has no colors.
 
 use std::collections::HashMap;
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::{checked_part, default_part_name, plural, push_fan, LoadError, Model};
 use crate::mesh::Mesh;
@@ -57,6 +73,8 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
 struct Welder {
     mesh: Mesh,
     ids: HashMap<[u32; 3], u32>,
+    /// Colored corners ([`Welder::colored_vertex`]): (position, color) bits.
+    colored_ids: HashMap<([u32; 3], [u32; 4]), u32>,
 }
 
 impl Welder {
@@ -70,7 +88,67 @@ impl Welder {
         }
         id
     }
+
+    /// [`Welder::vertex`] with a color: corners weld where both agree.
+    fn colored_vertex(&mut self, p: Vec3, color: Vec4) -> u32 {
+        let key = p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() });
+        let next = self.mesh.positions.len() as u32;
+        let id = *self
+            .colored_ids
+            .entry((key, color.to_array().map(f32::to_bits)))
+            .or_insert(next);
+        if id == next {
+            self.mesh.positions.push(p);
+            self.mesh.colors.push(color);
+        }
+        id
+    }
 }
+
+/// How a binary STL's facets are colored (see the module doc), from its header.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FacetColors {
+    /// Materialise: the object's color, for facets with bit 15 set.
+    Materialise(Vec4),
+    /// VisCAM / SolidView: bit 15 marks a facet's own color.
+    VisCam,
+}
+
+impl FacetColors {
+    fn from_header(header: &[u8]) -> FacetColors {
+        let after = |key: &[u8]| {
+            let at = header.windows(key.len()).position(|w| w == key)? + key.len();
+            header.get(at..)
+        };
+        let rgba = |b: &[u8]| -> Option<Vec4> {
+            let b = b.get(..4)?;
+            Some(Vec4::new(b[0] as f32, b[1] as f32, b[2] as f32, b[3] as f32) / 255.0)
+        };
+        let Some(object) = after(b"COLOR=").and_then(rgba) else {
+            return FacetColors::VisCam;
+        };
+        // ",MATERIAL=" then diffuse, specular, ambient: the diffuse is the color
+        let diffuse = after(b"MATERIAL=").and_then(rgba);
+        FacetColors::Materialise(diffuse.unwrap_or(object))
+    }
+
+    /// The color of a facet with this attribute word, `None` for no color.
+    fn of(self, attribute: u16) -> Option<Vec4> {
+        let five = |shift: u16| ((attribute >> shift) & 31) as f32 / 31.0;
+        let own = attribute & 0x8000 == 0;
+        match self {
+            FacetColors::Materialise(object) if own => {
+                Some(Vec4::new(five(0), five(5), five(10), object.w))
+            }
+            FacetColors::Materialise(object) => Some(object),
+            FacetColors::VisCam if own => None,
+            FacetColors::VisCam => Some(Vec4::new(five(10), five(5), five(0), 1.0)),
+        }
+    }
+}
+
+/// The light grey of a facet without a color in a colored file.
+const NO_FACET_COLOR: Vec4 = Vec4::new(0.8, 0.8, 0.8, 1.0);
 
 fn parse_binary(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
     let len = bytes.len() as u64;
@@ -109,6 +187,11 @@ fn parse_binary(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
     w.mesh.triangles.reserve(n);
     w.mesh.positions.reserve(n / 2 + 3);
     let records = bytes.get(84..).unwrap_or_default().chunks_exact(50).take(n);
+    let attribute = |record: &[u8]| u16::from_le_bytes([record[48], record[49]]);
+    let facet_colors = FacetColors::from_header(bytes.get(..80).unwrap_or_default());
+    let colored = records
+        .clone()
+        .any(|r| facet_colors.of(attribute(r)).is_some());
     for record in records {
         let f = |i: usize| {
             record
@@ -118,11 +201,16 @@ fn parse_binary(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
                 .unwrap_or(f32::NAN)
         };
         let corner = |k: usize| Vec3::new(f(12 + 12 * k), f(16 + 12 * k), f(20 + 12 * k));
-        let t = [
-            w.vertex(corner(0)),
-            w.vertex(corner(1)),
-            w.vertex(corner(2)),
-        ];
+        let t = if colored {
+            let c = facet_colors.of(attribute(record)).unwrap_or(NO_FACET_COLOR);
+            [0, 1, 2].map(|k| w.colored_vertex(corner(k), c))
+        } else {
+            [
+                w.vertex(corner(0)),
+                w.vertex(corner(1)),
+                w.vertex(corner(2)),
+            ]
+        };
         w.mesh.triangles.push(t);
     }
     let name = bytes
@@ -362,6 +450,59 @@ mod tests {
         [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]],
         [[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
     ];
+
+    /// [`binary`] of [`TRIS`] with these attribute words.
+    fn with_attributes(header: &[u8], attributes: [u16; 2]) -> Vec<u8> {
+        let mut b = binary(header, &TRIS, 2);
+        for (k, a) in attributes.iter().enumerate() {
+            let at = 84 + 50 * k + 48;
+            b[at..at + 2].copy_from_slice(&a.to_le_bytes());
+        }
+        b
+    }
+
+    #[test]
+    fn viscam_facet_colors_go_to_their_vertices() {
+        // facet 0: red 31, green 0, blue 0 (red in bits 10-14), valid; facet 1: none
+        let m = parse(&with_attributes(b"part", [0x8000 | 31 << 10, 0]), "c.stl").unwrap();
+        let mesh = &m.parts[0].mesh;
+        // the shared corners split: 3 + 3 vertices
+        assert_eq!(mesh.positions.len(), 6);
+        assert_eq!(mesh.colors.len(), 6);
+        for &i in &mesh.triangles[0] {
+            assert_eq!(mesh.colors[i as usize], Vec4::new(1.0, 0.0, 0.0, 1.0));
+        }
+        for &i in &mesh.triangles[1] {
+            assert_eq!(mesh.colors[i as usize], NO_FACET_COLOR);
+        }
+        // no valid color anywhere: no colors, corners welded as before
+        let m = parse(&with_attributes(b"part", [31 << 10, 7]), "c.stl").unwrap();
+        assert!(m.parts[0].mesh.colors.is_empty());
+        assert_eq!(m.parts[0].mesh.positions.len(), 4);
+    }
+
+    #[test]
+    fn materialise_object_and_facet_colors() {
+        // COLOR= 255 0 0 255: the object's red; facet 0 its own blue (bits 10-14),
+        // facet 1 the object's (bit 15)
+        let mut header = b"COLOR=".to_vec();
+        header.extend([255, 0, 0, 255]);
+        let m = parse(&with_attributes(&header, [31 << 10, 0x8000]), "m.stl").unwrap();
+        let mesh = &m.parts[0].mesh;
+        let c = |t: usize| mesh.colors[mesh.triangles[t][0] as usize];
+        assert_eq!(c(0), Vec4::new(0.0, 0.0, 1.0, 1.0));
+        assert_eq!(c(1), Vec4::new(1.0, 0.0, 0.0, 1.0));
+        // ,MATERIAL= diffuse (0 255 0), specular, ambient: the diffuse is preferred
+        header.extend(b",MATERIAL=");
+        header.extend([0, 255, 0, 255, 255, 255, 255, 255, 51, 51, 51, 255]);
+        let m = parse(&with_attributes(&header, [0x8000, 0x8000]), "m.stl").unwrap();
+        let mesh = &m.parts[0].mesh;
+        assert!(mesh
+            .colors
+            .iter()
+            .all(|&c| c == Vec4::new(0.0, 1.0, 0.0, 1.0)));
+        assert_eq!(mesh.positions.len(), 4);
+    }
 
     #[test]
     fn binary_loads() {
