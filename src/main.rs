@@ -259,6 +259,10 @@ fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
     };
     let shading = args.shading.map(shading_of).unwrap_or(Shading::Phong);
     let mut scene = autoframe::framed_scene(parts, w, h, shading, &orbit, args.fov.unwrap_or(35.0));
+    // vertex colors drive the material unless --no-vertex-colors
+    for object in &mut scene.objects {
+        object.color_material = !args.no_vertex_colors;
+    }
     apply_overrides(&mut scene, args, true)?;
     Ok(scene)
 }

@@ -160,6 +160,10 @@ pub struct RenderArgs {
     /// How to compute vertex normals.
     #[arg(long, value_enum, default_value_t = NormalsArg::File)]
     pub normals: NormalsArg,
+    /// Ignore a mesh's vertex colors (by default they replace the material's ambient
+    /// and diffuse, as glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)).
+    #[arg(long)]
+    pub no_vertex_colors: bool,
     /// Anti-aliasing: supersampling factor per axis (default 2 for meshes and scenes,
     /// 1 for conformance cases).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
