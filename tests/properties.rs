@@ -369,6 +369,32 @@ fn simd_and_threads_give_the_scalar_bytes() {
         s.objects[0].material.shininess = r.gen_range(0.0..128.0);
         scenes.push(s);
     }
+    // vertex colors under GL_COLOR_MATERIAL (the scalar path, whatever the options
+    // say): the colored cases, each in every shading mode, and a colored object
+    // beside a plain one (SIMD for that one, the scalar path for the colored one)
+    let colored_at = scenes.len();
+    for name in [
+        "color_material_sphere_gouraud",
+        "color_material_twoside_box_gouraud",
+        "color_material_sphere_flat",
+    ] {
+        let (case, mesh) =
+            polyshade::case::load_case_file(&dir.join(format!("{name}.json"))).unwrap();
+        let scene = case.scene(Arc::new(mesh));
+        for shading in [
+            polyshade::Shading::Phong,
+            polyshade::Shading::Flat,
+            polyshade::Shading::FlatProvoking,
+            polyshade::Shading::Gouraud,
+        ] {
+            let mut s = scene.clone();
+            s.objects[0].shading = shading;
+            scenes.push(s);
+        }
+    }
+    let mut both = scenes[0].clone();
+    both.objects.push(scenes[colored_at].objects[0].clone());
+    scenes.push(both);
     for (i, scene) in scenes.iter().enumerate() {
         let reference = render_with(
             scene,
