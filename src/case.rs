@@ -812,6 +812,63 @@ mod tests {
     }
 
     #[test]
+    fn color_material_is_optional_false_by_default_and_reaches_the_scene() {
+        assert!(!parse_case(GOOD, "c.json").unwrap().color_material);
+        let on = with(
+            "\"cull\": \"none\",",
+            "\"cull\": \"none\", \"color_material\": true,",
+        );
+        let c = parse_case(&on, "c.json").unwrap();
+        assert!(c.color_material);
+        let mesh = parse_case_obj(COLORED_TRIANGLE, "m.obj").unwrap();
+        assert!(c.scene(Arc::new(mesh)).objects[0].color_material);
+        let bad = with(
+            "\"cull\": \"none\",",
+            "\"cull\": \"none\", \"color_material\": 1,",
+        );
+        assert!(
+            error_of(&bad).contains("case.color_material"),
+            "{}",
+            error_of(&bad)
+        );
+        // color_material needs a mesh with colors
+        let e = load_case_mesh(&c, |_| {
+            Ok("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n".into())
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("no vertex colors"), "{e}");
+        assert!(load_case_mesh(&c, |_| Ok(COLORED_TRIANGLE.into())).is_ok());
+    }
+
+    const COLORED_TRIANGLE: &str =
+        "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 0.5\nvn 0 0 1\nvn 0 1 0\nf 1//1 2//1 3//1\nf 3//2 2//2 1//2\n";
+
+    #[test]
+    fn case_obj_colors_follow_their_positions() {
+        let m = parse_case_obj(COLORED_TRIANGLE, "m.obj").unwrap();
+        // 6 vertices: each position with two normals, each with its position's color
+        assert_eq!(m.positions.len(), 6);
+        assert_eq!(m.colors.len(), 6);
+        for (p, c) in m.positions.iter().zip(&m.colors) {
+            let want = match (p.x, p.y) {
+                (0.0, 0.0) => glam::Vec4::new(1.0, 0.0, 0.0, 1.0),
+                (1.0, _) => glam::Vec4::new(0.0, 1.0, 0.0, 1.0),
+                _ => glam::Vec4::new(0.0, 0.0, 0.5, 1.0),
+            };
+            assert_eq!(*c, want, "{p}");
+        }
+        let e = parse_case_obj("v 0 0 0 1 0 0\nv 1 0 0\n", "m.obj").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "m.obj:2: either every 'v' has a color (x y z r g b) or none"
+        );
+        let e = parse_case_obj("v 0 0 0 1 2 0\n", "m.obj").unwrap_err();
+        assert!(e.to_string().contains("in [0, 1]"), "{e}");
+        let e = parse_case_obj("v 0 0 0 1 0\n", "m.obj").unwrap_err();
+        assert!(e.to_string().contains("or 6 (x y z r g b)"), "{e}");
+    }
+
+    #[test]
     fn case_obj_errors_name_the_line() {
         let e = parse_case_obj("v 0 0 0\nv 1 x 0\n", "m.obj").unwrap_err();
         assert_eq!(e.to_string(), "m.obj:2: 'x' is not a finite number");

@@ -1741,6 +1741,27 @@ shading = "flat"
     }
 
     #[test]
+    fn color_material_defaults_to_true_and_reaches_the_object() {
+        let mesh = || Arc::new(Mesh::default());
+        let d = parse_ok("[[objects]]\nmesh = \"a.ply\"\n");
+        assert!(d.objects[0].color_material);
+        let off = parse_ok("[[objects]]\nmesh = \"a.ply\"\ncolor_material = false\n");
+        assert!(!off.objects[0].color_material);
+        let scene = off
+            .resolve(|_, _| Ok::<_, ()>(vec![(mesh(), None)]))
+            .unwrap();
+        assert!(!scene.objects[0].color_material);
+        let on = d.resolve(|_, _| Ok::<_, ()>(vec![(mesh(), None)])).unwrap();
+        assert!(on.objects[0].color_material);
+        check(
+            "[[objects]]\nmesh = \"a.ply\"\ncolor_material = 1\n",
+            3,
+            "objects[0].color_material",
+            "boolean",
+        );
+    }
+
+    #[test]
     fn a_full_scene_parses_to_the_expected_values() {
         let d = parse_ok(FULL);
         assert_eq!(d.size(), Some((320, 200)));
