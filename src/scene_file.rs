@@ -1757,7 +1757,7 @@ shading = "flat"
             "[[objects]]\nmesh = \"a.ply\"\ncolor_material = 1\n",
             3,
             "objects[0].color_material",
-            "boolean",
+            "expected true or false",
         );
     }
 
