@@ -13,10 +13,12 @@ color, `v x y z r g b`, which is sent with glColorPointer, and
     glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)
     glEnable(GL_COLOR_MATERIAL)
 
-makes it the ambient and diffuse color of both materials at that vertex. Only the
-fixed-function modes (`gouraud`, `flat`): the suite's `phong` is a GLSL program of its
-own that takes the material from uniforms. Everything else (state, matrices, lights,
-validation) is glref.py's.
+makes it the ambient and diffuse color of both materials at that vertex (`gouraud`,
+`flat`). For `phong`, the suite's GLSL program, whose material comes from uniforms,
+is changed in two lines: the vertex shader passes gl_Color on as a varying
+(interpolated perspective-correctly), and the fragment shader takes it as the
+ambient and diffuse color of whichever material it lights with. Everything else
+(state, matrices, lights, validation, the rest of the shaders) is glref.py's.
 
 --color-obj rewrites a suite OBJ with `v x y z r g b` where the color is the position
 mapped from [-1, 1] to [0, 1] per axis (0.5 + 0.5 p, 9 significant digits), for
@@ -95,7 +97,7 @@ def render(case_path, out, glref):
         raise glref.CaseError(f"{case_path}: not a color_material case (use glref.py)")
     case = glref.validate_case(raw)
     if case["shading"] == "phong":
-        raise glref.CaseError(f"{case_path}: phong is a GLSL program; only gouraud and flat here")
+        patch_shaders(glref)
     if isinstance(case["mesh"], dict):
         raise glref.CaseError(f"{case_path}: the mesh must be an OBJ with colors")
     mesh = parse_colored_obj(os.path.join(glref.suite_root(case_path), case["mesh"]), glref)
@@ -130,6 +132,20 @@ def render(case_path, out, glref):
         glref.write_png(out, r.image())
     finally:
         r.close()
+
+
+def patch_shaders(glref):
+    """glref's Phong program with the interpolated vertex color as ambient and diffuse."""
+    def sub(src, old, new):
+        if src.count(old) != 1:
+            sys.exit(f"glref-color: glref.py's shader changed: {old!r} not found once")
+        return src.replace(old, new)
+    vs = sub(glref.VERTEX_SHADER, "varying vec3 v_nrm;", "varying vec3 v_nrm;\nvarying vec4 v_col;")
+    glref.VERTEX_SHADER = sub(vs, "    gl_Position = ftransform();",
+                              "    v_col = gl_Color;\n    gl_Position = ftransform();")
+    fs = sub(glref.FRAGMENT_SHADER, "varying vec3 v_nrm;", "varying vec3 v_nrm;\nvarying vec4 v_col;")
+    glref.FRAGMENT_SHADER = sub(fs, "#if LOCAL_VIEWER\n    vec3 Ve",
+                                "    a = v_col; d = v_col;   // GL_AMBIENT_AND_DIFFUSE\n#if LOCAL_VIEWER\n    vec3 Ve")
 
 
 def color_obj(src, dst):
