@@ -573,7 +573,7 @@ pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
                         },
                     ));
                 }
-                if tag == "v" && !positions.is_empty() && colored != !colors.is_empty() {
+                if tag == "v" && !positions.is_empty() && colored == colors.is_empty() {
                     return Err(err(
                         lineno,
                         "either every 'v' has a color (x y z r g b) or none".into(),

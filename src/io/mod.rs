@@ -7,7 +7,8 @@
 //!
 //! - every [`Mesh`] handed out has passed [`Mesh::validate`];
 //! - normals the file lacks stay empty (the renderer computes them), a loader never
-//!   invents them; texture coordinates likewise;
+//!   invents them; texture coordinates and vertex colors likewise (colors are
+//!   RGBA in [0, 1], one per vertex: [`Mesh::colors`]);
 //! - NaN and infinite coordinates are kept as they are (the renderer drops the
 //!   triangles that use them);
 //! - malformed input is a [`LoadError`] naming the file and the place (a line for the
