@@ -861,6 +861,8 @@ mod tests {
             match words.first() {
                 None => {}
                 Some(w) if w.starts_with('#') => {}
+                // (the color_material cases' meshes: `v x y z r g b`)
+                Some(&"v") if words.len() == 7 => positions.push(vec3(&words[1..4], line_no)),
                 Some(&"v") => positions.push(vec3(&words[1..], line_no)),
                 Some(&"vn") => normals.push(vec3(&words[1..], line_no)),
                 Some(&"f") => {
