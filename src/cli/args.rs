@@ -200,6 +200,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DEG", value_parser = parse_crease,
           default_value_t = polyshade::mesh::DEFAULT_CREASE_DEG)]
     pub crease: f32,
+    /// Ignore a mesh's vertex colors (by default they replace the material's ambient
+    /// and diffuse, as glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)).
+    #[arg(long)]
+    pub no_vertex_colors: bool,
     /// Anti-aliasing: supersampling factor per axis, 1..8 [default: 2 for meshes,
     /// shapes, scenes and the built-in scene, 1 for conformance cases]. Where the
     /// samples would pass the size limits (16384 a side, 2^28 in all) the default is

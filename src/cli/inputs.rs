@@ -90,6 +90,11 @@ pub fn case_scene(case: &Case, mesh: Mesh, args: &RenderArgs) -> Result<Scene> {
         ("--background", args.background.is_some()),
         ("--keep-alpha", args.keep_alpha),
         ("--normals", args.normals != NormalsArg::File),
+        (
+            "--crease",
+            args.crease != polyshade::mesh::DEFAULT_CREASE_DEG,
+        ),
+        ("--no-vertex-colors", args.no_vertex_colors),
         ("--environment", args.environment.is_some()),
         ("--reflectivity", args.reflectivity.is_some()),
         ("--ior", args.ior.is_some()),
@@ -171,6 +176,10 @@ fn framed(parts: Vec<(Arc<Mesh>, Option<Material>)>, args: &RenderArgs) -> Resul
     let mut scene = autoframe::framed_scene(parts, w, h, shading, &orbit, args.fov.unwrap_or(35.0));
     // open surfaces, inward-wound meshes and billboards: both sides lit
     scene.light_model.two_side = !args.one_sided;
+    // vertex colors drive the material unless --no-vertex-colors
+    for object in &mut scene.objects {
+        object.color_material = !args.no_vertex_colors;
+    }
     apply_overrides(&mut scene, args, true)?;
     Ok(scene)
 }
