@@ -11,20 +11,22 @@ use std::hint::black_box;
 
 fn triangle_setup(c: &mut Criterion) {
     let tri = [
-        WindowVertex::new(10.3, 20.7, 0.5, 1.0),
-        WindowVertex::new(50.1, 22.9, 0.4, 0.9),
-        WindowVertex::new(31.4, 60.2, 0.6, 1.1),
+        WindowVertex::new(10.3, 20.7, 0.5, 1.0, 64),
+        WindowVertex::new(50.1, 22.9, 0.4, 0.9, 64),
+        WindowVertex::new(31.4, 60.2, 0.6, 1.1, 64),
     ];
-    c.bench_function("setup one triangle", |b| b.iter(|| setup(black_box(&tri))));
+    c.bench_function("setup one triangle", |b| {
+        b.iter(|| setup(black_box(&tri), 64))
+    });
 }
 
 fn coverage(c: &mut Criterion) {
     let tri = [
-        WindowVertex::new(0.3, 0.7, 0.5, 1.0),
-        WindowVertex::new(63.1, 2.9, 0.4, 0.9),
-        WindowVertex::new(31.4, 63.2, 0.6, 1.1),
+        WindowVertex::new(0.3, 0.7, 0.5, 1.0, 64),
+        WindowVertex::new(63.1, 2.9, 0.4, 0.9, 64),
+        WindowVertex::new(31.4, 63.2, 0.6, 1.1, 64),
     ];
-    let s = setup(&tri).unwrap();
+    let s = setup(&tri, 64).unwrap();
     c.bench_function("scan a 64x64 triangle (~2000 pixels)", |b| {
         b.iter(|| {
             let mut n = 0u32;
@@ -46,8 +48,8 @@ fn tiny_setups() -> Vec<polyshade::render::raster::Setup> {
     let tris: Vec<_> = (0..1000)
         .filter_map(|_| {
             let (x, y) = (next() * 60.0 + 2.0, next() * 60.0 + 2.0);
-            let mut v = || WindowVertex::new(x + next() * 2.5, y + next() * 2.5, next(), 1.0);
-            setup(&[v(), v(), v()])
+            let mut v = || WindowVertex::new(x + next() * 2.5, y + next() * 2.5, next(), 1.0, 64);
+            setup(&[v(), v(), v()], 64)
         })
         .collect();
     tris
@@ -111,6 +113,7 @@ fn tiny_triangles_simd(c: &mut Criterion) {
                     width: w,
                     y0: 0,
                     rows: h,
+                    top: h as i32 - 1,
                 };
                 let mut n = 0u64;
                 for s in &tris {

@@ -182,8 +182,8 @@ fn pixels_inside_a_triangle_fan_are_covered_exactly_once() {
         for i in 0..n {
             let a = ring[i];
             let b = ring[(i + 1) % n];
-            let tri = [center, a, b].map(|(x, y)| WindowVertex::new(x, y, 0.5, 1.0));
-            if let Some(s) = setup(&tri) {
+            let tri = [center, a, b].map(|(x, y)| WindowVertex::new(x, y, 0.5, 1.0, h));
+            if let Some(s) = setup(&tri, h) {
                 scan(&s, [0, 0, w, h], |f| count[(f.y * w + f.x) as usize] += 1);
             }
         }

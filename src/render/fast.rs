@@ -889,7 +889,7 @@ unsafe fn push_triangle_avx512(
     let s = t.setup;
     let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     let ps = _mm512_set1_ps;
-    let (inv_area, z, inv_w) = (ps(t.inv_area), s.z.map(|v| ps(v)), s.inv_w.map(|v| ps(v)));
+    let (inv_area, inv_w) = (ps(t.inv_area), s.inv_w.map(|v| ps(v)));
     // the corners' values by component, then vertex
     let corners = |c: &[Vec3; 3]| -> [[__m512; 3]; 3] {
         std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
@@ -1003,11 +1003,9 @@ unsafe fn push_triangle_avx512(
                 x0 += 16;
                 continue;
             }
-            let depth = _mm512_add_ps(
-                _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
-                _mm512_mul_ps(b[2], z[2]),
-            );
-            // raster::quantize_depth, stored plus DEPTH_BASE
+            // raster::pixel_depth, stored plus DEPTH_BASE
+            let x = (run.lo as usize + x0) as i64;
+            let depth = super::small::plane_depth_16(s, x, run.y as i64);
             let depth = super::small::quantize_depth_16(depth);
             // the depth test, LESS, and the depth write where it passes
             // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`
@@ -1088,7 +1086,7 @@ unsafe fn push_triangle_avx2(
     let s = t.setup;
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let ps = _mm256_set1_ps;
-    let (inv_area, z, inv_w) = (ps(t.inv_area), s.z.map(|v| ps(v)), s.inv_w.map(|v| ps(v)));
+    let (inv_area, inv_w) = (ps(t.inv_area), s.inv_w.map(|v| ps(v)));
     let corners = |c: &[Vec3; 3]| -> [[__m256; 3]; 3] {
         std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
     };
@@ -1203,11 +1201,9 @@ unsafe fn push_triangle_avx2(
                 x0 += 8;
                 continue;
             }
-            let depth = _mm256_add_ps(
-                _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
-                _mm256_mul_ps(b[2], z[2]),
-            );
-            // raster::quantize_depth, stored plus DEPTH_BASE
+            // raster::pixel_depth, stored plus DEPTH_BASE
+            let x = (run.lo as usize + x0) as i64;
+            let depth = super::small::plane_depth_8(s, x, run.y as i64);
             let depth = super::small::quantize_depth(depth);
             // SAFETY (of the pointer): as in push_triangle_avx512; masked lanes are
             // not accessed.

@@ -616,7 +616,7 @@ impl Chunk {
         }
         let k = (entry & !SMALL) as usize;
         let ids = *object.mesh.triangles.get(self.first + k)?;
-        let setup = setup_corners(ids.map(|i| &verts.v[i as usize]))?;
+        let setup = setup_corners(ids.map(|i| &verts.v[i as usize]), verts.height)?;
         Some(Prepared {
             setup,
             corners: Corners::Vertices(ids),
@@ -639,7 +639,7 @@ struct PreparedObject {
 }
 
 /// One vertex after the vertex stage: what the primitive stage needs of every
-/// vertex, in 20 bytes (the stage is bound by memory traffic on big meshes). Its
+/// vertex, in 28 bytes (the stage is bound by memory traffic on big meshes). Its
 /// varyings are in [`Vertices::varyings`]; its clip position is computed again for
 /// the few triangles that need clipping ([`clip_position`]).
 #[derive(Clone, Copy, Debug, Default)]
@@ -651,6 +651,10 @@ pub(crate) struct VertexOut {
     fy: i32,
     z: f32,
     inv_w: f32,
+    /// The exact float window position (x, and y down), which the depth plane is
+    /// set up from: [`WindowVertex`]'s `x` and `y`.
+    x: f32,
+    y: f32,
     /// Position and normal finite.
     finite: bool,
     /// Inside every clip plane: a triangle of three such vertices is not clipped.
@@ -663,6 +667,8 @@ impl VertexOut {
         WindowVertex {
             fx: self.fx as i64,
             fy: self.fy as i64,
+            x: self.x,
+            y: self.y,
             z: self.z,
             inv_w: self.inv_w,
         }
@@ -687,11 +693,19 @@ fn culled(cull: Cull, front_facing: bool) -> bool {
     }
 }
 
-/// `raster::setup` of three unclipped vertices, on their 32-bit corners: the same
-/// Setup without widening them to a [`WindowVertex`] and narrowing them back.
+/// `raster::setup` of three unclipped vertices of a frame `height` rows high, on
+/// their 32-bit corners: the same Setup without widening them to a
+/// [`WindowVertex`] and narrowing them back.
 #[inline(always)]
-fn setup_corners([a, b, c]: [&VertexOut; 3]) -> Option<raster::Setup> {
+fn setup_corners([a, b, c]: [&VertexOut; 3], height: u32) -> Option<raster::Setup> {
     let area = signed_area2([a, b, c]);
+    let depth = raster::DepthPlane::new(
+        [a.x, b.x, c.x],
+        [a.y, b.y, c.y],
+        [a.z, b.z, c.z],
+        area < 0,
+        height as i32 - 1,
+    );
     // clockwise: corners 1 and 2 swapped, as `raster::setup` does
     let (b, c, order) = match area.cmp(&0) {
         std::cmp::Ordering::Equal => return None,
@@ -702,7 +716,7 @@ fn setup_corners([a, b, c]: [&VertexOut; 3]) -> Option<raster::Setup> {
         fx: [a.fx, b.fx, c.fx],
         fy: [a.fy, b.fy, c.fy],
         area2: area.abs(),
-        z: [a.z, b.z, c.z],
+        depth,
         inv_w: [a.inv_w, b.inv_w, c.inv_w],
         order,
     })
@@ -746,6 +760,8 @@ struct Vertices {
     v: Vec<VertexOut>,
     varyings: Vec<f32>,
     stride: usize,
+    /// The frame's height (the depth planes count rows down from its top).
+    height: u32,
     /// Eye-space texture-coordinate tangents (optics only; else empty).
     tangents: Vec<Vec3>,
 }
@@ -891,13 +907,15 @@ fn vertex_stage(
         let window = if inside {
             window_vertex(pos_clip, t.half_w, t.half_h, t.height)
         } else {
-            WindowVertex::new(0.0, 0.0, 0.0, 0.0)
+            WindowVertex::default()
         };
         *out = VertexOut {
             fx: window.fx as i32,
             fy: window.fy as i32,
             z: window.z,
             inv_w: window.inv_w,
+            x: window.x,
+            y: window.y,
             finite,
             inside,
         };
@@ -940,6 +958,7 @@ fn vertex_stage(
         v: all,
         varyings,
         stride,
+        height: t.height,
         tangents,
     }
 }
@@ -1257,7 +1276,7 @@ fn prepare_chunk(
                 out.stats.culled += 1;
                 return;
             }
-            let Some(s) = setup(&win) else { return };
+            let Some(s) = setup(&win, h) else { return };
             let Some((y0, y1)) = raster::row_span(&s, h) else {
                 return;
             };
@@ -1329,7 +1348,8 @@ fn bin_unclipped(
 /// The viewport transform and snapping, in the arithmetic llvmpipe uses: x and y are
 /// multiplied by 1/w, then scaled and translated with a fused multiply-add. Its
 /// framebuffer has y down, so y is mapped as `-y_ndc * h/2 + h/2` and snapped there;
-/// the snapped value is then turned into GL's y-up fixed point exactly.
+/// the snapped value is then turned into GL's y-up fixed point exactly, and the
+/// float one kept for the depth plane.
 /// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
 #[inline]
 fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
@@ -1362,15 +1382,15 @@ fn window_vertex_body(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> 
     let limit = (1u64 << 22) as f32;
     if !(x.abs() < limit && y_down.abs() < limit && inv_w.is_finite()) {
         return WindowVertex {
-            fx: 0,
-            fy: 0,
             z,
-            inv_w: 0.0,
+            ..WindowVertex::default()
         };
     }
     WindowVertex {
         fx: raster::snap(x),
         fy: ((height as i64) << raster::SUBPIXEL_BITS) - raster::snap(y_down),
+        x,
+        y: y_down,
         z,
         inv_w,
     }
@@ -1663,6 +1683,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             width: width as u32,
             y0,
             rows,
+            top: prepared.verts.height as i32 - 1,
         };
         // SAFETY: `packets` implies `small_simd`, so a detected `fast::Width` (AVX2).
         unsafe { packet.draw(&prepared.verts.v, packet_colors, &mut target) }
@@ -1708,6 +1729,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 width: width as u32,
                 y0,
                 rows,
+                top: prepared.verts.height as i32 - 1,
             };
             // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2), and
             // `wide_packets` one with AVX-512F.
@@ -1979,6 +2001,8 @@ mod tests {
                 fy: coord(),
                 z: k as f32 * 0.25,
                 inv_w: 1.0 + k as f32,
+                x: coord() as f32 / 256.0,
+                y: coord() as f32 / 256.0,
                 finite: true,
                 inside: true,
             });
@@ -1989,8 +2013,8 @@ mod tests {
             if trial % 11 == 0 {
                 v[1] = v[0];
             }
-            let want = raster::setup(&v.map(|v| v.window()));
-            let got = setup_corners([&v[0], &v[1], &v[2]]);
+            let want = raster::setup(&v.map(|v| v.window()), 600);
+            let got = setup_corners([&v[0], &v[1], &v[2]], 600);
             assert_eq!(format!("{got:?}"), format!("{want:?}"), "trial {trial}");
         }
     }

@@ -443,6 +443,9 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     let mut y = [_mm256_setzero_si256(); 3];
     let mut z = [_mm256_setzero_ps(); 3];
     let mut inv_w = [_mm256_setzero_ps(); 3];
+    // the float window positions, for the depth plane
+    let mut xf = [F32x8(_mm256_setzero_ps()); 3];
+    let mut yf = xf;
     for c in 0..3 {
         let at = vertex_words(_mm256_loadu_si256(ids[c].as_ptr().cast()));
         // SAFETY: every index is a vertex of `verts` (checked in `draw`).
@@ -451,6 +454,12 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
         y[c] = field(std::mem::offset_of!(VertexOut, fy));
         z[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, z)));
         inv_w[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
+        xf[c] = F32x8(_mm256_castsi256_ps(field(std::mem::offset_of!(
+            VertexOut, x
+        ))));
+        yf[c] = F32x8(_mm256_castsi256_ps(field(std::mem::offset_of!(
+            VertexOut, y
+        ))));
     }
     // twice the signed area: exact in 32 bits for boxes this small (every
     // difference is below (MAX_W + 1) pixels, 2^12 units)
@@ -462,10 +471,11 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     // clockwise: corners 1 and 2 swapped, as `raster::setup`
     let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
     let area = _mm256_abs_epi32(area);
+    // the depth plane from the corners in their own order (`raster::setup`'s)
+    let plane = super::raster::plane(xf, yf, z.map(F32x8), _mm256_castsi256_ps(swap));
     let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
     swap_12(&mut x, swap);
     swap_12(&mut y, swap);
-    (z[1], z[2]) = (pickf(z[1], z[2]), pickf(z[2], z[1]));
     (inv_w[1], inv_w[2]) = (pickf(inv_w[1], inv_w[2]), pickf(inv_w[2], inv_w[1]));
     let live_v = _mm256_and_si256(
         _mm256_loadu_si256(live.as_ptr().cast()),
@@ -512,6 +522,9 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     for dy in 0..h_max {
         let (mut e, mut biased) = (e_row, biased_row);
         let in_rows = _mm256_cmpgt_epi32(wy, _mm256_set1_epi32(dy));
+        // the depth plane's row: counted down from the frame's top
+        let row = _mm256_sub_epi32(_mm256_set1_epi32(band.top - dy), y_start);
+        let row = F32x8(_mm256_cvtepi32_ps(row));
         let word = &mut bits[(dy / 4) as usize];
         for dx in 0..w_max {
             let p = (dy * MAX_W as i32 + dx) as usize;
@@ -520,21 +533,17 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
             let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), in_box);
             let bit = _mm256_set1_epi32(1 << (p % 32));
             *word = _mm256_or_si256(*word, _mm256_and_si256(covered, bit));
-            let mut b = [_mm256_setzero_ps(); 3];
-            for k in 0..3 {
-                b[k] = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
-            }
-            let zw = _mm256_add_ps(
-                _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
-                _mm256_mul_ps(b[2], z[2]),
-            );
+            let column = _mm256_add_epi32(x_start, _mm256_set1_epi32(dx));
+            let column = F32x8(_mm256_cvtepi32_ps(column));
+            let zw = super::raster::plane_depth(plane, column, row).0;
             _mm256_storeu_si256(
                 depth_at[p].as_mut_ptr().cast(),
                 super::small::quantize_depth(zw),
             );
             if GOURAUD {
                 for k in 0..3 {
-                    _mm256_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
+                    let b = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
+                    _mm256_storeu_ps(weights[k][p].as_mut_ptr(), b);
                 }
             }
             for k in 0..3 {
@@ -566,6 +575,7 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
 /// scalar path), with mask registers for its compares.
 mod avx512 {
     use super::{Band, Boxes, Scratch, VertexOut, MAX_H, MAX_LANES, MAX_W, ONE};
+    use crate::lanes::avx512::F32x16;
     use std::arch::x86_64::*;
 
     /// See the module. `None` where no box has a pixel center.
@@ -589,6 +599,9 @@ mod avx512 {
         let mut y = [zero; 3];
         let mut z = [_mm512_setzero_ps(); 3];
         let mut inv_w = [_mm512_setzero_ps(); 3];
+        // the float window positions, for the depth plane
+        let mut xf = [F32x16(_mm512_setzero_ps()); 3];
+        let mut yf = xf;
         for c in 0..3 {
             let at = _mm512_mullo_epi32(_mm512_loadu_si512(ids[c].as_ptr().cast()), set1(WORDS));
             // SAFETY: every index is a vertex of `verts` (checked in `draw`).
@@ -600,6 +613,12 @@ mod avx512 {
             y[c] = field(std::mem::offset_of!(VertexOut, fy));
             z[c] = _mm512_castsi512_ps(field(std::mem::offset_of!(VertexOut, z)));
             inv_w[c] = _mm512_castsi512_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
+            xf[c] = F32x16(_mm512_castsi512_ps(field(std::mem::offset_of!(
+                VertexOut, x
+            ))));
+            yf[c] = F32x16(_mm512_castsi512_ps(field(std::mem::offset_of!(
+                VertexOut, y
+            ))));
         }
         let dxb = _mm512_sub_epi32(x[1], x[0]);
         let dyb = _mm512_sub_epi32(y[1], y[0]);
@@ -609,6 +628,8 @@ mod avx512 {
         // clockwise: corners 1 and 2 swapped, as `raster::setup`
         let swap = _mm512_cmplt_epi32_mask(area, zero);
         let area = _mm512_abs_epi32(area);
+        // the depth plane from the corners in their own order (`raster::setup`'s)
+        let plane = crate::render::raster::plane(xf, yf, z.map(F32x16), swap);
         (x[1], x[2]) = (
             _mm512_mask_blend_epi32(swap, x[1], x[2]),
             _mm512_mask_blend_epi32(swap, x[2], x[1]),
@@ -616,10 +637,6 @@ mod avx512 {
         (y[1], y[2]) = (
             _mm512_mask_blend_epi32(swap, y[1], y[2]),
             _mm512_mask_blend_epi32(swap, y[2], y[1]),
-        );
-        (z[1], z[2]) = (
-            _mm512_mask_blend_ps(swap, z[1], z[2]),
-            _mm512_mask_blend_ps(swap, z[2], z[1]),
         );
         (inv_w[1], inv_w[2]) = (
             _mm512_mask_blend_ps(swap, inv_w[1], inv_w[2]),
@@ -684,25 +701,27 @@ mod avx512 {
             let (mut e, mut biased) = (e_row, biased_row);
             let in_rows = _mm512_cmpgt_epi32_mask(wy, set1(dy));
             let word = &mut bits[(dy / 4) as usize];
+            // the depth plane's row: counted down from the frame's top
+            let row = F32x16(_mm512_cvtepi32_ps(_mm512_sub_epi32(
+                set1(band.top - dy),
+                y_start,
+            )));
             for dx in 0..w_max {
                 let p = (dy * MAX_W as i32 + dx) as usize;
                 let or = _mm512_or_si512(_mm512_or_si512(biased[0], biased[1]), biased[2]);
                 let in_box = in_rows & _mm512_cmpgt_epi32_mask(wx, set1(dx));
                 let covered = _mm512_mask_cmpge_epi32_mask(in_box, or, zero);
                 *word = _mm512_mask_or_epi32(*word, covered, *word, set1(1 << (p % 32)));
-                let b: [__m512; 3] =
-                    std::array::from_fn(|k| _mm512_mul_ps(_mm512_cvtepi32_ps(e[k]), inv_area));
-                let zw = _mm512_add_ps(
-                    _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
-                    _mm512_mul_ps(b[2], z[2]),
-                );
+                let column = F32x16(_mm512_cvtepi32_ps(_mm512_add_epi32(x_start, set1(dx))));
+                let zw = crate::render::raster::plane_depth(plane, column, row).0;
                 _mm512_storeu_si512(
                     depth_at[p].as_mut_ptr().cast(),
                     super::super::small::quantize_depth_16(zw),
                 );
                 if GOURAUD {
                     for k in 0..3 {
-                        _mm512_storeu_ps(weights[k][p].as_mut_ptr(), b[k]);
+                        let b = _mm512_mul_ps(_mm512_cvtepi32_ps(e[k]), inv_area);
+                        _mm512_storeu_ps(weights[k][p].as_mut_ptr(), b);
                     }
                 }
                 for k in 0..3 {
@@ -1125,7 +1144,8 @@ mod tests {
         colors: Colors,
         band: &mut Band,
     ) -> u64 {
-        let s = setup_corners(ids.map(|i| &verts[i as usize])).expect("non-zero area");
+        let height = (band.top + 1) as u32;
+        let s = setup_corners(ids.map(|i| &verts[i as usize]), height).expect("non-zero area");
         let paint = match colors {
             Colors::Flat => Paint::Flat(flat),
             Colors::Gouraud {
@@ -1189,12 +1209,14 @@ mod tests {
                     }
                     // few distinct depths: equal depths test the order too
                     let z = (rng.unit() * 4.0).floor() / 4.0 + 0.1;
-                    let w = WindowVertex::new(p[0], p[1], z, 0.5 + rng.unit());
+                    let w = WindowVertex::new(p[0], p[1], z, 0.5 + rng.unit(), height);
                     VertexOut {
                         fx: w.fx as i32,
                         fy: w.fy as i32,
                         z: w.z,
                         inv_w: w.inv_w,
+                        x: w.x,
+                        y: w.y,
                         finite: true,
                         inside: true,
                     }
@@ -1209,7 +1231,7 @@ mod tests {
                 }
                 let ids = [0; 3].map(|_| (rng.next() % 12) as u32);
                 let c = ids.map(|i| &verts[i as usize]);
-                if setup_corners(c).is_none() {
+                if setup_corners(c, height).is_none() {
                     continue;
                 }
                 let x = centers(c.map(|v| v.fx), 0, width as i64);
@@ -1245,6 +1267,7 @@ mod tests {
                     width,
                     y0,
                     rows,
+                    top: height as i32 - 1,
                 };
                 want += reference(&verts, ids, flat, colors, &mut band);
                 packet.push(ids, flat);
@@ -1255,6 +1278,7 @@ mod tests {
                 width,
                 y0,
                 rows,
+                top: height as i32 - 1,
             };
             // SAFETY: AVX2 and FMA, and for a wide packet AVX-512F, checked by the
             // callers.
@@ -1304,6 +1328,8 @@ mod tests {
                         fy,
                         z: 0.5,
                         inv_w: if odd == 0 { 0.0 } else { 1.0 },
+                        x: 0.0,
+                        y: 0.0,
                         finite: odd != 1,
                         inside: odd > 2,
                     }
@@ -1346,7 +1372,7 @@ mod tests {
                         && (x.1 - x.0).max(y.1 - y.0) <= 3
                         && {
                             // a box of one to three centers in a line, none covered
-                            let s = setup_corners(c).expect("non-zero area");
+                            let s = setup_corners(c, height).expect("non-zero area");
                             let mut covered = 0;
                             crate::render::raster::scan(&s, [0, 0, width, height], |_| {
                                 covered += 1

@@ -7,8 +7,13 @@
 //! - Fill rule: a pixel whose center lies exactly on an edge is covered when that edge
 //!   is a left edge or a horizontal edge at the bottom of the triangle, and not for a
 //!   right or top edge; so a pixel on an edge shared by two triangles is drawn once.
-//! - Depth: window z in [0, 1] interpolated linearly in screen space, quantized to a
-//!   24-bit buffer, test LESS.
+//! - Depth: the snapped positions decide coverage only. Depth comes from the plane
+//!   through the exact, unsnapped float window positions, set up and evaluated in
+//!   llvmpipe's f32 arithmetic ([`DepthPlane`]: its vertex order, its y-down rows,
+//!   the fused multiply-adds where it has them), quantized to a 24-bit buffer with
+//!   halves to even, test LESS. At a silhouette fold, where a front and a back face
+//!   share an edge and overlap on screen, this keeps llvmpipe's face at the pixel
+//!   centers within 1/512 pixel of the edge that both cover.
 //! - Attributes: perspective-correct barycentric weights at the pixel center.
 //!
 //! This module does no file I/O and keeps no state beyond its arguments.
@@ -36,6 +41,10 @@ pub struct WindowVertex {
     /// Window x and y (y up, GL window coordinates) in 1/256 pixel.
     pub fx: i64,
     pub fy: i64,
+    /// The exact float window position llvmpipe sets the depth plane up from: x,
+    /// and y down from the top of the frame (its framebuffer's y).
+    pub x: f32,
+    pub y: f32,
     /// Window depth in [0, 1].
     pub z: f32,
     /// 1 / w_clip, for perspective-correct interpolation.
@@ -43,11 +52,15 @@ pub struct WindowVertex {
 }
 
 impl WindowVertex {
-    /// A vertex at window position (x, y), y up, in pixels, snapped.
-    pub fn new(x: f32, y: f32, z: f32, inv_w: f32) -> WindowVertex {
+    /// A vertex at window position (x, y), y up, in pixels, snapped, in a frame
+    /// `height` rows high (llvmpipe's y is `height - y`, snapped there).
+    pub fn new(x: f32, y: f32, z: f32, inv_w: f32, height: u32) -> WindowVertex {
+        let y_down = height as f32 - y;
         WindowVertex {
             fx: snap(x),
-            fy: snap(y),
+            fy: ((height as i64) << SUBPIXEL_BITS) - snap(y_down),
+            x,
+            y: y_down,
             z,
             inv_w,
         }
@@ -71,13 +84,87 @@ pub fn snap(c: f32) -> i64 {
 }
 
 /// Converts a window depth in [0, 1] to the 24-bit depth value, as the depth buffer
-/// stores it (plus [`DEPTH_BASE`]).
+/// stores it (plus [`DEPTH_BASE`]): `f32(clamp(z, 0, 1) * (2^24 - 1))` rounded to
+/// the nearest integer, halves to even, as llvmpipe stores it.
 #[inline]
 pub fn quantize_depth(z: f32) -> u32 {
-    // round half away from zero, as `f32::round`, without its libm call: in f64 the
-    // + 0.5 is exact and the conversion truncates
-    let q = (((z.clamp(0.0, 1.0) * DEPTH_MAX as f32) as f64) + 0.5) as u32;
-    q.wrapping_add(DEPTH_BASE)
+    let v = z.clamp(0.0, 1.0) * DEPTH_MAX as f32;
+    // halves to even as `round_ties_even`, without its libm call on baseline x86-64:
+    // below 2^23, adding and removing 2^23 rounds to an integer in the current
+    // (nearest-even) mode; from 2^23 on, every f32 is an integer (a NaN becomes 0)
+    const MAGIC: f32 = (1u32 << 23) as f32;
+    let r = if v < MAGIC { (v + MAGIC) - MAGIC } else { v };
+    (r as u32).wrapping_add(DEPTH_BASE)
+}
+
+/// A triangle's depth as llvmpipe rasterizes it: the plane through the exact float
+/// window positions, `z = fma(dzdy, y, fma(dzdx, x, a0))` at the pixel of column `x`
+/// and row `y` counted down from the top of the frame (llvmpipe's framebuffer rows),
+/// `y = top - j` for GL row `j`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DepthPlane {
+    pub dzdx: f32,
+    pub dzdy: f32,
+    pub a0: f32,
+    /// The frame's top GL row (its height - 1): llvmpipe's row 0.
+    pub top: i32,
+}
+
+impl DepthPlane {
+    /// The plane of the vertices at float window positions `x`, `y` (y down) and
+    /// depths `z`, in llvmpipe's order: v0, v1, v2, or v1, v0, v2 where `swap`
+    /// (the snapped area is negative), for a frame whose top GL row is `top`.
+    #[inline(always)]
+    pub fn new(x: [f32; 3], y: [f32; 3], z: [f32; 3], swap: bool, top: i32) -> DepthPlane {
+        let [dzdx, dzdy, a0] = plane(x, y, z, swap);
+        DepthPlane {
+            dzdx,
+            dzdy,
+            a0,
+            top,
+        }
+    }
+
+    /// The depth at the pixel of column `x`, GL row `j`, before quantizing.
+    #[inline(always)]
+    pub fn at(&self, x: u32, j: u32) -> f32 {
+        plane_depth(
+            [self.dzdx, self.dzdy, self.a0],
+            x as f32,
+            (self.top - j as i32) as f32,
+        )
+    }
+}
+
+/// [`DepthPlane::new`]'s `[dzdx, dzdy, a0]` on any lanes (the SIMD paths set up
+/// several triangles at a time): llvmpipe's setup (lp_state_setup.c), every
+/// operation rounded on its own, no fused multiply-add.
+#[inline(always)]
+pub fn plane<R: crate::lanes::Real>(x: [R; 3], y: [R; 3], z: [R; 3], swap: R::Mask) -> [R; 3] {
+    let order = |v: [R; 3]| {
+        [
+            R::select(swap, v[1], v[0]),
+            R::select(swap, v[0], v[1]),
+            v[2],
+        ]
+    };
+    let ([x0, x1, x2], [y0, y1, y2], [z0, z1, z2]) = (order(x), order(y), order(z));
+    let (dx01, dy01, dz01) = (x0 - x1, y0 - y1, z0 - z1);
+    let (dx20, dy20, dz20) = (x2 - x0, y2 - y0, z2 - z0);
+    let ooa = R::splat(1.0) / (dx01 * dy20 - dy01 * dx20);
+    let dzdx = dz01 * (dy20 * ooa) - dz20 * (dy01 * ooa);
+    let dzdy = dz20 * (dx01 * ooa) - dz01 * (dx20 * ooa);
+    let half = R::splat(0.5);
+    let (x0c, y0c) = (x0 - half, y0 - half);
+    let a0 = z0 - (dzdx * x0c + dzdy * y0c);
+    [dzdx, dzdy, a0]
+}
+
+/// The plane `[dzdx, dzdy, a0]` at column `x`, llvmpipe row `y`:
+/// `fma(dzdy, y, fma(dzdx, x, a0))`, on any lanes.
+#[inline(always)]
+pub fn plane_depth<R: crate::lanes::Real>(p: [R; 3], x: R, y: R) -> R {
+    p[1].mul_add(y, p[0].mul_add(x, p[2]))
 }
 
 /// A triangle ready for scanning: snapped, counter-clockwise (positive area).
@@ -88,7 +175,8 @@ pub struct Setup {
     pub fy: [i32; 3],
     /// Twice the signed area in fixed-point units squared (> 0).
     pub area2: i64,
-    pub z: [f32; 3],
+    /// The depth plane (from the float positions, not the snapped ones).
+    pub depth: DepthPlane,
     pub inv_w: [f32; 3],
     /// The original vertex each corner came from (0..3), as corners 1 and 2 are
     /// swapped to make the triangle counter-clockwise.
@@ -113,12 +201,12 @@ fn signed_area2(x: &[i64; 3], y: &[i64; 3]) -> i64 {
     (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
 }
 
-/// Snaps and orients a triangle; `None` when its snapped area is zero.
+/// Snaps and orients a triangle of a frame `height` rows high; `None` when its
+/// snapped area is zero.
 #[inline]
-pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
+pub fn setup(v: &[WindowVertex; 3], height: u32) -> Option<Setup> {
     let fx = v.map(|v| v.fx);
     let fy = v.map(|v| v.fy);
-    let mut z = v.map(|v| v.z);
     let mut inv_w = v.map(|v| v.inv_w);
     let mut order = [0, 1, 2];
     let mut area2 = signed_area2(&fx, &fy);
@@ -129,10 +217,16 @@ pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
     let narrow = |c: i64| i32::try_from(c).ok();
     let mut fx = [narrow(fx[0])?, narrow(fx[1])?, narrow(fx[2])?];
     let mut fy = [narrow(fy[0])?, narrow(fy[1])?, narrow(fy[2])?];
+    let depth = DepthPlane::new(
+        v.map(|v| v.x),
+        v.map(|v| v.y),
+        v.map(|v| v.z),
+        area2 < 0,
+        height as i32 - 1,
+    );
     if area2 < 0 {
         fx.swap(1, 2);
         fy.swap(1, 2);
-        z.swap(1, 2);
         inv_w.swap(1, 2);
         order.swap(1, 2);
         area2 = -area2;
@@ -141,7 +235,7 @@ pub fn setup(v: &[WindowVertex; 3]) -> Option<Setup> {
         fx,
         fy,
         area2,
-        z,
+        depth,
         inv_w,
         order,
     })
@@ -299,17 +393,21 @@ pub fn inv_area(s: &Setup) -> f32 {
     1.0 / s.area2 as f32
 }
 
-/// The screen-space weights (before the perspective correction) and the quantized
-/// depth of a pixel whose edge functions are `e`.
+/// The screen-space weights (before the perspective correction) of a pixel whose
+/// edge functions are `e`.
 #[inline(always)]
-pub fn screen_weights(s: &Setup, inv_area: f32, e: [i64; 3]) -> ([f32; 3], u32) {
-    let b = [
+pub fn screen_weights(inv_area: f32, e: [i64; 3]) -> [f32; 3] {
+    [
         e[0] as f32 * inv_area,
         e[1] as f32 * inv_area,
         e[2] as f32 * inv_area,
-    ];
-    let z = b[0] * s.z[0] + b[1] * s.z[1] + b[2] * s.z[2];
-    (b, quantize_depth(z))
+    ]
+}
+
+/// The quantized depth of the pixel of column `x`, GL row `j` ([`DepthPlane::at`]).
+#[inline(always)]
+pub fn pixel_depth(s: &Setup, x: u32, j: u32) -> u32 {
+    quantize_depth(s.depth.at(x, j))
 }
 
 /// The perspective-correct weights of the original vertices from the screen-space
@@ -362,15 +460,15 @@ pub fn scan_run(
         while mask != 0 {
             let k = mask.trailing_zeros();
             mask &= mask - 1;
-            let e = [0, 1, 2].map(|c| run.e[c] + k as i64 * step[c]);
-            let (b, depth) = screen_weights(s, inv_area, e);
             let i = run.lo + k;
+            let depth = pixel_depth(s, i, run.y);
             if test(i, run.y, depth) {
+                let e = [0, 1, 2].map(|c| run.e[c] + k as i64 * step[c]);
                 frag(&Fragment {
                     x: i,
                     y: run.y,
                     depth,
-                    weights: perspective_weights(s, b),
+                    weights: perspective_weights(s, screen_weights(inv_area, e)),
                 });
             }
         }
@@ -379,13 +477,13 @@ pub fn scan_run(
     let mut e = run.e;
     for i in run.lo..run.hi {
         if e[0] + bias[0] >= 0 && e[1] + bias[1] >= 0 && e[2] + bias[2] >= 0 {
-            let (b, depth) = screen_weights(s, inv_area, e);
+            let depth = pixel_depth(s, i, run.y);
             if test(i, run.y, depth) {
                 frag(&Fragment {
                     x: i,
                     y: run.y,
                     depth,
-                    weights: perspective_weights(s, b),
+                    weights: perspective_weights(s, screen_weights(inv_area, e)),
                 });
             }
         }
@@ -459,12 +557,12 @@ mod tests {
     use super::*;
 
     fn wv(x: f32, y: f32) -> WindowVertex {
-        WindowVertex::new(x, y, 0.5, 1.0)
+        WindowVertex::new(x, y, 0.5, 1.0, 32)
     }
 
     fn covered(tri: [WindowVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
         let mut out = Vec::new();
-        if let Some(s) = setup(&tri) {
+        if let Some(s) = setup(&tri, 32) {
             scan(&s, [0, 0, w, h], |f| out.push((f.x, f.y)));
         }
         out
@@ -498,14 +596,14 @@ mod tests {
 
     #[test]
     fn zero_area_after_snapping_is_dropped() {
-        assert!(setup(&[wv(1.0, 1.0), wv(2.0, 2.0), wv(3.0, 3.0)]).is_none());
-        assert!(setup(&[wv(1.0, 1.0), wv(1.0001, 1.0), wv(1.0, 1.0001)]).is_none());
+        assert!(setup(&[wv(1.0, 1.0), wv(2.0, 2.0), wv(3.0, 3.0)], 32).is_none());
+        assert!(setup(&[wv(1.0, 1.0), wv(1.0001, 1.0), wv(1.0, 1.0001)], 32).is_none());
     }
 
     #[test]
     fn weights_sum_to_one_and_reproduce_vertices() {
         let tri = [wv(0.5, 0.5), wv(8.5, 0.5), wv(0.5, 8.5)];
-        let s = setup(&tri).unwrap();
+        let s = setup(&tri, 32).unwrap();
         scan(&s, [0, 0, 16, 16], |f| {
             let sum: f32 = f.weights.iter().sum();
             assert!((sum - 1.0).abs() < 1e-6);
@@ -545,7 +643,7 @@ mod tests {
                 }
             };
             let tri = [0; 3].map(|_| wv(snap_half(next(40.0) - 4.0), snap_half(next(30.0) - 3.0)));
-            let Some(s) = setup(&tri) else { continue };
+            let Some(s) = setup(&tri, 32) else { continue };
             let mut got = Vec::new();
             scan(&s, [0, 0, 32, 24], |f| got.push((f.x, f.y)));
             let (x, y) = (s.fx.map(i64::from), s.fy.map(i64::from));

@@ -11,10 +11,11 @@
 //! - the edge functions are exact integers; here they are 32-bit, which holds them
 //!   for triangles of at most [`MAX_SPAN`] fixed-point units a side (checked), and
 //!   in [`draw_runs`] 32-bit or f64 (exact below 2^53) run by run;
-//! - the screen-space weights `e * (1 / area2)` and the depth `b0 z0 + b1 z1 + b2 z2`
-//!   are the same multiplies and adds, in the same order (no fused multiply-add);
-//! - depth is quantized as [`super::raster::quantize_depth`] does, by truncating and
-//!   rounding the fraction up from one half, which is exact below 2^24;
+//! - the screen-space weights `e * (1 / area2)` are the same multiplies, and the
+//!   depth the same two fused multiply-adds on the triangle's depth plane
+//!   ([`super::raster::plane_depth`], on eight or sixteen lanes);
+//! - depth is quantized as [`super::raster::quantize_depth`] does, rounded to the
+//!   nearest integer with halves to even (the conversion's default rounding);
 //! - Gouraud colors go through [`super::fast::gouraud_rgba`], as the batched path.
 //!
 //! A triangle [`draw`] or [`draw_wide`] does not take (too big, or touching the
@@ -56,6 +57,9 @@ pub struct Band<'a> {
     pub width: u32,
     pub y0: u32,
     pub rows: u32,
+    /// The frame's top GL row (its height - 1), from which the depth planes count
+    /// their rows down ([`super::raster::DepthPlane`]).
+    pub top: i32,
 }
 
 /// Draws `s` into the band if it is small enough for this path: returns the number
@@ -153,7 +157,6 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let step_y = bx.step_y;
     let in_box = _mm256_cmpgt_epi32(_mm256_set1_epi32((x_end - x_start) as i32), lane);
     let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
-    let z = s.z.map(|z| _mm256_set1_ps(z));
     let mut shaded = 0;
     for j in y_start..y_end {
         // covered where all three biased edge values are >= 0: no sign bit in their or
@@ -162,17 +165,7 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         // No branch on the coverage or the depth test: for triangles of a pixel or
         // two they are coin flips, and a mispredicted branch costs more than the
         // masked loads and stores it would skip.
-        shaded += register(
-            s,
-            band,
-            &paint,
-            inv_area,
-            &z,
-            x_start as usize,
-            j,
-            &e,
-            covered,
-        );
+        shaded += register(s, band, &paint, inv_area, x_start as usize, j, &e, covered);
         for k in 0..3 {
             let dy = _mm256_set1_epi32(step_y[k]);
             e[k] = _mm256_add_epi32(e[k], dy);
@@ -198,7 +191,6 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let (mut e, mut biased) = edge_lanes(&bx, lane);
     let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
-    let z = s.z.map(|z| _mm256_set1_ps(z));
     let registers = (x_end - x_start + 7) / 8;
     let step_8 = bx.step_x.map(|v| _mm256_set1_epi32(8 * v));
     let mut shaded = 0;
@@ -221,7 +213,7 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
             let covered = coverage(&bw, _mm256_cmpgt_epi32(left, lane));
             if _mm256_testz_si256(covered, covered) == 0 {
                 let x = x_start as usize + 8 * r as usize;
-                shaded += register(s, band, &paint, inv_area, &z, x, j, &ew, covered);
+                shaded += register(s, band, &paint, inv_area, x, j, &ew, covered);
             }
             add(&mut ew, step_8);
             add(&mut bw, step_8);
@@ -266,7 +258,6 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
     ];
     let inv_area_1 = super::raster::inv_area(s);
     let inv_area = _mm256_set1_ps(inv_area_1);
-    let z = s.z.map(|z| _mm256_set1_ps(z));
     let rect = [0, band.y0, band.width, band.y0 + band.rows];
     let ink = match paint {
         Paint::Flat(c) => Some(Ink::Flat(u32::from_ne_bytes(c))),
@@ -335,8 +326,7 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
                 )
             };
             if _mm256_testz_si256(covered, covered) == 0 {
-                shaded +=
-                    register_weighted(s, band, &paint, &z, xs as usize, run.y as i64, b, covered);
+                shaded += register_weighted(s, band, &paint, xs as usize, run.y as i64, b, covered);
             }
             x = xs + 8;
         }
@@ -385,7 +375,7 @@ unsafe fn run_16(
     let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     let ps = _mm512_set1_ps;
     let inv_area = ps(inv_area_1);
-    let (z, inv_w) = (s.z.map(|v| ps(v)), s.inv_w.map(|v| ps(v)));
+    let inv_w = s.inv_w.map(|v| ps(v));
     let step = run
         .step_x
         .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32)));
@@ -418,11 +408,7 @@ unsafe fn run_16(
         if covered == 0 {
             continue;
         }
-        let zw = _mm512_add_ps(
-            _mm512_add_ps(_mm512_mul_ps(b[0], z[0]), _mm512_mul_ps(b[1], z[1])),
-            _mm512_mul_ps(b[2], z[2]),
-        );
-        let q = quantize_depth_16(zw);
+        let q = quantize_depth_16(plane_depth_16(s, xs, j));
         // SAFETY: `depth_row + xs + 16 <= depth.len()` and `(color_row + xs + 16) * 4
         // <= color.len()` (`draw_runs` checked that the band holds its rows, and
         // `xs + 16 <= width`); masked lanes are not accessed.
@@ -534,14 +520,13 @@ unsafe fn register(
     band: &mut Band,
     paint: &Paint,
     inv_area: __m256,
-    z: &[__m256; 3],
     x: usize,
     j: i64,
     e: &[__m256i; 3],
     covered: __m256i,
 ) -> u64 {
     let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
-    register_weighted(s, band, paint, z, x, j, b, covered)
+    register_weighted(s, band, paint, x, j, b, covered)
 }
 
 /// [`register`] from the screen-space weights `b` (`e * (1 / area2)`).
@@ -551,18 +536,13 @@ unsafe fn register_weighted(
     s: &Setup,
     band: &mut Band,
     paint: &Paint,
-    z: &[__m256; 3],
     x: usize,
     j: i64,
     b: [__m256; 3],
     covered: __m256i,
 ) -> u64 {
     let width = band.width as usize;
-    let zw = _mm256_add_ps(
-        _mm256_add_ps(_mm256_mul_ps(b[0], z[0]), _mm256_mul_ps(b[1], z[1])),
-        _mm256_mul_ps(b[2], z[2]),
-    );
-    let q = quantize_depth(zw);
+    let q = quantize_depth(plane_depth_8(s, x as i64, j));
     let at = (j - band.y0 as i64) as usize * width + x;
     // SAFETY: `at + 8 <= depth.len()` (`draw` checked it for the last row and
     // register; `draw_runs` keeps every register inside its row).
@@ -591,21 +571,49 @@ unsafe fn register_weighted(
     bits.count_ones() as u64
 }
 
+/// The depth plane of `s` ([`super::raster::DepthPlane::at`]) at the eight pixels
+/// from column `x` of GL row `j`: the same two fused multiply-adds per lane.
+///
+/// # Safety
+/// Only for functions compiled for AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn plane_depth_8(s: &Setup, x: i64, j: i64) -> __m256 {
+    use crate::lanes::{avx2::F32x8, Real};
+    let d = &s.depth;
+    // the columns are integers far below 2^24: exact in f32, as the scalar `x as f32`
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let xs = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x as i32), lane));
+    let y = F32x8::splat((d.top - j as i32) as f32);
+    let plane = [d.dzdx, d.dzdy, d.a0].map(F32x8::splat);
+    super::raster::plane_depth(plane, F32x8(xs), y).0
+}
+
+/// [`plane_depth_8`] at sixteen pixels (AVX-512F).
+///
+/// # Safety
+/// Only for functions compiled for AVX-512F.
+#[inline(always)]
+pub(crate) unsafe fn plane_depth_16(s: &Setup, x: i64, j: i64) -> __m512 {
+    use crate::lanes::{avx512::F32x16, Real};
+    let d = &s.depth;
+    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    let xs = _mm512_cvtepi32_ps(_mm512_add_epi32(_mm512_set1_epi32(x as i32), lane));
+    let y = F32x16::splat((d.top - j as i32) as f32);
+    let plane = [d.dzdx, d.dzdy, d.a0].map(F32x16::splat);
+    super::raster::plane_depth(plane, F32x16(xs), y).0
+}
+
 /// [`super::raster::quantize_depth`] in eight lanes: `round(clamp(z, 0, 1) * (2^24 -
-/// 1))`, halves away from zero. The scalar code adds one half in f64 and truncates;
-/// here the value (below 2^24, so its integer part and fraction are exact in f32)
-/// is truncated and one added where the fraction is at least one half.
+/// 1))`, halves to even: the conversion rounds in the current mode, which Rust
+/// leaves at nearest-even.
 #[inline(always)]
 pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
     // clamp as f32::clamp: max then min (a NaN becomes 0 here, as the scalar
     // code's conversion to u32 makes it 0)
     let c = _mm256_min_ps(_mm256_max_ps(z, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
     let v = _mm256_mul_ps(c, _mm256_set1_ps(DEPTH_MAX as f32));
-    let t = _mm256_cvttps_epi32(v);
-    let frac = _mm256_sub_ps(v, _mm256_cvtepi32_ps(t));
-    let up = _mm256_cmp_ps::<_CMP_GE_OQ>(frac, _mm256_set1_ps(0.5));
-    // the compare's all-ones lanes are -1; stored plus DEPTH_BASE
-    let q = _mm256_sub_epi32(t, _mm256_castps_si256(up));
+    let q = _mm256_cvtps_epi32(v);
+    // stored plus DEPTH_BASE
     _mm256_add_epi32(q, _mm256_set1_epi32(super::raster::DEPTH_BASE as i32))
 }
 
@@ -617,14 +625,7 @@ pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
 pub(crate) unsafe fn quantize_depth_16(z: __m512) -> __m512i {
     let c = _mm512_min_ps(_mm512_max_ps(z, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
     let v = _mm512_mul_ps(c, _mm512_set1_ps(DEPTH_MAX as f32));
-    // floor(v + 1/2) for v >= 0: the sum rounded down is exact or the floor of the
-    // exact sum (where it is not exact, v >= 2^23 is an integer and v + 1/2 lies
-    // between v and v + 1), and the conversion truncates
-    let up = _mm512_add_round_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(
-        v,
-        _mm512_set1_ps(0.5),
-    );
-    let q = _mm512_cvttps_epi32(up);
+    let q = _mm512_cvt_roundps_epi32::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(v);
     _mm512_add_epi32(q, _mm512_set1_epi32(super::raster::DEPTH_BASE as i32))
 }
 
@@ -667,9 +668,8 @@ pub(crate) mod tests {
     /// edges (the right column, the first and last rows), over random depths: the
     /// same depth, colors and count as the scalar path, or `None` and nothing touched.
     /// The eight- and sixteen-lane depth quantizers give `raster::quantize_depth`'s
-    /// values: exact halves below 2^23 (rounded up), the odd integers from 2^23 up
-    /// (where `v + 1/2` is not a float), both ends, outside [0, 1], NaN and random
-    /// depths.
+    /// values: exact halves below 2^23 (to even), the odd integers from 2^23 up,
+    /// both ends, outside [0, 1], NaN and random depths.
     #[test]
     fn the_lane_quantizers_are_the_scalar_one() {
         if !crate::lanes::avx2::available() {
@@ -762,8 +762,12 @@ pub(crate) mod tests {
             width,
             y0,
             rows,
+            top: FRAME_HEIGHT as i32 - 1,
         }
     }
+
+    /// The height of the frame the test bands are in.
+    const FRAME_HEIGHT: u32 = 128;
 
     /// A band's starting depth (a third cleared, the rest random) and colors for
     /// `n` pixels, and three corners' random varyings (front and back colors).
@@ -836,8 +840,11 @@ pub(crate) mod tests {
                     [c[0], c[1] + leg(rng.unit())],
                 ];
             }
-            let v = p.map(|p| WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit()));
-            let Some(s) = setup(&v) else { continue };
+            let v = p
+                .map(|p| WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit(), FRAME_HEIGHT));
+            let Some(s) = setup(&v, FRAME_HEIGHT) else {
+                continue;
+            };
             crate::render::raster::scan_runs(&s, [0, y0, width, y0 + rows], |run| {
                 let kind = match run.wide_edges(run.lo as i64, run.hi as i64 - 1) {
                     Some(false) => 0,
@@ -891,9 +898,11 @@ pub(crate) mod tests {
                     // on the half-pixel grid: edges through pixel centers
                     p = p.map(|c| (c * 2.0).round() / 2.0);
                 }
-                WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit())
+                WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit(), FRAME_HEIGHT)
             });
-            let Some(s) = setup(&v) else { continue };
+            let Some(s) = setup(&v, FRAME_HEIGHT) else {
+                continue;
+            };
             let (depth0, color0, shades) = random_band(&mut rng, n);
             let paint = test_paint(trial / 6 % 2 == 0, trial / 12 % 2 == 1, &shades);
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());

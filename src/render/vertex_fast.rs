@@ -27,13 +27,15 @@ use glam::Vec3;
 
 // The record layout the stores below write (`VertexOut` is `repr(C)`).
 const _: () = {
-    assert!(std::mem::size_of::<VertexOut>() == 20);
+    assert!(std::mem::size_of::<VertexOut>() == 28);
     assert!(std::mem::offset_of!(VertexOut, fx) == 0);
     assert!(std::mem::offset_of!(VertexOut, fy) == 4);
     assert!(std::mem::offset_of!(VertexOut, z) == 8);
     assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
-    assert!(std::mem::offset_of!(VertexOut, finite) == 16);
-    assert!(std::mem::offset_of!(VertexOut, inside) == 17);
+    assert!(std::mem::offset_of!(VertexOut, x) == 16);
+    assert!(std::mem::offset_of!(VertexOut, y) == 20);
+    assert!(std::mem::offset_of!(VertexOut, finite) == 24);
+    assert!(std::mem::offset_of!(VertexOut, inside) == 25);
 };
 
 /// What the SIMD vertex stage writes into the varyings besides the records.
@@ -652,11 +654,18 @@ unsafe fn block<R: VertexLanes>(
     let fy = R::select(snapped, R::sub_i32(fixed_height, y_down.snap()), zero);
     let z_out = R::select(inside, z_win, zero);
     let inv_w_out = R::select(snapped, inv_w, zero);
+    let (x_out, y_out) = (
+        R::select(snapped, x_win, zero),
+        R::select(snapped, y_down, zero),
+    );
     // the flags of the record's last word: `finite` in its first byte, `inside` in
     // its second (inside implies finite)
     let word = |w: u32| R::splat(f32::from_bits(w));
     let flags = R::select(inside, word(0x101), R::select(finite, word(1), zero));
-    R::store_records([fx, fy, z_out, inv_w_out, flags], out.cast::<f32>());
+    R::store_records(
+        [fx, fy, z_out, inv_w_out, x_out, y_out, flags],
+        out.cast::<f32>(),
+    );
 
     match k.output {
         // the records only: no eye position or normal to compute
@@ -900,8 +909,10 @@ mod tests {
     fn assert_same(a: &Vertices, b: &Vertices, what: &str) {
         assert_eq!(a.v.len(), b.v.len(), "{what}");
         for (i, (a, b)) in a.v.iter().zip(&b.v).enumerate() {
-            let fields =
-                |v: &super::VertexOut| (v.fx, v.fy, bits(v.z), bits(v.inv_w), v.finite, v.inside);
+            let fields = |v: &super::VertexOut| {
+                let xy = (bits(v.x), bits(v.y));
+                (v.fx, v.fy, bits(v.z), bits(v.inv_w), xy, v.finite, v.inside)
+            };
             assert_eq!(fields(a), fields(b), "{what}: vertex {i}");
         }
         assert_eq!(a.varyings.len(), b.varyings.len(), "{what}");
