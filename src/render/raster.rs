@@ -691,6 +691,68 @@ mod tests {
         }
     }
 
+    /// The depth of the plane through three points at `c`, in f64 (barycentric).
+    fn plane_at(p: [(f64, f64); 3], z: [f32; 3], c: (f64, f64)) -> f64 {
+        let cross = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+            (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)
+        };
+        let area = cross(p[0], p[1], p[2]);
+        let w = [
+            cross(p[1], p[2], c),
+            cross(p[2], p[0], c),
+            cross(p[0], p[1], c),
+        ];
+        (0..3).map(|k| w[k] / area * z[k] as f64).sum()
+    }
+
+    #[test]
+    fn a_silhouette_fold_keeps_the_face_nearer_on_the_exact_plane() {
+        // Regression: with depth from the snapped positions the other face won here.
+        // Two triangles share the edge P-Q and both lie to its right (a fold): A's
+        // depth falls away from the edge, B's rises, so their planes cross on the
+        // exact edge. Pixel (4, 5)'s center is covered by both (the snapped edge
+        // passes left of it) but lies just left of the exact edge, where B's plane
+        // is the nearer; the planes through the snapped corners cross on the
+        // snapped edge instead and put A nearer there. llvmpipe keeps B.
+        let h = 16;
+        let (p, q) = ((4.507875f32, 0.36f32), (4.497224f32, 7.533f32));
+        let v = |(x, y): (f32, f32), z: f32| WindowVertex::new(x, y, z, 1.0, h);
+        let a = [v(p, 0.5), v(q, 0.55), v((7.6, 3.3), 0.2)];
+        let b = [v(q, 0.55), v(p, 0.5), v((6.9, 5.2), 0.9)];
+        let exact = |t: &[WindowVertex; 3]| {
+            let pts = t.map(|v| (v.x as f64, v.y as f64));
+            plane_at(pts, t.map(|v| v.z), (4.5, h as f64 - 5.5))
+        };
+        let snapped = |t: &[WindowVertex; 3]| {
+            let pts = t.map(|v| (v.fx as f64 / ONE as f64, v.fy as f64 / ONE as f64));
+            plane_at(pts, t.map(|v| v.z), (4.5, 5.5))
+        };
+        assert!(exact(&b) < exact(&a) - 1e-5, "B nearer on the exact planes");
+        assert!(
+            snapped(&a) < snapped(&b) - 1e-5,
+            "A nearer on the snapped ones"
+        );
+        // drawn in either order with the LESS test, B is kept at the pixel
+        for order in [[(&a, 1u8), (&b, 2)], [(&b, 2), (&a, 1)]] {
+            let mut depth = vec![DEPTH_CLEAR; 16 * 16];
+            let mut face = vec![0u8; 16 * 16];
+            for (t, tag) in order {
+                let s = setup(t, h).unwrap();
+                let test = |x: u32, y: u32, z: u32| {
+                    let at = (y * 16 + x) as usize;
+                    let pass = z < depth[at];
+                    if pass {
+                        depth[at] = z;
+                        face[at] = tag;
+                    }
+                    pass
+                };
+                scan_tested(&s, [0, 0, 16, 16], test, |_| {});
+            }
+            assert_eq!(face[5 * 16 + 4], 2, "order {:?}", order.map(|o| o.1));
+        }
+    }
+
     #[test]
     fn facing_follows_the_winding() {
         assert_eq!(
