@@ -9,7 +9,8 @@
 //! after another, in submission order, so that the result is the one-at-a-time
 //! result:
 //!
-//! 1. gather the eight triangles' corners, orient them (a clockwise triangle's
+//! 1. load the eight triangles' corners, set up their depth planes from the float
+//!    positions ([`super::raster::plane`]), orient them (a clockwise triangle's
 //!    corners 1 and 2 swapped, as [`super::raster::setup`]), and find each one's box
 //!    of pixel centers inside the band;
 //! 2. at every position of the packet's largest box (at most [`MAX_W`] x [`MAX_H`]),
@@ -447,19 +448,14 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     let mut xf = [F32x8(_mm256_setzero_ps()); 3];
     let mut yf = xf;
     for c in 0..3 {
-        let at = vertex_words(_mm256_loadu_si256(ids[c].as_ptr().cast()));
         // SAFETY: every index is a vertex of `verts` (checked in `draw`).
-        let field = |offset: usize| gather_field(verts, at, offset);
-        x[c] = field(std::mem::offset_of!(VertexOut, fx));
-        y[c] = field(std::mem::offset_of!(VertexOut, fy));
-        z[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, z)));
-        inv_w[c] = _mm256_castsi256_ps(field(std::mem::offset_of!(VertexOut, inv_w)));
-        xf[c] = F32x8(_mm256_castsi256_ps(field(std::mem::offset_of!(
-            VertexOut, x
-        ))));
-        yf[c] = F32x8(_mm256_castsi256_ps(field(std::mem::offset_of!(
-            VertexOut, y
-        ))));
+        let [fx, fy, zc, inv_wc, xc, yc, _, _] = records(verts, &ids[c]);
+        x[c] = _mm256_castps_si256(fx);
+        y[c] = _mm256_castps_si256(fy);
+        z[c] = zc;
+        inv_w[c] = inv_wc;
+        xf[c] = F32x8(xc);
+        yf[c] = F32x8(yc);
     }
     // twice the signed area: exact in 32 bits for boxes this small (every
     // difference is below (MAX_W + 1) pixels, 2^12 units)
@@ -786,6 +782,65 @@ unsafe fn gather_field(verts: &[VertexOut], words: __m256i, offset: usize) -> __
     debug_assert!(offset.is_multiple_of(4) && offset < std::mem::size_of::<VertexOut>());
     let at = _mm256_add_epi32(words, _mm256_set1_epi32((offset / 4) as i32));
     _mm256_i32gather_epi32::<4>(verts.as_ptr().cast(), at)
+}
+
+/// The vertex records of the first eight lanes' vertices `ids`, field by field:
+/// `fx`, `fy`, `z`, `inv_w`, `x`, `y`, the flags and a zero register, each as the
+/// bits of a register of eight lanes. Each record is loaded whole (its seven words,
+/// a masked load, so nothing past it is read) and the eight are transposed: six
+/// gathers a corner cost more (AMD's gathers are slow).
+///
+/// # Safety
+/// AVX2; the first eight indices are vertices of `verts`.
+#[inline(always)]
+unsafe fn records(verts: &[VertexOut], ids: &[i32; MAX_LANES]) -> [__m256; 8] {
+    const _: () = {
+        // the record layout the transpose assumes: seven words in this order
+        assert!(std::mem::size_of::<VertexOut>() == 28);
+        assert!(std::mem::offset_of!(VertexOut, fx) == 0);
+        assert!(std::mem::offset_of!(VertexOut, fy) == 4);
+        assert!(std::mem::offset_of!(VertexOut, z) == 8);
+        assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
+        assert!(std::mem::offset_of!(VertexOut, x) == 16);
+        assert!(std::mem::offset_of!(VertexOut, y) == 20);
+        assert!(std::mem::offset_of!(VertexOut, finite) == 24);
+    };
+    let words = _mm256_setr_epi32(-1, -1, -1, -1, -1, -1, -1, 0);
+    let base = verts.as_ptr();
+    let r: [__m256; 8] =
+        std::array::from_fn(|l| _mm256_maskload_ps(base.add(ids[l] as usize).cast(), words));
+    // an 8x8 transpose: pairs, then quads within each half, then the halves
+    let t = [
+        _mm256_unpacklo_ps(r[0], r[1]),
+        _mm256_unpackhi_ps(r[0], r[1]),
+        _mm256_unpacklo_ps(r[2], r[3]),
+        _mm256_unpackhi_ps(r[2], r[3]),
+        _mm256_unpacklo_ps(r[4], r[5]),
+        _mm256_unpackhi_ps(r[4], r[5]),
+        _mm256_unpacklo_ps(r[6], r[7]),
+        _mm256_unpackhi_ps(r[6], r[7]),
+    ];
+    // fields k and k + 4 of lanes 0-3 (first four) and of lanes 4-7 (last four)
+    let q = [
+        _mm256_shuffle_ps::<0x44>(t[0], t[2]),
+        _mm256_shuffle_ps::<0xee>(t[0], t[2]),
+        _mm256_shuffle_ps::<0x44>(t[1], t[3]),
+        _mm256_shuffle_ps::<0xee>(t[1], t[3]),
+        _mm256_shuffle_ps::<0x44>(t[4], t[6]),
+        _mm256_shuffle_ps::<0xee>(t[4], t[6]),
+        _mm256_shuffle_ps::<0x44>(t[5], t[7]),
+        _mm256_shuffle_ps::<0xee>(t[5], t[7]),
+    ];
+    [
+        _mm256_permute2f128_ps::<0x20>(q[0], q[4]),
+        _mm256_permute2f128_ps::<0x20>(q[1], q[5]),
+        _mm256_permute2f128_ps::<0x20>(q[2], q[6]),
+        _mm256_permute2f128_ps::<0x20>(q[3], q[7]),
+        _mm256_permute2f128_ps::<0x31>(q[0], q[4]),
+        _mm256_permute2f128_ps::<0x31>(q[1], q[5]),
+        _mm256_permute2f128_ps::<0x31>(q[2], q[6]),
+        _mm256_permute2f128_ps::<0x31>(q[3], q[7]),
+    ]
 }
 
 /// Swaps corners 1 and 2 of `v` in the lanes set in `swap`: a clockwise triangle's,
