@@ -905,10 +905,15 @@ mod tests {
 
     #[test]
     fn generated_meshes_are_bit_identical_to_the_suite_objs() {
-        let files = obj_files();
-        assert!(files.len() >= 10, "{files:?}");
-        for path in files {
-            let text = std::fs::read_to_string(&path).unwrap();
+        // the procedural ones (the fold and crossing meshes of
+        // scripts/make-fold-cases.py are not a generator's)
+        let files: Vec<_> = obj_files()
+            .into_iter()
+            .map(|p| (std::fs::read_to_string(&p).unwrap(), p))
+            .filter(|(text, _)| text.starts_with("# genmesh.py "))
+            .collect();
+        assert!(files.len() >= 10, "{} procedural OBJs", files.len());
+        for (text, path) in files {
             let g = Generator::from_json(&spec_of(&text), "obj").unwrap();
             let want = read_obj(&text);
             let got = generate(&g).unwrap();
