@@ -636,7 +636,7 @@ impl Chunk {
         }
         let k = (entry & !SMALL) as usize;
         let ids = *object.mesh.triangles.get(self.first + k)?;
-        let setup = setup_corners(ids.map(|i| &verts.v[i as usize]))?;
+        let setup = setup_corners(ids.map(|i| &verts.v[i as usize]), verts.height)?;
         Some(Prepared {
             setup,
             corners: Corners::Vertices(ids),
@@ -662,7 +662,7 @@ struct PreparedObject {
 }
 
 /// One vertex after the vertex stage: what the primitive stage needs of every
-/// vertex, in 20 bytes (the stage is bound by memory traffic on big meshes). Its
+/// vertex, in 28 bytes (the stage is bound by memory traffic on big meshes). Its
 /// varyings are in [`Vertices::varyings`]; its clip position is computed again for
 /// the few triangles that need clipping ([`clip_position`]).
 #[derive(Clone, Copy, Debug, Default)]
@@ -674,6 +674,10 @@ pub(crate) struct VertexOut {
     fy: i32,
     z: f32,
     inv_w: f32,
+    /// The exact float window position (x, and y down), which the depth plane is
+    /// set up from: [`WindowVertex`]'s `x` and `y`.
+    x: f32,
+    y: f32,
     /// Position and normal finite.
     finite: bool,
     /// Inside every clip plane: a triangle of three such vertices is not clipped.
@@ -686,6 +690,8 @@ impl VertexOut {
         WindowVertex {
             fx: self.fx as i64,
             fy: self.fy as i64,
+            x: self.x,
+            y: self.y,
             z: self.z,
             inv_w: self.inv_w,
         }
@@ -710,11 +716,19 @@ fn culled(cull: Cull, front_facing: bool) -> bool {
     }
 }
 
-/// `raster::setup` of three unclipped vertices, on their 32-bit corners: the same
-/// Setup without widening them to a [`WindowVertex`] and narrowing them back.
+/// `raster::setup` of three unclipped vertices of a frame `height` rows high, on
+/// their 32-bit corners: the same Setup without widening them to a
+/// [`WindowVertex`] and narrowing them back.
 #[inline(always)]
-fn setup_corners([a, b, c]: [&VertexOut; 3]) -> Option<raster::Setup> {
+fn setup_corners([a, b, c]: [&VertexOut; 3], height: u32) -> Option<raster::Setup> {
     let area = signed_area2([a, b, c]);
+    let depth = raster::DepthPlane::new(
+        [a.x, b.x, c.x],
+        [a.y, b.y, c.y],
+        [a.z, b.z, c.z],
+        area < 0,
+        height as i32 - 1,
+    );
     // clockwise: corners 1 and 2 swapped, as `raster::setup` does
     let (b, c, order) = match area.cmp(&0) {
         std::cmp::Ordering::Equal => return None,
@@ -725,7 +739,7 @@ fn setup_corners([a, b, c]: [&VertexOut; 3]) -> Option<raster::Setup> {
         fx: [a.fx, b.fx, c.fx],
         fy: [a.fy, b.fy, c.fy],
         area2: area.abs(),
-        z: [a.z, b.z, c.z],
+        depth,
         inv_w: [a.inv_w, b.inv_w, c.inv_w],
         order,
     })
@@ -769,6 +783,8 @@ struct Vertices {
     v: Vec<VertexOut>,
     varyings: Vec<f32>,
     stride: usize,
+    /// The frame's height (the depth planes count rows down from its top).
+    height: u32,
     /// Eye-space texture-coordinate tangents (optics only; else empty).
     tangents: Vec<Vec3>,
 }
@@ -919,13 +935,15 @@ fn vertex_stage(
         let window = if inside {
             window_vertex(pos_clip, t.half_w, t.half_h, t.height)
         } else {
-            WindowVertex::new(0.0, 0.0, 0.0, 0.0)
+            WindowVertex::default()
         };
         *out = VertexOut {
             fx: window.fx as i32,
             fy: window.fy as i32,
             z: window.z,
             inv_w: window.inv_w,
+            x: window.x,
+            y: window.y,
             finite,
             inside,
         };
@@ -977,6 +995,7 @@ fn vertex_stage(
         v: all,
         varyings,
         stride,
+        height: t.height,
         tangents,
     }
 }
@@ -1322,7 +1341,7 @@ fn prepare_chunk(
                 out.stats.culled += 1;
                 return;
             }
-            let Some(s) = setup(&win) else { return };
+            let Some(s) = setup(&win, h) else { return };
             let Some((y0, y1)) = raster::row_span(&s, h) else {
                 return;
             };
@@ -1394,7 +1413,8 @@ fn bin_unclipped(
 /// The viewport transform and snapping, in the arithmetic llvmpipe uses: x and y are
 /// multiplied by 1/w, then scaled and translated with a fused multiply-add. Its
 /// framebuffer has y down, so y is mapped as `-y_ndc * h/2 + h/2` and snapped there;
-/// the snapped value is then turned into GL's y-up fixed point exactly.
+/// the snapped value is then turned into GL's y-up fixed point exactly, and the
+/// float one kept for the depth plane.
 /// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
 #[inline]
 fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
@@ -1427,15 +1447,15 @@ fn window_vertex_body(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> 
     let limit = (1u64 << 22) as f32;
     if !(x.abs() < limit && y_down.abs() < limit && inv_w.is_finite()) {
         return WindowVertex {
-            fx: 0,
-            fy: 0,
             z,
-            inv_w: 0.0,
+            ..WindowVertex::default()
         };
     }
     WindowVertex {
         fx: raster::snap(x),
         fy: ((height as i64) << raster::SUBPIXEL_BITS) - raster::snap(y_down),
+        x,
+        y: y_down,
         z,
         inv_w,
     }
@@ -1736,6 +1756,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             width: width as u32,
             y0,
             rows,
+            top: prepared.verts.height as i32 - 1,
         };
         // SAFETY: `packets` implies `small_simd`, so a detected `fast::Width` (AVX2).
         unsafe { packet.draw(&prepared.verts.v, packet_colors, &mut target) }
@@ -1781,6 +1802,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 width: width as u32,
                 y0,
                 rows,
+                top: prepared.verts.height as i32 - 1,
             };
             // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2), and
             // `wide_packets` one with AVX-512F.
@@ -2075,6 +2097,8 @@ mod tests {
                 fy: coord(),
                 z: k as f32 * 0.25,
                 inv_w: 1.0 + k as f32,
+                x: coord() as f32 / 256.0,
+                y: coord() as f32 / 256.0,
                 finite: true,
                 inside: true,
             });
@@ -2085,8 +2109,8 @@ mod tests {
             if trial % 11 == 0 {
                 v[1] = v[0];
             }
-            let want = raster::setup(&v.map(|v| v.window()));
-            let got = setup_corners([&v[0], &v[1], &v[2]]);
+            let want = raster::setup(&v.map(|v| v.window()), 600);
+            let got = setup_corners([&v[0], &v[1], &v[2]], 600);
             assert_eq!(format!("{got:?}"), format!("{want:?}"), "trial {trial}");
         }
     }
