@@ -19,6 +19,7 @@ pub mod builtin;
 pub mod case;
 pub mod compare;
 pub mod environment;
+pub mod figure;
 pub mod generate;
 pub mod image;
 pub mod io;
