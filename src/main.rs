@@ -48,6 +48,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Render(args) => render_command(*args).map(|()| ExitCode::SUCCESS),
         Command::Bench(args) => bench_command(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => compare_command(args),
+        Command::Figure(args) => cli::figure::run(*args),
         Command::Brdf {
             command: BrdfCommand::Check { samples, seed },
         } => {

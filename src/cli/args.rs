@@ -26,6 +26,9 @@ pub enum Command {
     Bench(BenchArgs),
     /// Compare a rendered PNG with an expected one using the conformance metrics.
     Compare(CompareArgs),
+    /// The lecture's figures: labelled sheets of renders (terms, shading,
+    /// specular, tessellation).
+    Figure(Box<super::figure::FigureArgs>),
     /// Numerical checks of the BRDF models.
     Brdf {
         #[command(subcommand)]

@@ -1,4 +1,5 @@
 //! The command line's own pieces: arguments and atomic output.
 
 pub mod args;
+pub mod figure;
 pub mod output;

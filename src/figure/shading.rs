@@ -50,7 +50,11 @@ pub fn figure(base: &Scene, renders: &Renders, diff: bool) -> Result<Figure, Fig
             .copied()
             .max()
             .unwrap_or(0)
-            .max(1) as f32;
+            .max(1)
+            .div_ceil(8)
+            * 8;
+        // (a multiple of 8: the color bar's four ticks fall on whole levels)
+        let max = max as f32;
         let maps = rows[0].panels[..3]
             .iter()
             .zip(&diffs)
@@ -78,6 +82,29 @@ pub fn figure(base: &Scene, renders: &Renders, diff: bool) -> Result<Figure, Fig
         ),
         color_bar,
     })
+}
+
+/// The mean over covered pixels of each mode's largest-channel |mode − Phong|,
+/// of 255, a line per mode, from the figure's first row.
+pub fn format_report(figure: &Figure) -> String {
+    let Some(row) = figure.rows.first() else {
+        return String::new();
+    };
+    let Some(phong) = row.panels.last() else {
+        return String::new();
+    };
+    let mut s = String::from("mode      mean|mode-phong|  max|mode-phong|\n");
+    for p in &row.panels[..row.panels.len() - 1] {
+        let d = difference(&p.image, &phong.image).unwrap_or_default();
+        let max = d.iter().flatten().max().copied().unwrap_or(0);
+        s += &format!(
+            "{:<8}  {:>16.3}  {:>15}\n",
+            p.name,
+            super::heat::mean(&d),
+            max
+        );
+    }
+    s
 }
 
 #[cfg(test)]

@@ -1,0 +1,246 @@
+//! `polyshade figure KIND [INPUT] -o OUT.png`: the lecture's figures. The input and
+//! the render options resolve into a scene exactly as `polyshade render` resolves
+//! them (so each panel is the image `render` gives for that state); with no input,
+//! the figure's own scene (`polyshade::figure::defaults`). The library makes the
+//! figure; this file writes the sheet and, with `--panels DIR`, each panel as
+//! `DIR/NAME.png`.
+
+use super::args::{parse_shininess, RenderArgs};
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Args, ValueEnum};
+use polyshade::autoframe::Orbit;
+use polyshade::figure::{self, sheet, Figure, Renders};
+use polyshade::scene::Scene;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// The figures there are.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FigureKind {
+    /// Ambient, diffuse, specular and their sum, the GL equation term by term.
+    Terms,
+    /// Flat, GL_FLAT, Gouraud and Phong shading of one mesh (`--diff`: heat maps
+    /// against Phong).
+    Shading,
+    /// Phong against Blinn-Phong for several exponents (`--exponents`), and
+    /// Blinn-Phong at 4 alpha.
+    Specular,
+    /// Flat, Gouraud and Phong at five levels of tessellation.
+    Tessellation,
+}
+
+#[derive(Args, Debug)]
+pub struct FigureArgs {
+    /// Which figure.
+    #[arg(value_enum)]
+    pub kind: FigureKind,
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Also write each panel as DIR/NAME.png, named after its label.
+    #[arg(long, value_name = "DIR")]
+    pub panels: Option<PathBuf>,
+    /// shading: add a row of heat maps of each mode's difference from Phong.
+    #[arg(long)]
+    pub diff: bool,
+    /// specular: the exponents of the columns, comma-separated, each in [0, 128]
+    /// (default 1,5,20,100).
+    #[arg(long, value_delimiter = ',', value_parser = parse_shininess)]
+    pub exponents: Vec<f32>,
+    /// Print the figure's measurements on standard output.
+    #[arg(long)]
+    pub report: bool,
+}
+
+impl FigureKind {
+    fn name(self) -> &'static str {
+        match self {
+            FigureKind::Terms => "terms",
+            FigureKind::Shading => "shading",
+            FigureKind::Specular => "specular",
+            FigureKind::Tessellation => "tessellation",
+        }
+    }
+
+    /// The panel size when `--size` is not given.
+    fn panel_size(self) -> (u32, u32) {
+        match self {
+            FigureKind::Terms | FigureKind::Shading => (320, 320),
+            FigureKind::Specular => (256, 256),
+            FigureKind::Tessellation => (240, 240),
+        }
+    }
+
+    /// The uv sphere (slices, stacks) of the default scene: smooth where the figure
+    /// is about the lighting, coarse where it is about the mesh.
+    fn default_sphere(self) -> (u32, u32) {
+        match self {
+            FigureKind::Terms | FigureKind::Specular => (64, 32),
+            FigureKind::Shading => (12, 6),
+            FigureKind::Tessellation => (6, 3),
+        }
+    }
+}
+
+/// A usage error: the message and exit status 2.
+fn usage(message: &str) -> ExitCode {
+    eprintln!("polyshade: error: {message}");
+    ExitCode::from(2)
+}
+
+pub fn run(args: FigureArgs) -> Result<ExitCode> {
+    let kind = args.kind;
+    if args.diff && kind != FigureKind::Shading {
+        return Ok(usage("--diff applies to the shading figure"));
+    }
+    if !args.exponents.is_empty() && kind != FigureKind::Specular {
+        return Ok(usage("--exponents applies to the specular figure"));
+    }
+    if args.render.list_materials {
+        return Ok(usage("--list-materials applies to render"));
+    }
+    let started = Instant::now();
+    let mut r = args.render;
+    let (scene, default_aa) = base_scene(kind, &mut r)?;
+    let renders = Renders {
+        aa: r.aa.unwrap_or(default_aa),
+        options: crate::options(r.threads),
+    };
+    let default_input = r.input.is_none();
+    let (made, report) = make(
+        kind,
+        &scene,
+        &renders,
+        &args.exponents,
+        args.diff,
+        default_input,
+    )?;
+    let sheet_png = sheet::compose(&made, &sheet::Style::default()).to_png()?;
+    let mut panels = Vec::new();
+    if args.panels.is_some() {
+        for p in made.panels() {
+            panels.push((format!("{}.png", p.name), p.image.to_png()?));
+        }
+    }
+    if let Some(dir) = &args.panels {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for (name, png) in &panels {
+            let path = dir.join(name);
+            super::output::write_atomic(&path, png)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+    }
+    super::output::write_atomic(&r.output, &sheet_png)
+        .with_context(|| format!("cannot write {}", r.output.display()))?;
+    if args.report {
+        print!("{report}");
+    }
+    if std::io::stderr().is_terminal() {
+        eprintln!(
+            "polyshade: figure {} ({} panels, aa {}) in {:.0} ms -> {}",
+            kind.name(),
+            made.panels().count(),
+            renders.aa,
+            started.elapsed().as_secs_f64() * 1e3,
+            r.output.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The figure and its report's text.
+fn make(
+    kind: FigureKind,
+    scene: &Scene,
+    renders: &Renders,
+    exponents: &[f32],
+    diff: bool,
+    default_input: bool,
+) -> Result<(Figure, String)> {
+    let err = |e: figure::FigureError| anyhow!("{e}");
+    Ok(match kind {
+        FigureKind::Terms => (
+            figure::terms::figure(scene, renders).map_err(err)?,
+            String::new(),
+        ),
+        FigureKind::Shading => {
+            let f = figure::shading::figure(scene, renders, diff).map_err(err)?;
+            let report = figure::shading::format_report(&f);
+            (f, report)
+        }
+        FigureKind::Specular => {
+            let exponents = if exponents.is_empty() {
+                &figure::specular::EXPONENTS[..]
+            } else {
+                exponents
+            };
+            (
+                figure::specular::figure(scene, renders, exponents).map_err(err)?,
+                String::new(),
+            )
+        }
+        FigureKind::Tessellation => {
+            let levels = if default_input {
+                figure::tessellation::sphere_levels().map_err(err)?
+            } else {
+                figure::tessellation::subdivided_levels(scene, 2)
+            };
+            let (f, report) = figure::tessellation::figure(scene, renders, &levels).map_err(err)?;
+            (f, figure::tessellation::format_report(&report))
+        }
+    })
+}
+
+/// The scene every panel varies, and the default supersampling, as `render`
+/// resolves INPUT and the options (cases, scene files and meshes), or the figure's
+/// own sphere when there is no input.
+fn base_scene(kind: FigureKind, r: &mut RenderArgs) -> Result<(Scene, u32)> {
+    use crate::Input;
+    if let Some(path) = r.input.as_deref() {
+        if path.is_dir() {
+            bail!("{}: is a directory, not an input file", path.display());
+        }
+    }
+    const DEFAULT_AA: u32 = 2;
+    let input = crate::input_kind(r.input.as_deref());
+    if !matches!(input, Input::Case) && r.size.is_none() {
+        r.size = Some(kind.panel_size());
+    }
+    Ok(match input {
+        Input::Builtin => {
+            let (w, h) = r.size.unwrap_or(kind.panel_size());
+            let (slices, stacks) = kind.default_sphere();
+            let orbit = Orbit {
+                azimuth_deg: r.azimuth.unwrap_or(35.0),
+                elevation_deg: r.elevation.unwrap_or(25.0),
+                distance: r.distance,
+            };
+            let mut scene =
+                figure::defaults::sphere_scene(slices, stacks, w, h, &orbit, r.fov.unwrap_or(35.0))
+                    .map_err(|e| anyhow!("{e}"))?;
+            if let Some(s) = r.shading {
+                for o in &mut scene.objects {
+                    o.shading = crate::shading_of(s);
+                }
+            }
+            crate::apply_overrides(&mut scene, r, true)?;
+            (scene, DEFAULT_AA)
+        }
+        Input::Case => {
+            let path = r.input.as_deref().unwrap_or(std::path::Path::new(""));
+            let (case, mesh) = polyshade::case::load_case_file(path).map_err(|e| anyhow!("{e}"))?;
+            (crate::case_scene(&case, mesh, r)?, 1)
+        }
+        Input::SceneFile => {
+            let path = r.input.clone().unwrap_or_default();
+            let mut scene = crate::scene_file_scene(&path, r)?;
+            crate::apply_overrides(&mut scene, r, false)?;
+            (scene, DEFAULT_AA)
+        }
+        Input::Mesh => {
+            let path = r.input.clone().unwrap_or_default();
+            (crate::mesh_scene(&path, r)?, DEFAULT_AA)
+        }
+    })
+}

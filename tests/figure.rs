@@ -1,0 +1,184 @@
+//! `polyshade figure`: each panel is the image `polyshade render` gives for the same
+//! state, the sheet's bytes do not depend on the thread count, and misused options
+//! are usage errors.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn polyshade() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_polyshade"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("polyshade-figure-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A small uv sphere as OBJ text with normals (8 slices, 4 stacks).
+fn sphere_obj(path: &Path) {
+    let (slices, stacks) = (8, 4);
+    let mut s = String::new();
+    for i in 0..=stacks {
+        let theta = std::f64::consts::PI * i as f64 / stacks as f64;
+        for j in 0..=slices {
+            let phi = 2.0 * std::f64::consts::PI * j as f64 / slices as f64;
+            let (x, y, z) = (
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
+            s += &format!("v {x:.6} {y:.6} {z:.6}\nvn {x:.6} {y:.6} {z:.6}\n");
+        }
+    }
+    let at = |i: usize, j: usize| i * (slices + 1) + j + 1;
+    for i in 0..stacks {
+        for j in 0..slices {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            s += &format!("f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}\n");
+        }
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+fn run(cmd: &mut Command) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{:?}: {}",
+        cmd,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+#[test]
+fn a_panel_is_the_image_render_gives_for_its_state() {
+    let d = temp_dir("exact");
+    let mesh = d.join("sphere.obj");
+    sphere_obj(&mesh);
+    let common = [
+        "--size",
+        "96x80",
+        "--light",
+        "dir:-1,1,1",
+        "--shininess",
+        "30",
+    ];
+    run(polyshade()
+        .args(["render"])
+        .arg(&mesh)
+        .args(common)
+        .args([
+            "--specular-color",
+            "0.5,0.5,0.5",
+            "--shading",
+            "gouraud",
+            "-o",
+        ])
+        .arg(d.join("render.png")));
+    run(polyshade()
+        .args(["figure", "shading"])
+        .arg(&mesh)
+        .args(common)
+        .args(["--specular-color", "0.5,0.5,0.5", "-o"])
+        .arg(d.join("sheet.png"))
+        .arg("--panels")
+        .arg(d.join("panels")));
+    let rendered = std::fs::read(d.join("render.png")).unwrap();
+    let panel = std::fs::read(d.join("panels/gouraud.png")).unwrap();
+    assert!(
+        rendered == panel,
+        "the gouraud panel differs from polyshade render's image"
+    );
+    // the terms figure's `all` panel is the unchanged state
+    run(polyshade()
+        .args(["figure", "terms"])
+        .arg(&mesh)
+        .args(common)
+        .args([
+            "--specular-color",
+            "0.5,0.5,0.5",
+            "--shading",
+            "gouraud",
+            "-o",
+        ])
+        .arg(d.join("terms.png"))
+        .arg("--panels")
+        .arg(d.join("terms")));
+    assert!(std::fs::read(d.join("terms/all.png")).unwrap() == rendered);
+    for name in ["ambient", "diffuse", "specular"] {
+        assert!(d.join(format!("terms/{name}.png")).is_file());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn the_same_figure_at_any_thread_count_is_the_same_bytes() {
+    let d = temp_dir("threads");
+    let sheet = |threads: &str| {
+        let out = d.join(format!("t{threads}.png"));
+        run(polyshade()
+            .args([
+                "figure",
+                "shading",
+                "--diff",
+                "--size",
+                "64x64",
+                "--threads",
+                threads,
+                "-o",
+            ])
+            .arg(&out));
+        std::fs::read(out).unwrap()
+    };
+    let one = sheet("1");
+    assert!(one == sheet("3"));
+    assert!(polyshade::Image::from_png(&one).unwrap().width > 4 * 64);
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn the_report_prints_the_measurements() {
+    let d = temp_dir("report");
+    let out = run(polyshade()
+        .args([
+            "figure",
+            "tessellation",
+            "--size",
+            "48x48",
+            "--aa",
+            "1",
+            "--report",
+            "-o",
+        ])
+        .arg(d.join("t.png")));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 6, "{text}");
+    assert!(lines[0].contains("mean|gouraud-phong|"));
+    assert!(lines[1].trim_start().starts_with("24 "), "{text}");
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn options_of_another_figure_are_usage_errors() {
+    let d = temp_dir("usage");
+    for args in [
+        &["figure", "terms", "--diff"][..],
+        &["figure", "shading", "--exponents", "5"],
+        &["figure", "specular", "--exponents", "500"],
+        &["figure", "bogus"],
+    ] {
+        let out = polyshade()
+            .args(args)
+            .arg("-o")
+            .arg(d.join("x.png"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(!d.join("x.png").exists());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
