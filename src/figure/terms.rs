@@ -199,9 +199,9 @@ mod tests {
         for i in (0..img(3).data.len()).step_by(4) {
             let all = &img(3).data[i..i + 3];
             if img(3).data[i + 3] == 255 && all.iter().all(|&c| c < 250) {
-                for c in 0..3 {
+                for (c, &whole) in all.iter().enumerate() {
                     let sum: i32 = (0..3).map(|k| img(k).data[i + c] as i32).sum();
-                    assert!((sum - all[c] as i32).abs() <= 2, "{sum} vs {}", all[c]);
+                    assert!((sum - whole as i32).abs() <= 2, "{sum} vs {whole}");
                 }
                 checked += 1;
             }
