@@ -10,6 +10,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use polyshade::autoframe::Orbit;
 use polyshade::figure::{self, sheet, Figure, Renders};
+use polyshade::generate::Generator;
 use polyshade::scene::Scene;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -29,6 +30,10 @@ pub enum FigureKind {
     Specular,
     /// Flat, Gouraud and Phong at five levels of tessellation.
     Tessellation,
+    /// A render with its triangle edges drawn over it.
+    Wireframe,
+    /// Face normals, vertex normals, and vertices split at a crease angle.
+    Normals,
 }
 
 #[derive(Args, Debug)]
@@ -48,6 +53,9 @@ pub struct FigureArgs {
     /// (default 1,5,20,100).
     #[arg(long, value_delimiter = ',', value_parser = parse_shininess)]
     pub exponents: Vec<f32>,
+    /// normals: the crease angle in degrees past which a vertex is split (default 40).
+    #[arg(long, value_name = "DEG", value_parser = parse_crease)]
+    pub crease: Option<f32>,
     /// Print the figure's measurements on standard output.
     #[arg(long)]
     pub report: bool,
@@ -60,27 +68,54 @@ impl FigureKind {
             FigureKind::Shading => "shading",
             FigureKind::Specular => "specular",
             FigureKind::Tessellation => "tessellation",
+            FigureKind::Wireframe => "wireframe",
+            FigureKind::Normals => "normals",
         }
     }
 
     /// The panel size when `--size` is not given.
     fn panel_size(self) -> (u32, u32) {
         match self {
-            FigureKind::Terms | FigureKind::Shading => (320, 320),
+            FigureKind::Terms | FigureKind::Shading | FigureKind::Normals => (320, 320),
+            FigureKind::Wireframe => (480, 360),
             FigureKind::Specular => (256, 256),
             FigureKind::Tessellation => (240, 240),
         }
     }
 
-    /// The uv sphere (slices, stacks) of the default scene: smooth where the figure
-    /// is about the lighting, coarse where it is about the mesh.
-    fn default_sphere(self) -> (u32, u32) {
+    /// The mesh of the default scene: a uv sphere, smooth where the figure is
+    /// about the lighting, coarse where it is about the mesh; a torus for the
+    /// wireframe (edges hidden behind itself); a cube for the normals (sharp edges).
+    fn default_mesh(self) -> Generator {
+        let sphere = |slices, stacks| Generator::UvSphere {
+            slices,
+            stacks,
+            faceted: false,
+        };
         match self {
-            FigureKind::Terms | FigureKind::Specular => (64, 32),
-            FigureKind::Shading => (12, 6),
-            FigureKind::Tessellation => (6, 3),
+            FigureKind::Terms | FigureKind::Specular => sphere(64, 32),
+            FigureKind::Shading => sphere(12, 6),
+            FigureKind::Tessellation => sphere(6, 3),
+            FigureKind::Wireframe => Generator::Torus {
+                major_radius: 1.0,
+                minor_radius: 0.4,
+                major_segments: 32,
+                minor_segments: 14,
+                faceted: false,
+            },
+            FigureKind::Normals => Generator::Cube { divisions: 1 },
         }
     }
+}
+
+fn parse_crease(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(0.0..=180.0).contains(&v) {
+        return Err(format!(
+            "the crease angle must be in [0, 180] degrees, got {s}"
+        ));
+    }
+    Ok(v)
 }
 
 /// A usage error: the message and exit status 2.
@@ -96,6 +131,9 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
     }
     if !args.exponents.is_empty() && kind != FigureKind::Specular {
         return Ok(usage("--exponents applies to the specular figure"));
+    }
+    if args.crease.is_some() && kind != FigureKind::Normals {
+        return Ok(usage("--crease applies to the normals figure"));
     }
     if args.render.list_materials {
         return Ok(usage("--list-materials applies to render"));
@@ -114,6 +152,7 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
         &renders,
         &args.exponents,
         args.diff,
+        args.crease,
         default_input,
     )?;
     let sheet_png = sheet::compose(&made, &sheet::Style::default()).to_png()?;
@@ -156,6 +195,7 @@ fn make(
     renders: &Renders,
     exponents: &[f32],
     diff: bool,
+    crease: Option<f32>,
     default_input: bool,
 ) -> Result<(Figure, String)> {
     let err = |e: figure::FigureError| anyhow!("{e}");
@@ -189,6 +229,19 @@ fn make(
             let (f, report) = figure::tessellation::figure(scene, renders, &levels).map_err(err)?;
             (f, figure::tessellation::format_report(&report))
         }
+        FigureKind::Wireframe => (
+            figure::wireframe::figure(scene, renders).map_err(err)?,
+            String::new(),
+        ),
+        FigureKind::Normals => (
+            figure::normals::figure(
+                scene,
+                renders,
+                crease.unwrap_or(figure::normals::CREASE_DEG),
+            )
+            .map_err(err)?,
+            String::new(),
+        ),
     })
 }
 
@@ -210,15 +263,14 @@ fn base_scene(kind: FigureKind, r: &mut RenderArgs) -> Result<(Scene, u32)> {
     Ok(match input {
         Input::Builtin => {
             let (w, h) = r.size.unwrap_or(kind.panel_size());
-            let (slices, stacks) = kind.default_sphere();
+            let mesh =
+                polyshade::generate::generate(&kind.default_mesh()).map_err(|e| anyhow!("{e}"))?;
             let orbit = Orbit {
                 azimuth_deg: r.azimuth.unwrap_or(35.0),
                 elevation_deg: r.elevation.unwrap_or(25.0),
                 distance: r.distance,
             };
-            let mut scene =
-                figure::defaults::sphere_scene(slices, stacks, w, h, &orbit, r.fov.unwrap_or(35.0))
-                    .map_err(|e| anyhow!("{e}"))?;
+            let mut scene = figure::defaults::scene_of(mesh, w, h, &orbit, r.fov.unwrap_or(35.0));
             if let Some(s) = r.shading {
                 for o in &mut scene.objects {
                     o.shading = crate::shading_of(s);

@@ -72,7 +72,18 @@ pub fn sphere_scene(
     orbit: &Orbit,
     fovy_deg: f64,
 ) -> Result<Scene, GenerateError> {
-    let mesh = uv_sphere(slices, stacks)?;
+    Ok(scene_of(
+        uv_sphere(slices, stacks)?,
+        width,
+        height,
+        orbit,
+        fovy_deg,
+    ))
+}
+
+/// The default scene of a figure around any `mesh`: framed from `orbit`, with
+/// [`apply`]'s material and lights, Phong shading.
+pub fn scene_of(mesh: crate::Mesh, width: u32, height: u32, orbit: &Orbit, fovy_deg: f64) -> Scene {
     let mut scene = framed_scene(
         vec![(Arc::new(mesh), None)],
         width,
@@ -82,5 +93,5 @@ pub fn sphere_scene(
         fovy_deg,
     );
     apply(&mut scene);
-    Ok(scene)
+    scene
 }

@@ -14,12 +14,15 @@
 //! any [`Image`], so a plot drawn by another crate is a panel like a render.
 
 pub mod heat;
+pub mod normals;
+pub mod overlay;
 pub mod shading;
 pub mod sheet;
 pub mod specular;
 pub mod terms;
 pub mod tessellation;
 pub mod text;
+pub mod wireframe;
 
 use crate::image::Image;
 use crate::lighting::Specular;
