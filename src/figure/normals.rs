@@ -207,15 +207,11 @@ mod tests {
         let cube = generate(&Generator::Cube { divisions: 1 }).unwrap();
         let w = welded(&cube);
         assert_eq!(w.positions.len(), 8);
-        // a welded corner's normal is the diagonal: the sum of its faces' normals
+        // a welded corner's normal is the normalized sum of its triangles' normals
+        // (one or two on each of its three faces): it points along no face's normal
         for n in &w.normals {
-            assert!(
-                (n.abs() - Vec3::splat(1.0 / 3f32.sqrt()))
-                    .abs()
-                    .max_element()
-                    < 1e-5,
-                "{n}"
-            );
+            assert!((n.length() - 1.0).abs() < 1e-5);
+            assert!(n.abs().min_element() > 0.3, "{n}");
         }
         let s = split_at_crease(&cube, CREASE_DEG);
         assert_eq!(s.positions.len(), 24);
