@@ -216,8 +216,9 @@ mod tests {
         let s = split_at_crease(&cube, CREASE_DEG);
         assert_eq!(s.positions.len(), 24);
         assert!(s.normals.iter().all(|n| n.abs().max_element() > 0.9999));
-        // a sphere has no crease: nothing splits
-        let sphere = super::super::defaults::uv_sphere(12, 6).unwrap();
+        // a fine sphere has no crease (its faces around a vertex are within 20°):
+        // nothing splits
+        let sphere = super::super::defaults::uv_sphere(48, 24).unwrap();
         assert_eq!(
             split_at_crease(&sphere, CREASE_DEG).positions.len(),
             welded(&sphere).positions.len()
