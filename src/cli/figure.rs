@@ -34,6 +34,8 @@ pub enum FigureKind {
     Wireframe,
     /// Face normals, vertex normals, and vertices split at a crease angle.
     Normals,
+    /// An animated GIF of a light circling a coarse sphere, Gouraud beside Phong.
+    Highlight,
 }
 
 #[derive(Args, Debug)]
@@ -56,6 +58,12 @@ pub struct FigureArgs {
     /// normals: the crease angle in degrees past which a vertex is split (default 40).
     #[arg(long, value_name = "DEG", value_parser = parse_crease)]
     pub crease: Option<f32>,
+    /// highlight: frames of the animation (default 48).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub frames: Option<u32>,
+    /// highlight: frames per second (default 12).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub fps: Option<u32>,
     /// Print the figure's measurements on standard output.
     #[arg(long)]
     pub report: bool,
@@ -70,6 +78,7 @@ impl FigureKind {
             FigureKind::Tessellation => "tessellation",
             FigureKind::Wireframe => "wireframe",
             FigureKind::Normals => "normals",
+            FigureKind::Highlight => "highlight",
         }
     }
 
@@ -79,7 +88,7 @@ impl FigureKind {
             FigureKind::Terms | FigureKind::Shading | FigureKind::Normals => (320, 320),
             FigureKind::Wireframe => (480, 360),
             FigureKind::Specular => (256, 256),
-            FigureKind::Tessellation => (240, 240),
+            FigureKind::Tessellation | FigureKind::Highlight => (240, 240),
         }
     }
 
@@ -104,6 +113,9 @@ impl FigureKind {
                 faceted: false,
             },
             FigureKind::Normals => Generator::Cube { divisions: 1 },
+            FigureKind::Highlight => {
+                sphere(figure::highlight::SPHERE.0, figure::highlight::SPHERE.1)
+            }
         }
     }
 }
@@ -135,6 +147,21 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
     if args.crease.is_some() && kind != FigureKind::Normals {
         return Ok(usage("--crease applies to the normals figure"));
     }
+    if (args.frames.is_some() || args.fps.is_some()) && kind != FigureKind::Highlight {
+        return Ok(usage("--frames and --fps apply to the highlight animation"));
+    }
+    let is_gif = args
+        .render
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+    if (kind == FigureKind::Highlight) != is_gif {
+        return Ok(usage(if is_gif {
+            "only the highlight figure is an animation (GIF); the others write PNG"
+        } else {
+            "the highlight figure is an animated GIF: give -o NAME.gif"
+        }));
+    }
     if args.render.list_materials {
         return Ok(usage("--list-materials applies to render"));
     }
@@ -146,6 +173,18 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
         options: crate::options(r.threads),
     };
     let default_input = r.input.is_none();
+    if kind == FigureKind::Highlight {
+        return highlight(
+            &args.panels,
+            args.frames,
+            args.fps,
+            args.report,
+            &scene,
+            &renders,
+            &r.output,
+            started,
+        );
+    }
     let (made, report) = make(
         kind,
         &scene,
@@ -183,6 +222,61 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
             renders.aa,
             started.elapsed().as_secs_f64() * 1e3,
             r.output.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The highlight animation: frames in parallel with a progress bar on a terminal,
+/// one GIF.
+#[allow(clippy::too_many_arguments)]
+fn highlight(
+    panels_dir: &Option<PathBuf>,
+    frames: Option<u32>,
+    fps: Option<u32>,
+    report: bool,
+    scene: &Scene,
+    renders: &Renders,
+    output: &std::path::Path,
+    started: Instant,
+) -> Result<ExitCode> {
+    use figure::highlight;
+    let frames = frames.unwrap_or(highlight::FRAMES);
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(frames as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let tick = || bar.inc(1);
+    let animation =
+        highlight::animate(scene, renders, frames, &tick).map_err(|e| anyhow!("{e}"))?;
+    bar.finish_and_clear();
+    let gif = highlight::encode_gif(&animation.frames, fps.unwrap_or(highlight::FPS))
+        .map_err(|e| anyhow!("{e}"))?;
+    if let Some(dir) = panels_dir {
+        let pngs = animation
+            .panels
+            .iter()
+            .map(|p| Ok((format!("{}.png", p.name), p.image.to_png()?)))
+            .collect::<Result<Vec<_>>>()?;
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for (name, png) in &pngs {
+            let path = dir.join(name);
+            super::output::write_atomic(&path, png)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+    }
+    super::output::write_atomic(output, &gif)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    if report {
+        print!("{}", highlight::format_report(&animation.path));
+    }
+    if std::io::stderr().is_terminal() {
+        eprintln!(
+            "polyshade: figure highlight ({frames} frames, aa {}) in {:.0} ms -> {}",
+            renders.aa,
+            started.elapsed().as_secs_f64() * 1e3,
+            output.display()
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -233,6 +327,7 @@ fn make(
             figure::wireframe::figure(scene, renders).map_err(err)?,
             String::new(),
         ),
+        FigureKind::Highlight => bail!("the highlight figure is an animation"),
         FigureKind::Normals => (
             figure::normals::figure(
                 scene,
