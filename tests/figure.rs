@@ -182,3 +182,27 @@ fn options_of_another_figure_are_usage_errors() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn the_gallery_is_what_its_commands_make() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/figures.md")).unwrap();
+    let d = temp_dir("gallery");
+    let mut checked = 0;
+    for line in doc.lines().filter_map(|l| l.strip_prefix("    polyshade figure ")) {
+        let mut args: Vec<String> = line.split_whitespace().map(String::from).collect();
+        let o = args.iter().position(|a| a == "-o").unwrap() + 1;
+        let committed = root.join(&args[o]);
+        let made = d.join(committed.file_name().unwrap());
+        args[o] = made.display().to_string();
+        run(polyshade().arg("figure").args(&args));
+        assert!(
+            std::fs::read(&made).unwrap() == std::fs::read(&committed).unwrap(),
+            "{} is not what `polyshade figure {line}` makes: run scripts/figures.sh",
+            committed.display()
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 7);
+    std::fs::remove_dir_all(d).unwrap();
+}
