@@ -189,7 +189,10 @@ fn the_gallery_is_what_its_commands_make() {
     let doc = std::fs::read_to_string(root.join("docs/figures.md")).unwrap();
     let d = temp_dir("gallery");
     let mut checked = 0;
-    for line in doc.lines().filter_map(|l| l.strip_prefix("    polyshade figure ")) {
+    for line in doc
+        .lines()
+        .filter_map(|l| l.strip_prefix("    polyshade figure "))
+    {
         let mut args: Vec<String> = line.split_whitespace().map(String::from).collect();
         let o = args.iter().position(|a| a == "-o").unwrap() + 1;
         let committed = root.join(&args[o]);

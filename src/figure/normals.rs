@@ -138,7 +138,28 @@ fn normal_lines(scene: &Scene, faces: bool, length: f32) -> Vec<Segment> {
     out
 }
 
-/// The three panels; the lines are a quarter of the scene's bounding radius long.
+/// The mean length of the triangle edges in world space (infinite with none).
+fn mean_edge(scene: &Scene) -> f32 {
+    let (mut sum, mut n) = (0.0f64, 0u64);
+    for o in &scene.objects {
+        let model = o.model.as_mat4();
+        let p = |i: u32| model.transform_point3(o.mesh.positions[i as usize]);
+        for t in &o.mesh.triangles {
+            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                sum += p(a).distance(p(b)) as f64;
+                n += 1;
+            }
+        }
+    }
+    if n == 0 {
+        f32::INFINITY
+    } else {
+        (sum / n as f64) as f32
+    }
+}
+
+/// The three panels; the lines are a quarter of the scene's bounding radius
+/// long, or the mean edge where that is shorter.
 pub fn figure(base: &Scene, renders: &Renders, crease_deg: f32) -> Result<Figure, FigureError> {
     require_objects(base)?;
     if !(crease_deg.is_finite() && (0.0..=180.0).contains(&crease_deg)) {
@@ -148,7 +169,9 @@ pub fn figure(base: &Scene, renders: &Renders, crease_deg: f32) -> Result<Figure
     }
     let smooth = with_meshes(base, Shading::Phong, welded);
     let radius = crate::autoframe::bounding_sphere(&smooth.objects).map_or(1.0, |(_, r)| r) as f32;
-    let length = 0.25 * radius;
+    // a quarter of the radius, or the mean edge on a finer mesh (so lines do not
+    // cover it)
+    let length = (0.25 * radius).min(mean_edge(&smooth));
     let flat = with_meshes(base, Shading::Flat, welded);
     let split = with_meshes(base, Shading::Phong, |m| split_at_crease(m, crease_deg));
     let crease_label = format!("split at {}°", number(crease_deg));
