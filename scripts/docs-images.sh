@@ -27,3 +27,10 @@ image builtin.png render
 image optics.png render examples/scenes/optics.toml
 # A spun-metal plate and a brushed gold sphere (README, docs/optics.md).
 image brushed.png render examples/scenes/brushed.toml
+image figures/terms.png figure terms
+image figures/shading.png figure shading --diff
+image figures/specular.png figure specular
+image figures/tessellation.png figure tessellation --report
+image figures/wireframe.png figure wireframe
+image figures/normals.png figure normals
+image figures/highlight.gif figure highlight --frames 24 --fps 8 --report

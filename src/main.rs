@@ -39,6 +39,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Render(args) => cli::render::render_command(*args).map(|()| ExitCode::SUCCESS),
         Command::Bench(args) => cli::bench::bench_command(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cli::compare::compare_command(args),
+        Command::Figure(args) => cli::figure::run(*args),
         Command::Brdf {
             command: BrdfCommand::Check { samples, seed },
         } => {

@@ -982,6 +982,7 @@ fn docs_images_are_current() {
     let mut stale = Vec::new();
     for (name, args) in &commands {
         let fresh = dir.join(name);
+        fs::create_dir_all(fresh.parent().unwrap()).unwrap();
         let result = Command::new(binary())
             .args(args)
             .arg("-o")
@@ -1002,6 +1003,11 @@ fn docs_images_are_current() {
         };
         let fresh_bytes = fs::read(&fresh).unwrap();
         if committed_bytes == fresh_bytes {
+            continue;
+        }
+        if !name.ends_with(".png") {
+            // an animation (GIF): only its bytes say it is current
+            stale.push(format!("{name}: differs from a fresh render"));
             continue;
         }
         // the same pixels under another encoder's bytes are current too
@@ -1035,10 +1041,19 @@ fn docs_images_are_current() {
 #[test]
 fn every_docs_image_has_a_command_and_every_link_an_image() {
     let listed: BTreeSet<String> = image_commands().into_iter().map(|(n, _)| n).collect();
-    let on_disk: BTreeSet<String> = fs::read_dir(root().join("docs/images"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut on_disk = BTreeSet::new();
+    let mut dirs = vec![root().join("docs/images")];
+    while let Some(dir) = dirs.pop() {
+        for entry in fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else {
+                let name = path.strip_prefix(root().join("docs/images")).unwrap();
+                on_disk.insert(name.to_string_lossy().into_owned());
+            }
+        }
+    }
     assert_eq!(
         listed, on_disk,
         "docs/images and the images of scripts/docs-images.sh differ"

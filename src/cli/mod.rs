@@ -10,6 +10,7 @@ pub mod args;
 pub mod bench;
 pub mod checks;
 pub mod compare;
+pub mod figure;
 pub mod inputs;
 pub mod lights;
 pub mod output;

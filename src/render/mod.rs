@@ -1417,7 +1417,7 @@ fn bin_unclipped(
 /// float one kept for the depth plane.
 /// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
 #[inline]
-fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
+pub(crate) fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has FMA (checked just above).
