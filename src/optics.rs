@@ -114,6 +114,12 @@ pub fn critical_angle(n1: f64, n2: f64) -> Option<f64> {
     (n1 > n2).then(|| (n2 / n1).asin())
 }
 
+/// Brewster's angle (radians) from medium `n1` into `n2`: `tan(theta_B) = n2 / n1`,
+/// where the p-polarized reflectance of [`fresnel_polarized`] is zero.
+pub fn brewster_angle(n1: f64, n2: f64) -> f64 {
+    (n2 / n1).atan()
+}
+
 /// The cosine of the transmitted angle for incidence cosine `cos_i`, or `None` under
 /// total internal reflection.
 pub fn transmitted_cos(cos_i: f64, n1: f64, n2: f64) -> Option<f64> {
@@ -137,16 +143,25 @@ pub fn transmitted_cos(cos_i: f64, n1: f64, n2: f64) -> Option<f64> {
 /// incidence (`cos_i = 0`), and 0 when `n1 == n2` (no interface). The transmittance is
 /// `1 - R`.
 pub fn fresnel_dielectric(cos_i: f64, n1: f64, n2: f64) -> f64 {
+    let (rs, rp) = fresnel_polarized(cos_i, n1, n2);
+    0.5 * (rs + rp)
+}
+
+/// The s- and p-polarized Fresnel reflectances `(R_s, R_p) = (r_s^2, r_p^2)` of
+/// [`fresnel_dielectric`] (whose result is their mean), for incidence cosine `cos_i`
+/// in medium `n1` (absolute value, clamped to 1). Both are 1 under total internal
+/// reflection and at grazing incidence, and 0 when `n1 == n2`.
+pub fn fresnel_polarized(cos_i: f64, n1: f64, n2: f64) -> (f64, f64) {
     if n1 == n2 {
-        return 0.0;
+        return (0.0, 0.0);
     }
     let cos_i = cos_i.abs().min(1.0);
     let Some(cos_t) = transmitted_cos(cos_i, n1, n2) else {
-        return 1.0;
+        return (1.0, 1.0);
     };
     let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
     let rp = (n2 * cos_i - n1 * cos_t) / (n2 * cos_i + n1 * cos_t);
-    0.5 * (rs * rs + rp * rp)
+    (rs * rs, rp * rp)
 }
 
 /// Fresnel reflectance at normal incidence: `R0 = ((n1 - n2) / (n1 + n2))^2`.
@@ -348,6 +363,22 @@ mod tests {
             let r = fresnel_dielectric(c, a, b);
             assert!((0.0..=1.0).contains(&r));
         }
+    }
+
+    #[test]
+    fn polarized_reflectances_average_to_the_exact_one_and_p_vanishes_at_brewster() {
+        for (n1, n2) in [(IOR_AIR, IOR_GLASS), (IOR_GLASS, IOR_AIR), (1.0, IOR_WATER)] {
+            for k in 0..=100 {
+                let c = k as f64 / 100.0;
+                let (rs, rp) = fresnel_polarized(c, n1, n2);
+                assert!(rs >= rp - 1e-15, "{n1}->{n2} cos {c}: {rs} {rp}");
+                assert!((0.5 * (rs + rp) - fresnel_dielectric(c, n1, n2)).abs() < 1e-15);
+            }
+            let b = brewster_angle(n1, n2);
+            let (rs, rp) = fresnel_polarized(b.cos(), n1, n2);
+            assert!(rp < 1e-20 && rs > 0.01, "{n1}->{n2}: {rs} {rp}");
+        }
+        assert_eq!(fresnel_polarized(0.5, 1.2, 1.2), (0.0, 0.0));
     }
 
     #[test]

@@ -29,6 +29,9 @@ pub enum FigureKind {
     Specular,
     /// Flat, Gouraud and Phong at five levels of tessellation.
     Tessellation,
+    /// Plot: a Snell diagram and the Fresnel reflectances, both directions through
+    /// the interface (`--ior-from N1 --ior N2`).
+    Refraction,
 }
 
 #[derive(Args, Debug)]
@@ -51,15 +54,28 @@ pub struct FigureArgs {
     /// Print the figure's measurements on standard output.
     #[arg(long)]
     pub report: bool,
+    /// Plots: also write the data behind the plot to FILE as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// refraction: the refractive index of the medium the light starts in
+    /// (default 1, air; `--ior` is the other medium's, default 1.5).
+    #[arg(long, value_name = "N1", value_parser = super::args::parse_ior)]
+    pub ior_from: Option<f32>,
 }
 
 impl FigureKind {
-    fn name(self) -> &'static str {
+    /// Whether the kind is a plot (`super::plot`) rather than a sheet of renders.
+    pub fn is_plot(self) -> bool {
+        matches!(self, FigureKind::Refraction)
+    }
+
+    pub fn name(self) -> &'static str {
         match self {
             FigureKind::Terms => "terms",
             FigureKind::Shading => "shading",
             FigureKind::Specular => "specular",
             FigureKind::Tessellation => "tessellation",
+            FigureKind::Refraction => "refraction",
         }
     }
 
@@ -68,7 +84,7 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Shading => (320, 320),
             FigureKind::Specular => (256, 256),
-            FigureKind::Tessellation => (240, 240),
+            FigureKind::Tessellation | FigureKind::Refraction => (240, 240),
         }
     }
 
@@ -78,7 +94,7 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Specular => (64, 32),
             FigureKind::Shading => (12, 6),
-            FigureKind::Tessellation => (6, 3),
+            FigureKind::Tessellation | FigureKind::Refraction => (6, 3),
         }
     }
 }
@@ -91,6 +107,9 @@ fn usage(message: &str) -> ExitCode {
 
 pub fn run(args: FigureArgs) -> Result<ExitCode> {
     let kind = args.kind;
+    if kind.is_plot() {
+        return super::plot::run(kind, &args);
+    }
     if args.diff && kind != FigureKind::Shading {
         return Ok(usage("--diff applies to the shading figure"));
     }
@@ -180,6 +199,7 @@ fn make(
                 String::new(),
             )
         }
+        FigureKind::Refraction => unreachable!("plots are drawn by cli::plot"),
         FigureKind::Tessellation => {
             let levels = if default_input {
                 figure::tessellation::sphere_levels().map_err(err)?

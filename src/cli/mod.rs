@@ -3,3 +3,4 @@
 pub mod args;
 pub mod figure;
 pub mod output;
+pub mod plot;

@@ -14,6 +14,7 @@
 //! any [`Image`], so a plot drawn by another crate is a panel like a render.
 
 pub mod heat;
+pub mod plot;
 pub mod shading;
 pub mod sheet;
 pub mod specular;

@@ -5,7 +5,7 @@ use crate::image::Image;
 use ab_glyph::{point, Font, FontRef, Glyph, PxScale, ScaleFont};
 
 /// DejaVu Sans 2.37 (Bitstream Vera license, `assets/fonts/DejaVuSans.LICENSE`).
-static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+pub(crate) static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The embedded font.
 fn font() -> FontRef<'static> {

@@ -1,0 +1,73 @@
+//! The plot kinds of `polyshade figure` (`refraction`, `lobes`, `mach`): the library
+//! draws each (`polyshade::figure::plot`) as PNG or SVG, chosen by the extension of
+//! `-o`; this file checks the options, writes the plot and, with `--csv FILE`, the
+//! data behind it, each file whole or not at all.
+
+use super::figure::{FigureArgs, FigureKind};
+use anyhow::{anyhow, Context, Result};
+use polyshade::figure::plot::{self, Format};
+use std::io::IsTerminal;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// A usage error: the message and exit status 2.
+fn usage(message: &str) -> ExitCode {
+    eprintln!("polyshade: error: {message}");
+    ExitCode::from(2)
+}
+
+/// Runs a plot kind.
+pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
+    let r = &args.render;
+    let Some(format) = Format::from_path(&r.output) else {
+        return Ok(usage(&format!(
+            "{}: a plot is written as .png or .svg",
+            r.output.display()
+        )));
+    };
+    if r.input.is_some() {
+        return Ok(usage(&format!(
+            "figure {} takes no input file",
+            kind.name()
+        )));
+    }
+    if args.panels.is_some() || args.diff {
+        return Ok(usage("--panels and --diff apply to the render figures"));
+    }
+    let started = Instant::now();
+    let err = |e: plot::PlotError| anyhow!("{e}");
+    let (bytes, csv, report) = match kind {
+        FigureKind::Refraction => {
+            let n1 = args.ior_from.unwrap_or(polyshade::optics::IOR_AIR as f32) as f64;
+            let n2 = r.ior.unwrap_or(polyshade::optics::IOR_GLASS as f32) as f64;
+            let f = match plot::refraction::Refraction::new(n1, n2) {
+                Ok(f) => f,
+                Err(e) => return Ok(usage(&e.to_string())),
+            };
+            (
+                plot::encode(&f, format).map_err(err)?,
+                f.to_csv(),
+                f.report(),
+            )
+        }
+        _ => unreachable!("figure::run sends only plot kinds here"),
+    };
+    if let Some(path) = &args.csv {
+        super::output::write_atomic(path, csv.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    super::output::write_atomic(&r.output, &bytes)
+        .with_context(|| format!("cannot write {}", r.output.display()))?;
+    if args.report {
+        print!("{report}");
+    }
+    if std::io::stderr().is_terminal() {
+        eprintln!(
+            "polyshade: figure {} in {:.0} ms -> {}",
+            kind.name(),
+            started.elapsed().as_secs_f64() * 1e3,
+            r.output.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
