@@ -32,6 +32,9 @@ pub enum FigureKind {
     /// Plot: a Snell diagram and the Fresnel reflectances, both directions through
     /// the interface (`--ior-from N1 --ior N2`).
     Refraction,
+    /// Plot: polar BRDF lobes in the plane of incidence (`--incidence`,
+    /// `--exponents`, `--roughness`) over a row of lit spheres.
+    Lobes,
 }
 
 #[derive(Args, Debug)]
@@ -61,12 +64,19 @@ pub struct FigureArgs {
     /// (default 1, air; `--ior` is the other medium's, default 1.5).
     #[arg(long, value_name = "N1", value_parser = super::args::parse_ior)]
     pub ior_from: Option<f32>,
+    /// lobes: the light's angle from the normal in degrees, in [0, 89] (default 45).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub incidence: Option<f64>,
+    /// lobes: Ward's roughness along the tangent and the bitangent, each in (0, 1]
+    /// (default 0.15,0.5).
+    #[arg(long, value_name = "AX,AY", value_parser = super::args::parse_anisotropy)]
+    pub roughness: Option<(f32, f32)>,
 }
 
 impl FigureKind {
     /// Whether the kind is a plot (`super::plot`) rather than a sheet of renders.
     pub fn is_plot(self) -> bool {
-        matches!(self, FigureKind::Refraction)
+        matches!(self, FigureKind::Refraction | FigureKind::Lobes)
     }
 
     pub fn name(self) -> &'static str {
@@ -76,6 +86,7 @@ impl FigureKind {
             FigureKind::Specular => "specular",
             FigureKind::Tessellation => "tessellation",
             FigureKind::Refraction => "refraction",
+            FigureKind::Lobes => "lobes",
         }
     }
 
@@ -84,7 +95,7 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Shading => (320, 320),
             FigureKind::Specular => (256, 256),
-            FigureKind::Tessellation | FigureKind::Refraction => (240, 240),
+            FigureKind::Tessellation | FigureKind::Refraction | FigureKind::Lobes => (240, 240),
         }
     }
 
@@ -94,7 +105,7 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Specular => (64, 32),
             FigureKind::Shading => (12, 6),
-            FigureKind::Tessellation | FigureKind::Refraction => (6, 3),
+            FigureKind::Tessellation | FigureKind::Refraction | FigureKind::Lobes => (6, 3),
         }
     }
 }
@@ -199,7 +210,7 @@ fn make(
                 String::new(),
             )
         }
-        FigureKind::Refraction => unreachable!("plots are drawn by cli::plot"),
+        FigureKind::Refraction | FigureKind::Lobes => unreachable!("plots are drawn by cli::plot"),
         FigureKind::Tessellation => {
             let levels = if default_input {
                 figure::tessellation::sphere_levels().map_err(err)?

@@ -34,6 +34,22 @@ pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
     if args.panels.is_some() || args.diff {
         return Ok(usage("--panels and --diff apply to the render figures"));
     }
+    let only = |set: bool, flag: &str, owner: FigureKind| {
+        (set && kind != owner).then(|| format!("{flag} applies to the {} figure", owner.name()))
+    };
+    let misplaced = [
+        only(
+            args.ior_from.is_some() || r.ior.is_some(),
+            "--ior/--ior-from",
+            FigureKind::Refraction,
+        ),
+        only(args.incidence.is_some(), "--incidence", FigureKind::Lobes),
+        only(args.roughness.is_some(), "--roughness", FigureKind::Lobes),
+        only(!args.exponents.is_empty(), "--exponents", FigureKind::Lobes),
+    ];
+    if let Some(m) = misplaced.into_iter().flatten().next() {
+        return Ok(usage(&m));
+    }
     let started = Instant::now();
     let err = |e: plot::PlotError| anyhow!("{e}");
     let (bytes, csv, report) = match kind {
@@ -44,6 +60,40 @@ pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
                 Ok(f) => f,
                 Err(e) => return Ok(usage(&e.to_string())),
             };
+            (
+                plot::encode(&f, format).map_err(err)?,
+                f.to_csv(),
+                f.report(),
+            )
+        }
+        FigureKind::Lobes => {
+            use plot::lobes;
+            let exponents: Vec<f64> = if args.exponents.is_empty() {
+                lobes::EXPONENTS.to_vec()
+            } else {
+                args.exponents.iter().map(|&a| a as f64).collect()
+            };
+            let roughness = args
+                .roughness
+                .map(|(x, y)| (x as f64, y as f64))
+                .unwrap_or(lobes::ROUGHNESS);
+            let f = match lobes::Lobes::new(args.incidence.unwrap_or(45.0), &exponents, roughness) {
+                Ok(f) => f,
+                Err(e) => return Ok(usage(&e.to_string())),
+            };
+            // the spheres at the middle exponent of the plots
+            let alpha = exponents[exponents.len() / 2];
+            let renders = polyshade::figure::Renders {
+                aa: r.aa.unwrap_or(2),
+                options: crate::options(r.threads),
+            };
+            let mut spheres = Vec::new();
+            for (label, model) in lobes::sphere_models(alpha, roughness) {
+                let image =
+                    lobes::render_sphere(model, 170, &renders).map_err(|e| anyhow!("{e}"))?;
+                spheres.push((label, image));
+            }
+            let f = f.with_spheres(spheres);
             (
                 plot::encode(&f, format).map_err(err)?,
                 f.to_csv(),

@@ -9,6 +9,7 @@
 //! glyphs to the viewer. Colors are the Okabe-Ito palette, which readers with any
 //! common color-vision deficiency can tell apart. Nothing here touches files.
 
+pub mod lobes;
 pub mod refraction;
 
 use crate::image::Image;
