@@ -35,6 +35,10 @@ pub enum FigureKind {
     /// Plot: polar BRDF lobes in the plane of incidence (`--incidence`,
     /// `--exponents`, `--roughness`) over a row of lit spheres.
     Lobes,
+    /// Plot: Mach bands, a Gouraud-shaded strip of flat and ramp bands and, along a
+    /// scanline, its intensity, slope and perceived brightness (`--facets`,
+    /// `--kernel-width`, `--light`).
+    Mach,
 }
 
 #[derive(Args, Debug)]
@@ -71,12 +75,22 @@ pub struct FigureArgs {
     /// (default 0.15,0.5).
     #[arg(long, value_name = "AX,AY", value_parser = super::args::parse_anisotropy)]
     pub roughness: Option<(f32, f32)>,
+    /// mach: the number of bands of the strip, 2 to 40 (default 7).
+    #[arg(long, value_name = "N")]
+    pub facets: Option<u32>,
+    /// mach: the lateral-inhibition kernel's surround width (sigma) in pixels, in
+    /// [2, 100] (default 16; the centre is a quarter of it).
+    #[arg(long, value_name = "PX")]
+    pub kernel_width: Option<f64>,
 }
 
 impl FigureKind {
     /// Whether the kind is a plot (`super::plot`) rather than a sheet of renders.
     pub fn is_plot(self) -> bool {
-        matches!(self, FigureKind::Refraction | FigureKind::Lobes)
+        matches!(
+            self,
+            FigureKind::Refraction | FigureKind::Lobes | FigureKind::Mach
+        )
     }
 
     pub fn name(self) -> &'static str {
@@ -87,6 +101,7 @@ impl FigureKind {
             FigureKind::Tessellation => "tessellation",
             FigureKind::Refraction => "refraction",
             FigureKind::Lobes => "lobes",
+            FigureKind::Mach => "mach",
         }
     }
 
@@ -95,7 +110,10 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Shading => (320, 320),
             FigureKind::Specular => (256, 256),
-            FigureKind::Tessellation | FigureKind::Refraction | FigureKind::Lobes => (240, 240),
+            FigureKind::Tessellation
+            | FigureKind::Refraction
+            | FigureKind::Lobes
+            | FigureKind::Mach => (240, 240),
         }
     }
 
@@ -105,7 +123,10 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Specular => (64, 32),
             FigureKind::Shading => (12, 6),
-            FigureKind::Tessellation | FigureKind::Refraction | FigureKind::Lobes => (6, 3),
+            FigureKind::Tessellation
+            | FigureKind::Refraction
+            | FigureKind::Lobes
+            | FigureKind::Mach => (6, 3),
         }
     }
 }
@@ -210,7 +231,9 @@ fn make(
                 String::new(),
             )
         }
-        FigureKind::Refraction | FigureKind::Lobes => unreachable!("plots are drawn by cli::plot"),
+        FigureKind::Refraction | FigureKind::Lobes | FigureKind::Mach => {
+            unreachable!("plots are drawn by cli::plot")
+        }
         FigureKind::Tessellation => {
             let levels = if default_input {
                 figure::tessellation::sphere_levels().map_err(err)?

@@ -46,6 +46,13 @@ pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
         only(args.incidence.is_some(), "--incidence", FigureKind::Lobes),
         only(args.roughness.is_some(), "--roughness", FigureKind::Lobes),
         only(!args.exponents.is_empty(), "--exponents", FigureKind::Lobes),
+        only(args.facets.is_some(), "--facets", FigureKind::Mach),
+        only(
+            args.kernel_width.is_some(),
+            "--kernel-width",
+            FigureKind::Mach,
+        ),
+        only(!r.lights.is_empty(), "--light", FigureKind::Mach),
     ];
     if let Some(m) = misplaced.into_iter().flatten().next() {
         return Ok(usage(&m));
@@ -94,6 +101,27 @@ pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
                 spheres.push((label, image));
             }
             let f = f.with_spheres(spheres);
+            (
+                plot::encode(&f, format).map_err(err)?,
+                f.to_csv(),
+                f.report(),
+            )
+        }
+        FigureKind::Mach => {
+            use plot::mach;
+            let renders = polyshade::figure::Renders {
+                aa: 1,
+                options: crate::options(r.threads),
+            };
+            let f = match mach::Mach::new(
+                args.facets.unwrap_or(mach::FACETS),
+                args.kernel_width.unwrap_or(mach::KERNEL_WIDTH),
+                &r.lights,
+                &renders,
+            ) {
+                Ok(f) => f,
+                Err(e) => return Ok(usage(&e.to_string())),
+            };
             (
                 plot::encode(&f, format).map_err(err)?,
                 f.to_csv(),

@@ -684,8 +684,13 @@ mod tests {
         let l = lobes();
         let x = find(&l, "Ward ax=0.15 ay=0.5 plane x");
         let y = find(&l, "Ward ax=0.15 ay=0.5 plane y");
-        let (wx, wy) = (half_width(x), half_width(y));
-        assert!(wy > 2.0 * wx, "{wx} {wy}");
+        let at = |c: &Curve, t: f64| c.samples.iter().find(|s| s.0 == t).unwrap().1;
+        // 15 degrees either side of the mirror direction, relative to it: the lobe
+        // of the smaller roughness (along the tangent) falls off much faster
+        for t in [30.0, 60.0] {
+            let (rx, ry) = (at(x, t) / at(x, 45.0), at(y, t) / at(y, 45.0));
+            assert!(rx < 0.5 * ry, "{t}: {rx} {ry}");
+        }
         // the narrow lobe peaks near the mirror direction; the wide one, with the
         // model's (h.h)/(h.n)^4 factor, rises towards grazing (off-specular)
         assert!((peak(x).0 - 45.0).abs() <= 5.0, "{:?}", peak(x));

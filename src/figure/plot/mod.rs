@@ -10,6 +10,7 @@
 //! common color-vision deficiency can tell apart. Nothing here touches files.
 
 pub mod lobes;
+pub mod mach;
 pub mod refraction;
 
 use crate::image::Image;
