@@ -61,8 +61,10 @@ pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
     let err = |e: plot::PlotError| anyhow!("{e}");
     let (bytes, csv, report) = match kind {
         FigureKind::Refraction => {
-            let n1 = args.ior_from.unwrap_or(polyshade::optics::IOR_AIR as f32) as f64;
-            let n2 = r.ior.unwrap_or(polyshade::optics::IOR_GLASS as f32) as f64;
+            // the decimal the user typed, not the f32 nearest it (1.333, not 1.33299994)
+            let decimal = |v: f32| format!("{v}").parse::<f64>().unwrap_or(v as f64);
+            let n1 = args.ior_from.map_or(polyshade::optics::IOR_AIR, decimal);
+            let n2 = r.ior.map_or(polyshade::optics::IOR_GLASS, decimal);
             let f = match plot::refraction::Refraction::new(n1, n2) {
                 Ok(f) => f,
                 Err(e) => return Ok(usage(&e.to_string())),

@@ -34,8 +34,9 @@ pub const FACETS: u32 = 7;
 pub const KERNEL_WIDTH: f64 = 16.0;
 /// The rendered strip's width and height in pixels.
 pub const STRIP: (u32, u32) = (1080, 200);
-/// The intensity levels of the flat bands span this range (fractions of full).
-const LEVELS: (f64, f64) = (0.15, 0.9);
+/// The intensity levels of the flat bands span this range (of 255), each a whole
+/// number so that no flat band sits on a rounding tie of the 8-bit output.
+const LEVELS: (f64, f64) = (40.0, 220.0);
 
 /// The strip's vertex columns' x in object space (`-1..1`) and their levels.
 fn columns(facets: u32) -> Vec<(f64, f64)> {
@@ -44,7 +45,7 @@ fn columns(facets: u32) -> Vec<(f64, f64)> {
         .map(|c| {
             let x = -1.0 + 2.0 * c as f64 / facets as f64;
             let k = (c / 2) as f64 / (flats - 1).max(1) as f64;
-            (x, LEVELS.0 + (LEVELS.1 - LEVELS.0) * k)
+            (x, (LEVELS.0 + (LEVELS.1 - LEVELS.0) * k).round() / 255.0)
         })
         .collect()
 }
@@ -538,14 +539,18 @@ impl Plot for Mach {
 mod tests {
     use super::*;
 
+    fn renders() -> crate::figure::Renders {
+        crate::figure::Renders {
+            aa: 1,
+            options: crate::render::RenderOptions {
+                threads: Some(1),
+                ..crate::render::RenderOptions::default()
+            },
+        }
+    }
+
     fn mach() -> Mach {
-        Mach::new(
-            FACETS,
-            KERNEL_WIDTH,
-            &[],
-            &crate::figure::test_support::renders(1),
-        )
-        .unwrap()
+        Mach::new(FACETS, KERNEL_WIDTH, &[], &renders()).unwrap()
     }
 
     /// The least-squares line through `(x, v[x])` for x in `range`.
@@ -631,7 +636,7 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_refused() {
-        let r = crate::figure::test_support::renders(1);
+        let r = renders();
         assert!(Mach::new(1, KERNEL_WIDTH, &[], &r).is_err());
         assert!(Mach::new(FACETS, f64::NAN, &[], &r).is_err());
         assert!(Mach::new(FACETS, 0.5, &[], &r).is_err());
