@@ -414,7 +414,7 @@ fn polar<DB: DrawingBackend>(
         root.draw(&PathElement::new(ring, grid.stroke_width(1)))?;
         let (lx, ly) = px(90.0, r);
         root.draw(&Text::new(
-            format!("{}", super::super::number(r as f32)),
+            super::super::number(r as f32),
             (lx - 2, ly + 4),
             font(12.0)
                 .color(&RGBColor(110, 110, 115))

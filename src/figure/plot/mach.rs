@@ -233,7 +233,7 @@ impl Mach {
         lights: &[Light],
         renders: &super::super::Renders,
     ) -> Result<Mach, PlotError> {
-        if !(kernel_width >= 2.0 && kernel_width <= 100.0) {
+        if !(2.0..=100.0).contains(&kernel_width) {
             return Err(PlotError::Invalid(format!(
                 "kernel width {kernel_width} px: must be in [2, 100]"
             )));
