@@ -34,3 +34,6 @@ image figures/tessellation.png figure tessellation --report
 image figures/wireframe.png figure wireframe
 image figures/normals.png figure normals
 image figures/highlight.gif figure highlight --frames 24 --fps 8 --report
+image figures/refraction.png figure refraction
+image figures/lobes.png figure lobes
+image figures/mach.png figure mach

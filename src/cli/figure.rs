@@ -36,6 +36,16 @@ pub enum FigureKind {
     Normals,
     /// An animated GIF of a light circling a coarse sphere, Gouraud beside Phong.
     Highlight,
+    /// Plot: a Snell diagram and the Fresnel reflectances, both directions through
+    /// the interface (`--ior-from N1 --ior N2`).
+    Refraction,
+    /// Plot: polar BRDF lobes in the plane of incidence (`--incidence`,
+    /// `--exponents`, `--roughness`) over a row of lit spheres.
+    Lobes,
+    /// Plot: Mach bands, a Gouraud-shaded strip of flat and ramp bands and, along a
+    /// scanline, its intensity, slope and perceived brightness (`--facets`,
+    /// `--kernel-width`, `--light`).
+    Mach,
 }
 
 #[derive(Args, Debug)]
@@ -64,10 +74,39 @@ pub struct FigureArgs {
     /// Print the figure's measurements on standard output.
     #[arg(long)]
     pub report: bool,
+    /// Plots: also write the data behind the plot to FILE as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// refraction: the refractive index of the medium the light starts in
+    /// (default 1, air; `--ior` is the other medium's, default 1.5).
+    #[arg(long, value_name = "N1", value_parser = super::args::parse_ior)]
+    pub ior_from: Option<f32>,
+    /// lobes: the light's angle from the normal in degrees, in [0, 89] (default 45).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub incidence: Option<f64>,
+    /// lobes: Ward's roughness along the tangent and the bitangent, each in (0, 1]
+    /// (default 0.15,0.5).
+    #[arg(long, value_name = "AX,AY", value_parser = super::args::parse_anisotropy)]
+    pub roughness: Option<(f32, f32)>,
+    /// mach: the number of bands of the strip, 2 to 40 (default 7).
+    #[arg(long, value_name = "N")]
+    pub facets: Option<u32>,
+    /// mach: the lateral-inhibition kernel's surround width (sigma) in pixels, in
+    /// [2, 100] (default 16; the centre is a quarter of it).
+    #[arg(long, value_name = "PX")]
+    pub kernel_width: Option<f64>,
 }
 
 impl FigureKind {
-    fn name(self) -> &'static str {
+    /// Whether the kind is a plot (`super::plot`) rather than a sheet of renders.
+    pub fn is_plot(self) -> bool {
+        matches!(
+            self,
+            FigureKind::Refraction | FigureKind::Lobes | FigureKind::Mach
+        )
+    }
+
+    pub fn name(self) -> &'static str {
         match self {
             FigureKind::Terms => "terms",
             FigureKind::Shading => "shading",
@@ -76,6 +115,9 @@ impl FigureKind {
             FigureKind::Wireframe => "wireframe",
             FigureKind::Normals => "normals",
             FigureKind::Highlight => "highlight",
+            FigureKind::Refraction => "refraction",
+            FigureKind::Lobes => "lobes",
+            FigureKind::Mach => "mach",
         }
     }
 
@@ -85,7 +127,11 @@ impl FigureKind {
             FigureKind::Terms | FigureKind::Shading | FigureKind::Normals => (320, 320),
             FigureKind::Wireframe => (480, 360),
             FigureKind::Specular => (256, 256),
-            FigureKind::Tessellation | FigureKind::Highlight => (240, 240),
+            FigureKind::Tessellation
+            | FigureKind::Highlight
+            | FigureKind::Refraction
+            | FigureKind::Lobes
+            | FigureKind::Mach => (240, 240),
         }
     }
 
@@ -101,7 +147,10 @@ impl FigureKind {
         match self {
             FigureKind::Terms | FigureKind::Specular => sphere(64, 32),
             FigureKind::Shading => sphere(12, 6),
-            FigureKind::Tessellation => sphere(6, 3),
+            FigureKind::Tessellation
+            | FigureKind::Refraction
+            | FigureKind::Lobes
+            | FigureKind::Mach => sphere(6, 3),
             FigureKind::Wireframe => Generator::Torus {
                 major_radius: 1.0,
                 minor_radius: 0.4,
@@ -125,6 +174,9 @@ fn usage(message: &str) -> ExitCode {
 
 pub fn run(args: FigureArgs) -> Result<ExitCode> {
     let kind = args.kind;
+    if kind.is_plot() {
+        return super::plot::run(kind, &args);
+    }
     if args.diff && kind != FigureKind::Shading {
         return Ok(usage("--diff applies to the shading figure"));
     }
@@ -298,6 +350,9 @@ fn make(
                 figure::specular::figure(scene, renders, exponents).map_err(err)?,
                 String::new(),
             )
+        }
+        FigureKind::Refraction | FigureKind::Lobes | FigureKind::Mach => {
+            unreachable!("plots are drawn by cli::plot")
         }
         FigureKind::Tessellation => {
             let levels = if default_input {

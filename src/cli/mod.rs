@@ -15,6 +15,7 @@ pub mod inputs;
 pub mod lights;
 pub mod output;
 pub mod overrides;
+pub mod plot;
 pub mod render;
 pub mod shapes;
 

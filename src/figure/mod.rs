@@ -17,6 +17,7 @@ pub mod heat;
 pub mod highlight;
 pub mod normals;
 pub mod overlay;
+pub mod plot;
 pub mod shading;
 pub mod sheet;
 pub mod specular;
