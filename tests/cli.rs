@@ -135,6 +135,7 @@ fn usage_errors_exit_2_and_failed_work_exits_1() {
         &["render", case, "--size", "10x10", "-o", out],
         &["render", "-o", gif],
         &["render", "uv_sphere:3", "-o", out],
+        &["render", "uv_sphere", "--ior", "1.5,1", "-o", out],
         &["render"],
         &[
             "compare",

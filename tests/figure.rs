@@ -182,3 +182,26 @@ fn options_of_another_figure_are_usage_errors() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn refraction_takes_both_indices_in_one_ior() {
+    let d = temp_dir("ior");
+    let (a, b) = (d.join("a.csv"), d.join("b.csv"));
+    for (csv, args) in [
+        (&a, vec!["--ior", "1.333,1"]),
+        (&b, vec!["--ior-from", "1.333", "--ior", "1"]),
+    ] {
+        run(polyshade()
+            .args(["figure", "refraction", "-o"])
+            .arg(d.join("r.png"))
+            .arg("--csv")
+            .arg(csv)
+            .args(args));
+    }
+    let (a, b) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    assert_eq!(a, b);
+    // water into air: total internal reflection past asin(1/1.333)
+    assert!(String::from_utf8_lossy(&a).starts_with("n1,n2,"));
+    assert!(String::from_utf8_lossy(&a).contains("\n1.333,1,"));
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -233,9 +233,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "W", value_parser = parse_unit)]
     pub reflectivity: Option<f32>,
     /// Refractive index of every object: Fresnel-weighted reflection and refraction
-    /// of the environment (reflectivity defaults to 1 with it).
-    #[arg(long, value_name = "N", value_parser = parse_ior)]
-    pub ior: Option<f32>,
+    /// of the environment (reflectivity defaults to 1 with it). `figure refraction`
+    /// also takes N1,N2: the medium the light starts in, then the other.
+    #[arg(long, value_name = "N|N1,N2", value_parser = parse_ior_arg)]
+    pub ior: Option<IorArg>,
     /// Anisotropic (Ward) highlights with roughness AT along the tangent and AB
     /// across it, each in (0, 1].
     #[arg(long, value_name = "AT,AB", value_parser = parse_anisotropy)]
@@ -261,6 +262,28 @@ pub fn parse_unit(s: &str) -> Result<f32, String> {
         return Err(format!("must be in [0, 1], got {s}"));
     }
     Ok(v)
+}
+
+/// `--ior N` or `--ior N1,N2`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct IorArg {
+    /// The medium the light starts in, when N1,N2 gave it.
+    pub from: Option<f32>,
+    /// The index (N, or N2).
+    pub index: f32,
+}
+
+pub fn parse_ior_arg(s: &str) -> Result<IorArg, String> {
+    match s.split_once(',') {
+        Some((a, b)) => Ok(IorArg {
+            from: Some(parse_ior(a)?),
+            index: parse_ior(b)?,
+        }),
+        None => Ok(IorArg {
+            from: None,
+            index: parse_ior(s)?,
+        }),
+    }
 }
 
 pub fn parse_ior(s: &str) -> Result<f32, String> {

@@ -47,7 +47,13 @@ fn apply_optics(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
     }
     for o in &mut scene.objects {
         let mut optics = o.optics.unwrap_or_default();
-        if let Some(n) = args.ior {
+        if let Some(ior) = args.ior {
+            if ior.from.is_some() {
+                return Err(usage!(
+                    "--ior N1,N2 is for figure refraction; an object takes one index, --ior N"
+                ));
+            }
+            let n = ior.index;
             // a refractive object shows the environment unless told otherwise
             if args.reflectivity.is_none() && optics.ior.is_none() {
                 optics.reflectivity = 1.0;

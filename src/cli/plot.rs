@@ -68,8 +68,16 @@ pub fn run(kind: FigureKind, args: &FigureArgs) -> Result<ExitCode> {
         FigureKind::Refraction => {
             // the decimal the user typed, not the f32 nearest it (1.333, not 1.33299994)
             let decimal = |v: f32| format!("{v}").parse::<f64>().unwrap_or(v as f64);
-            let n1 = args.ior_from.map_or(polyshade::optics::IOR_AIR, decimal);
-            let n2 = r.ior.map_or(polyshade::optics::IOR_GLASS, decimal);
+            if args.ior_from.is_some() && r.ior.is_some_and(|i| i.from.is_some()) {
+                return Ok(usage("give N1 once: --ior N1,N2 or --ior-from N1 --ior N2"));
+            }
+            let n1 = args
+                .ior_from
+                .or(r.ior.and_then(|i| i.from))
+                .map_or(polyshade::optics::IOR_AIR, decimal);
+            let n2 = r
+                .ior
+                .map_or(polyshade::optics::IOR_GLASS, |i| decimal(i.index));
             let f = match plot::refraction::Refraction::new(n1, n2) {
                 Ok(f) => f,
                 Err(e) => return Ok(usage(&e.to_string())),
