@@ -129,17 +129,20 @@ pub fn orbit_camera(
     }
 }
 
+/// The world-space unit direction of the eye-space direction (x, y, z) of `camera`
+/// (eye space: the camera at the origin looking down -z, +y up).
+pub fn eye_direction_to_world(camera: &Camera, x: f64, y: f64, z: f64) -> Vec3 {
+    let to_world = look_at(camera.eye, camera.center, camera.up).inverse();
+    (to_world * DVec4::new(x, y, z, 0.0))
+        .truncate()
+        .normalize()
+        .as_vec3()
+}
+
 /// Default lights for a camera: a warm key light from the upper left behind the
 /// viewer, a cool, dimmer fill from the right, both directional, given in world space.
 pub fn default_lights(camera: &Camera) -> Vec<Light> {
-    let view = look_at(camera.eye, camera.center, camera.up);
-    let to_world = view.inverse();
-    let dir = |x: f64, y: f64, z: f64| {
-        (to_world * DVec4::new(x, y, z, 0.0))
-            .truncate()
-            .normalize()
-            .as_vec3()
-    };
+    let dir = |x, y, z| eye_direction_to_world(camera, x, y, z);
     vec![
         Light {
             ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),

@@ -6,8 +6,8 @@
 use crate::autoframe::{framed_scene, Orbit};
 use crate::generate::{generate, GenerateError, Generator};
 use crate::lighting::{Light, Material};
-use crate::scene::{look_at, Scene, Shading};
-use glam::{DVec4, Vec3, Vec4};
+use crate::scene::{Scene, Shading};
+use glam::{Vec3, Vec4};
 use std::sync::Arc;
 
 /// The figures' material: blue plastic, a white highlight, s = 20.
@@ -24,14 +24,7 @@ pub fn material() -> Material {
 /// The figures' lights for `scene`'s camera: a white key light from the upper left
 /// in front, and a dim cool fill from the right without specular color.
 pub fn lights(scene: &Scene) -> Vec<Light> {
-    let c = &scene.camera;
-    let to_world = look_at(c.eye, c.center, c.up).inverse();
-    let dir = |x: f64, y: f64, z: f64| {
-        (to_world * DVec4::new(x, y, z, 0.0))
-            .truncate()
-            .normalize()
-            .as_vec3()
-    };
+    let dir = |x, y, z| crate::autoframe::eye_direction_to_world(&scene.camera, x, y, z);
     vec![
         Light::directional(dir(-0.5, 0.55, 0.75), Vec3::ONE),
         Light {

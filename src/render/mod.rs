@@ -684,6 +684,20 @@ pub(crate) struct VertexOut {
     inside: bool,
 }
 
+// The record layout the SIMD kernels rely on: `vertex_fast` stores it field by
+// field and `packet` loads seven words of it whole and transposes them.
+const _: () = {
+    assert!(std::mem::size_of::<VertexOut>() == 28);
+    assert!(std::mem::offset_of!(VertexOut, fx) == 0);
+    assert!(std::mem::offset_of!(VertexOut, fy) == 4);
+    assert!(std::mem::offset_of!(VertexOut, z) == 8);
+    assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
+    assert!(std::mem::offset_of!(VertexOut, x) == 16);
+    assert!(std::mem::offset_of!(VertexOut, y) == 20);
+    assert!(std::mem::offset_of!(VertexOut, finite) == 24);
+    assert!(std::mem::offset_of!(VertexOut, inside) == 25);
+};
+
 impl VertexOut {
     #[cfg(test)]
     fn window(&self) -> WindowVertex {

@@ -794,17 +794,7 @@ unsafe fn gather_field(verts: &[VertexOut], words: __m256i, offset: usize) -> __
 /// AVX2; the first eight indices are vertices of `verts`.
 #[inline(always)]
 unsafe fn records(verts: &[VertexOut], ids: &[i32; MAX_LANES]) -> [__m256; 8] {
-    const _: () = {
-        // the record layout the transpose assumes: seven words in this order
-        assert!(std::mem::size_of::<VertexOut>() == 28);
-        assert!(std::mem::offset_of!(VertexOut, fx) == 0);
-        assert!(std::mem::offset_of!(VertexOut, fy) == 4);
-        assert!(std::mem::offset_of!(VertexOut, z) == 8);
-        assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
-        assert!(std::mem::offset_of!(VertexOut, x) == 16);
-        assert!(std::mem::offset_of!(VertexOut, y) == 20);
-        assert!(std::mem::offset_of!(VertexOut, finite) == 24);
-    };
+    // the record layout the transpose assumes is asserted beside `VertexOut`
     let words = _mm256_setr_epi32(-1, -1, -1, -1, -1, -1, -1, 0);
     let base = verts.as_ptr();
     let r: [__m256; 8] =

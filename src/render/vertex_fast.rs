@@ -25,18 +25,8 @@ use crate::lanes::{Lanes, Real, V3};
 use crate::lighting::{Lighting, Material};
 use glam::Vec3;
 
-// The record layout the stores below write (`VertexOut` is `repr(C)`).
-const _: () = {
-    assert!(std::mem::size_of::<VertexOut>() == 28);
-    assert!(std::mem::offset_of!(VertexOut, fx) == 0);
-    assert!(std::mem::offset_of!(VertexOut, fy) == 4);
-    assert!(std::mem::offset_of!(VertexOut, z) == 8);
-    assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
-    assert!(std::mem::offset_of!(VertexOut, x) == 16);
-    assert!(std::mem::offset_of!(VertexOut, y) == 20);
-    assert!(std::mem::offset_of!(VertexOut, finite) == 24);
-    assert!(std::mem::offset_of!(VertexOut, inside) == 25);
-};
+// The stores below write `VertexOut` field by field: its layout is asserted beside
+// its definition.
 
 /// What the SIMD vertex stage writes into the varyings besides the records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
