@@ -280,7 +280,7 @@ pub fn vertex_normals(
 pub const DEFAULT_CREASE_DEG: f32 = 60.0;
 
 /// The key two positions weld by: their bits, with -0 and +0 the same point.
-fn weld_key(p: Vec3) -> [u32; 3] {
+pub(crate) fn weld_key(p: Vec3) -> [u32; 3] {
     p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() })
 }
 

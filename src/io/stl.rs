@@ -84,8 +84,7 @@ struct Welder {
 
 impl Welder {
     fn vertex(&mut self, p: Vec3) -> u32 {
-        // +0 and -0 are the same point.
-        let key = p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() });
+        let key = crate::mesh::weld_key(p);
         let next = self.mesh.positions.len() as u32;
         let id = *self.ids.entry(key).or_insert(next);
         if id == next {
@@ -96,7 +95,7 @@ impl Welder {
 
     /// [`Welder::vertex`] with a color: corners weld where both agree.
     fn colored_vertex(&mut self, p: Vec3, color: Vec4) -> u32 {
-        let key = p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() });
+        let key = crate::mesh::weld_key(p);
         let next = self.mesh.positions.len() as u32;
         let id = *self
             .colored_ids
