@@ -5,7 +5,7 @@
 #
 # Each `image NAME ARGS...` line below is one image: its file name in docs/images
 # and the polyshade arguments that render it (run from the repository root, `-o`
-# added). tests/docs.rs reads these lines too (plain words, no quoting) and fails
+# added). cli/tests/cli/docs.rs reads these lines too (plain words, no quoting) and fails
 # when a committed image differs from a fresh render: run this script after any
 # change that moves a pixel of them, look at the images, and commit them.
 set -euo pipefail

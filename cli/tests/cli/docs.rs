@@ -77,7 +77,7 @@ const MINIMAL_SCENE: &str = "[[lights]]\ndirection = [1, 1, 1]\n\n[[objects]]\n\
 generate = { uv_sphere = { slices = 16, stacks = 8 } }\nshading = \"phong\"\n";
 
 fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap()
 }
 
 fn binary() -> &'static str {

@@ -18,7 +18,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_polyshade");
 const EXISTING: &[u8] = b"an existing output file that a failed run must not touch";
 
 fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap()
 }
 
 /// A fresh, empty directory under the system temp directory.

@@ -6,7 +6,7 @@ use std::process::Command;
 
 #[test]
 fn every_example_scene_renders() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let out_dir = std::env::temp_dir().join(format!("polyshade-examples-{}", std::process::id()));
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut count = 0;
