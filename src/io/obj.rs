@@ -40,6 +40,16 @@
 //! warning, as for normals. (`v x y z w`, four or five numbers, has no color; w
 //! is ignored.)
 //!
+//! # Strict mode
+//!
+//! [`parse_strict`] reads the subset the conformance cases use and nothing else:
+//! `v x y z` (or `v x y z r g b` on every `v` of the file, each color in [0, 1]),
+//! `vn x y z`, `f a//na b//nb c//nc` (triangles, positive 1-based indices, a normal on
+//! every corner), comments and blank lines; every number finite. Anything a lenient
+//! read would warn about, skip or repair is an error naming the line, so a case's mesh
+//! is exactly what the file says. The vertices are the same as a lenient read's (one
+//! per distinct position/normal pair, in the order the faces first use them).
+//!
 //! # Materials
 //!
 //! MTL `Ka`, `Kd`, `Ks`, `Ke` (one or three numbers), `Ns`, `d` (or `Tr` = 1 - d) and
@@ -80,9 +90,40 @@ pub fn load(path: &Path) -> Result<Model, LoadError> {
 
 /// Parses OBJ text; `file` names it in errors, `mtl_loader` supplies the MTL files.
 pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result<Model, LoadError> {
+    parse_with(bytes, file, mtl_loader, false)
+}
+
+/// Parses OBJ text of the strict subset (see the module documentation) into its one
+/// mesh; `file` names it in errors.
+pub fn parse_strict(bytes: &[u8], file: &str) -> Result<Mesh, LoadError> {
+    let mut no_mtl = |_: &str| -> std::io::Result<Vec<u8>> {
+        Err(std::io::Error::from(std::io::ErrorKind::Unsupported))
+    };
+    let model = parse_with(bytes, file, &mut no_mtl, true)?;
+    if let Some(w) = model.warnings.first() {
+        return Err(LoadError::invalid(file, format!("strict OBJ: {w}")));
+    }
+    let mut parts = model.parts.into_iter();
+    match (parts.next(), parts.next()) {
+        (Some(part), None) => Ok(part.mesh),
+        (None, _) => Err(LoadError::invalid(file, "no faces")),
+        (Some(_), Some(_)) => Err(LoadError::invalid(
+            file,
+            "internal: a strict OBJ has one part",
+        )),
+    }
+}
+
+fn parse_with(
+    bytes: &[u8],
+    file: &str,
+    mtl_loader: &mut MtlLoader<'_>,
+    strict: bool,
+) -> Result<Model, LoadError> {
     let mut warnings = Vec::new();
     let text = decode_text(bytes, file, &mut warnings);
     let mut p = Parser {
+        strict,
         file,
         positions: Vec::new(),
         texcoords: Vec::new(),
@@ -104,6 +145,13 @@ pub fn parse(bytes: &[u8], file: &str, mtl_loader: &mut MtlLoader<'_>) -> Result
     for (i, raw) in text.split('\n').enumerate() {
         let line_no = i + 1;
         let line = raw.strip_suffix('\r').unwrap_or(raw);
+        if strict && line.ends_with('\\') {
+            return Err(LoadError::syntax(
+                file,
+                line_no,
+                "strict OBJ: no line continuations ('\\')",
+            ));
+        }
         if let Some(start) = line.strip_suffix('\\') {
             if pending.is_empty() {
                 pending_line = line_no;
@@ -342,6 +390,8 @@ const NO_COLOR: Vec4 = Vec4::splat(-1.0);
 
 struct Parser<'f> {
     file: &'f str,
+    /// [`parse_strict`]'s subset: what a lenient read warns about is an error.
+    strict: bool,
     positions: Vec<Vec3>,
     texcoords: Vec<Vec2>,
     normals: Vec<Vec3>,
@@ -388,6 +438,11 @@ impl Parser<'_> {
         let Some(key) = words.next() else {
             return Ok(());
         };
+        if self.strict && !matches!(key, "v" | "vn" | "f") {
+            return Err(err(format!(
+                "strict OBJ: unsupported statement '{key}' (only v, vn, f and comments)"
+            )));
+        }
         match key {
             "v" => {
                 let mut xyz = [0.0f32; 7];
@@ -401,6 +456,9 @@ impl Parser<'_> {
                 }
                 if !(3..=7).contains(&n) {
                     return Err(err(format!("'v' needs 3 to 7 numbers, found {n}")));
+                }
+                if self.strict {
+                    self.strict_vertex(&xyz, n).map_err(err)?;
                 }
                 if n >= 6 {
                     // x y z r g b [a]
@@ -445,8 +503,12 @@ impl Parser<'_> {
                 if n != 3 {
                     return Err(err(format!("'vn' needs 3 numbers, found {n}")));
                 }
+                if self.strict && !xyz.iter().all(|x| x.is_finite()) {
+                    return Err(err("strict OBJ: numbers must be finite".into()));
+                }
                 self.normals.push(Vec3::from_array(xyz));
             }
+            "f" if self.strict => self.strict_face(line, line_no)?,
             "f" | "fo" => self.face(words, line_no)?,
             "g" | "o" => {
                 let name = words.collect::<Vec<_>>().join(" ");
@@ -490,6 +552,49 @@ impl Parser<'_> {
             }
         }
         Ok(())
+    }
+
+    /// The strict subset's checks of a `v` with its `n` numbers `xyz`.
+    fn strict_vertex(&self, xyz: &[f32; 7], n: usize) -> Result<(), String> {
+        if n != 3 && n != 6 {
+            return Err("strict OBJ: 'v' needs exactly 3 numbers, or 6 (x y z r g b)".into());
+        }
+        if !xyz[..n].iter().all(|x| x.is_finite()) {
+            return Err("strict OBJ: numbers must be finite".into());
+        }
+        // `colors` is empty until the first color and then as long as `positions`
+        if !self.positions.is_empty() && (n == 6) == self.colors.is_empty() {
+            return Err("strict OBJ: either every 'v' has a color (x y z r g b) or none".into());
+        }
+        if n == 6 && !xyz[3..6].iter().all(|c| (0.0..=1.0).contains(c)) {
+            return Err("strict OBJ: vertex colors must be in [0, 1]".into());
+        }
+        Ok(())
+    }
+
+    /// A strict face: exactly three `v//vn` corners with positive indices.
+    fn strict_face(&mut self, line: &str, line_no: usize) -> Result<(), LoadError> {
+        let file = self.file;
+        let err = |m: String| LoadError::syntax(file, line_no, format!("strict OBJ: {m}"));
+        let corners: Vec<&str> = tokens(line).skip(1).collect();
+        if corners.len() != 3 {
+            return Err(err(
+                "only triangles are supported: 'f a//na b//nb c//nc'".into()
+            ));
+        }
+        for c in &corners {
+            let positive = |s: &str| s.parse::<u32>().is_ok_and(|i| i >= 1);
+            match c.split_once("//") {
+                Some((v, n)) if positive(v) && positive(n) => {}
+                Some(_) => {
+                    return Err(err(format!(
+                        "face corner '{c}': indices must be positive integers (1-based)"
+                    )))
+                }
+                None => return Err(err(format!("face corner '{c}' is not of the form v//vn"))),
+            }
+        }
+        self.face(corners.into_iter(), line_no)
     }
 
     fn face<'w>(
