@@ -7,6 +7,7 @@
 //! caller, see `io` for the file system side).
 
 use crate::generate::{self, Generator};
+use crate::gl_state;
 use crate::lighting::{Light, LightModel, Material, Specular};
 use crate::mesh::Mesh;
 use crate::scene::{Camera, Cull, Object, Projection, Scene, Shading, Transform};
@@ -132,31 +133,12 @@ fn vector<const N: usize>(v: &Value, at: &str) -> R<[f64; N]> {
 
 fn color(v: &Value, at: &str) -> R<Vec4> {
     let c = vector::<4>(v, at)?;
-    if c.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
-        return Err(format!(
-            "{at}: every component must be in [0, 1], got {}",
-            short(v)
-        ));
-    }
-    Ok(Vec4::new(
-        c[0] as f32,
-        c[1] as f32,
-        c[2] as f32,
-        c[3] as f32,
-    ))
+    gl_state::color(&c).map_err(|e| format!("{at}: {e}"))
 }
 
 fn boolean(v: &Value, at: &str) -> R<bool> {
     v.as_bool()
         .ok_or_else(|| format!("{at}: expected true or false, got {}", short(v)))
-}
-
-fn ranged(v: &Value, at: &str, lo: f64, hi: f64) -> R<f64> {
-    let x = number(v, at)?;
-    if x < lo || x > hi {
-        return Err(format!("{at}: must be in [{lo}, {hi}], got {x}"));
-    }
-    Ok(x)
 }
 
 fn dvec3(a: [f64; 3]) -> DVec3 {
@@ -175,7 +157,10 @@ fn material(v: &Value, at: &str) -> R<Material> {
         diffuse: color(&m["diffuse"], &format!("{at}.diffuse"))?,
         specular: color(&m["specular"], &format!("{at}.specular"))?,
         emission: color(&m["emission"], &format!("{at}.emission"))?,
-        shininess: ranged(&m["shininess"], &format!("{at}.shininess"), 0.0, 128.0)? as f32,
+        shininess: gl(
+            gl_state::shininess(number(&m["shininess"], &format!("{at}.shininess"))?),
+            &format!("{at}.shininess"),
+        )?,
     };
     if mat.diffuse.w != 1.0 {
         return Err(format!(
@@ -203,48 +188,36 @@ fn light(v: &Value, at: &str) -> R<Light> {
     )?;
     let f = |k: &str| format!("{at}.{k}");
     let pos = vector::<4>(&l["position"], &f("position"))?;
-    if pos[3] != 0.0 && pos[3] != 1.0 {
-        return Err(format!(
-            "{}: w must be 0 (directional) or 1 (positional), got {}",
-            f("position"),
-            pos[3]
-        ));
-    }
-    if pos[3] == 0.0 && pos[..3] == [0.0; 3] {
-        return Err(format!(
-            "{}: a directional light needs a non-zero direction",
-            f("position")
-        ));
+    let w = gl(gl_state::position_w(pos[3]), &f("position"))?;
+    if w == 0.0 {
+        gl(
+            gl_state::direction(dvec3([pos[0], pos[1], pos[2]])),
+            &f("position"),
+        )?;
     }
     let sd = vector::<3>(&l["spot_direction"], &f("spot_direction"))?;
-    if sd == [0.0; 3] {
-        return Err(format!("{}: must not be zero", f("spot_direction")));
-    }
+    gl(gl_state::direction(dvec3(sd)), &f("spot_direction"))?;
     let cutoff = number(&l["spot_cutoff"], &f("spot_cutoff"))?;
-    if !((0.0..=90.0).contains(&cutoff) || cutoff == 180.0) {
-        return Err(format!(
-            "{}: must be in [0, 90] or exactly 180, got {cutoff}",
-            f("spot_cutoff")
-        ));
-    }
+    let spot_cutoff = gl(gl_state::spot_cutoff(cutoff), &f("spot_cutoff"))?;
+    let exponent = number(&l["spot_exponent"], &f("spot_exponent"))?;
+    let spot_exponent = gl(gl_state::spot_exponent(exponent), &f("spot_exponent"))?;
     let att = vector::<3>(&l["attenuation"], &f("attenuation"))?;
-    if att.iter().any(|&a| a < 0.0) || att.iter().all(|&a| a == 0.0) {
-        return Err(format!(
-            "{}: must be non-negative and not all zero, got {:?}",
-            f("attenuation"),
-            att
-        ));
-    }
+    let attenuation = gl(gl_state::attenuation(att), &f("attenuation"))?;
     Ok(Light {
-        position: Vec4::new(pos[0] as f32, pos[1] as f32, pos[2] as f32, pos[3] as f32),
+        position: Vec4::new(pos[0] as f32, pos[1] as f32, pos[2] as f32, w),
         ambient: color(&l["ambient"], &f("ambient"))?,
         diffuse: color(&l["diffuse"], &f("diffuse"))?,
         specular: color(&l["specular"], &f("specular"))?,
         spot_direction: dvec3(sd).as_vec3(),
-        spot_exponent: ranged(&l["spot_exponent"], &f("spot_exponent"), 0.0, 128.0)? as f32,
-        spot_cutoff: cutoff as f32,
-        attenuation: att.map(|a| a as f32),
+        spot_exponent,
+        spot_cutoff,
+        attenuation,
     })
+}
+
+/// A value checked by [`gl_state`], its error prefixed with the field path `at`.
+fn gl<T>(checked: Result<T, gl_state::GlRangeError>, at: &str) -> R<T> {
+    checked.map_err(|e| format!("{at}: {e}"))
 }
 
 fn choice<'a>(v: &Value, at: &str, choices: &[&'a str]) -> R<&'a str> {
@@ -356,18 +329,18 @@ fn validate(c: &Value) -> R<Case> {
             Some((k, v)) if k == "perspective" => {
                 let at = "case.projection.perspective";
                 let q = fields(v, at, &["fovy_deg", "near", "far"], &[])?;
-                let fovy = number(&q["fovy_deg"], &format!("{at}.fovy_deg"))?;
-                if !(fovy > 0.0 && fovy <= 179.0) {
-                    return Err(format!("{at}.fovy_deg: must be in (0, 179], got {fovy}"));
-                }
-                let near = number(&q["near"], &format!("{at}.near"))?;
-                let far = number(&q["far"], &format!("{at}.far"))?;
-                if near <= 0.0 {
-                    return Err(format!("{at}.near: must be > 0, got {near}"));
-                }
-                if far <= near {
-                    return Err(format!("{at}: far must be greater than near"));
-                }
+                let fovy = gl(
+                    gl_state::fovy(number(&q["fovy_deg"], &format!("{at}.fovy_deg"))?),
+                    &format!("{at}.fovy_deg"),
+                )?;
+                let near = gl(
+                    gl_state::perspective_near(number(&q["near"], &format!("{at}.near"))?),
+                    &format!("{at}.near"),
+                )?;
+                let far = gl(
+                    gl_state::perspective_far(near, number(&q["far"], &format!("{at}.far"))?),
+                    &format!("{at}.far"),
+                )?;
                 Projection::Perspective {
                     fovy_deg: fovy,
                     near,
@@ -375,12 +348,10 @@ fn validate(c: &Value) -> R<Case> {
                 }
             }
             Some((k, v)) if k == "ortho" => {
-                let o = vector::<6>(v, "case.projection.ortho")?;
-                if o[0] == o[1] || o[2] == o[3] || o[4] == o[5] {
-                    return Err(
-                        "case.projection.ortho: l != r, b != t and n != f are required".into(),
-                    );
-                }
+                let o = gl(
+                    gl_state::ortho(vector::<6>(v, "case.projection.ortho")?),
+                    "case.projection.ortho",
+                )?;
                 Projection::Ortho {
                     left: o[0],
                     right: o[1],
@@ -403,13 +374,7 @@ fn validate(c: &Value) -> R<Case> {
     let eye = dvec3(vector::<3>(&v["eye"], "case.view.eye")?);
     let center = dvec3(vector::<3>(&v["center"], "case.view.center")?);
     let up = dvec3(vector::<3>(&v["up"], "case.view.up")?);
-    let forward = center - eye;
-    if forward.length() == 0.0 {
-        return Err("case.view: eye and center must differ".into());
-    }
-    if forward.cross(up).length() < 1e-9 * forward.length() * up.length().max(1e-300) {
-        return Err("case.view.up: must not be parallel to center - eye".into());
-    }
+    gl(gl_state::look_at(eye, center, up), "case.view")?;
 
     let model_list = top["model"].as_array().ok_or_else(|| {
         format!(
@@ -496,12 +461,7 @@ fn validate(c: &Value) -> R<Case> {
             short(&top["lights"])
         )
     })?;
-    if lights_json.len() > 8 {
-        return Err(format!(
-            "case.lights: at most 8 lights (GL_MAX_LIGHTS), got {}",
-            lights_json.len()
-        ));
-    }
+    gl(gl_state::light_count(lights_json.len()), "case.lights")?;
     let lights = lights_json
         .iter()
         .enumerate()
@@ -537,145 +497,23 @@ fn validate(c: &Value) -> R<Case> {
     })
 }
 
-/// Parses the strict OBJ subset of the suite: `v x y z`, `vn x y z`,
-/// `f a//na b//nb c//nc` (1-based, triangles only), `#` comments and blank lines;
-/// `v x y z r g b` gives the vertex a color (each in [0, 1], alpha 1), on every `v`
-/// of the file or on none. Errors name the file and line.
+/// Reads a case's mesh: the OBJ loader in its strict mode
+/// ([`crate::io::obj::parse_strict`]: `v x y z [r g b]`, `vn x y z`,
+/// `f a//na b//nb c//nc`, comments; nothing it would have to warn about). Errors
+/// name the file and line.
 pub fn parse_case_obj(text: &str, file: &str) -> Result<Mesh, CaseError> {
-    let err = |line: usize, message: String| CaseError {
-        file: if line > 0 {
-            format!("{file}:{line}")
-        } else {
-            file.to_string()
-        },
-        message,
-    };
-    let mut positions: Vec<DVec3> = Vec::new();
-    let mut colors: Vec<glam::Vec4> = Vec::new();
-    let mut normals: Vec<DVec3> = Vec::new();
-    let mut faces: Vec<[(u32, u32); 3]> = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let lineno = i + 1;
-        let s = line.trim();
-        if s.is_empty() || s.starts_with('#') {
-            continue;
-        }
-        let parts: Vec<&str> = s.split_whitespace().collect();
-        match parts[0] {
-            tag @ ("v" | "vn") => {
-                let colored = tag == "v" && parts.len() == 7;
-                if parts.len() != 4 && !colored {
-                    return Err(err(
-                        lineno,
-                        match tag {
-                            "v" => "'v' needs exactly 3 numbers, or 6 (x y z r g b)".into(),
-                            _ => format!("'{tag}' needs exactly 3 numbers"),
-                        },
-                    ));
-                }
-                if tag == "v" && !positions.is_empty() && colored == colors.is_empty() {
-                    return Err(err(
-                        lineno,
-                        "either every 'v' has a color (x y z r g b) or none".into(),
-                    ));
-                }
-                let mut xyz = [0.0; 6];
-                for k in 0..parts.len() - 1 {
-                    xyz[k] = parts[k + 1]
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite())
-                        .ok_or_else(|| {
-                            err(lineno, format!("'{}' is not a finite number", parts[k + 1]))
-                        })?;
-                }
-                if colored {
-                    let rgb = [xyz[3], xyz[4], xyz[5]];
-                    if rgb.iter().any(|c| !(0.0..=1.0).contains(c)) {
-                        return Err(err(lineno, "vertex colors must be in [0, 1]".into()));
-                    }
-                    colors.push(glam::Vec4::new(
-                        rgb[0] as f32,
-                        rgb[1] as f32,
-                        rgb[2] as f32,
-                        1.0,
-                    ));
-                }
-                let xyz = [xyz[0], xyz[1], xyz[2]];
-                if tag == "v" {
-                    positions.push(dvec3(xyz));
-                } else {
-                    normals.push(dvec3(xyz));
-                }
-            }
-            "f" => {
-                if parts.len() != 4 {
-                    return Err(err(
-                        lineno,
-                        "only triangles are supported: 'f a//na b//nb c//nc'".into(),
-                    ));
-                }
-                let mut corner = [(0u32, 0u32); 3];
-                for k in 0..3 {
-                    let p = parts[k + 1];
-                    let (a, b) = p.split_once("//").ok_or_else(|| {
-                        err(
-                            lineno,
-                            format!("face corner '{p}' is not of the form v//vn"),
-                        )
-                    })?;
-                    let parse = |s: &str| s.parse::<u32>().ok().filter(|&x| x >= 1);
-                    let (Some(a), Some(b)) = (parse(a), parse(b)) else {
-                        return Err(err(
-                            lineno,
-                            format!(
-                                "face corner '{p}': indices must be positive integers (1-based)"
-                            ),
-                        ));
-                    };
-                    corner[k] = (a - 1, b - 1);
-                }
-                faces.push(corner);
-            }
-            tag => {
-                return Err(err(
-                    lineno,
-                    format!("unsupported statement '{tag}' (only v, vn, f and comments)"),
-                ))
-            }
-        }
-    }
-    if faces.is_empty() {
-        return Err(err(0, "no faces".into()));
-    }
-    for f in &faces {
-        for &(p, n) in f {
-            if p as usize >= positions.len() {
-                return Err(err(
-                    0,
-                    format!("a face refers to vertex {} of {}", p + 1, positions.len()),
-                ));
-            }
-            if n as usize >= normals.len() {
-                return Err(err(
-                    0,
-                    format!("a face refers to normal {} of {}", n + 1, normals.len()),
-                ));
-            }
-        }
-    }
-    let mut mesh = generate::expand(&positions, &normals, &faces);
-    if !colors.is_empty() {
-        // each vertex of the expansion takes its position's color (the corners in
-        // order name every vertex)
-        mesh.colors = vec![glam::Vec4::ZERO; mesh.positions.len()];
-        for (face, tri) in faces.iter().zip(&mesh.triangles) {
-            for (&(p, _), &v) in face.iter().zip(tri) {
-                mesh.colors[v as usize] = colors[p as usize];
-            }
-        }
-    }
-    Ok(mesh)
+    crate::io::obj::parse_strict(text.as_bytes(), file).map_err(|e| {
+        let (file, message) = match e {
+            crate::io::LoadError::Syntax {
+                file,
+                line,
+                message,
+            } => (format!("{file}:{line}"), message),
+            crate::io::LoadError::Invalid { file, message } => (file, message),
+            other => (file.to_string(), other.to_string()),
+        };
+        CaseError { file, message }
+    })
 }
 
 /// Builds the case's mesh: `read` returns the text of a file named relative to the
@@ -865,7 +703,7 @@ mod tests {
         let e = parse_case_obj("v 0 0 0 1 0 0\nv 1 0 0\n", "m.obj").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "m.obj:2: either every 'v' has a color (x y z r g b) or none"
+            "m.obj:2: strict OBJ: either every 'v' has a color (x y z r g b) or none"
         );
         let e = parse_case_obj("v 0 0 0 1 2 0\n", "m.obj").unwrap_err();
         assert!(e.to_string().contains("in [0, 1]"), "{e}");
@@ -876,12 +714,29 @@ mod tests {
     #[test]
     fn case_obj_errors_name_the_line() {
         let e = parse_case_obj("v 0 0 0\nv 1 x 0\n", "m.obj").unwrap_err();
-        assert_eq!(e.to_string(), "m.obj:2: 'x' is not a finite number");
+        assert_eq!(
+            e.to_string(),
+            "m.obj:2: expected a number in 'v', found 'x'"
+        );
+        let e = parse_case_obj("v 0 0 0\nv 1 inf 0\n", "m.obj").unwrap_err();
+        assert_eq!(e.to_string(), "m.obj:2: strict OBJ: numbers must be finite");
         let e = parse_case_obj("v 0 0 0\nvn 0 0 1\nf 1//1 2//1 0//1\n", "m.obj").unwrap_err();
         assert!(e.to_string().starts_with("m.obj:3:"), "{e}");
         let e = parse_case_obj("v 0 0 0\nvn 0 0 1\nf 1//1 2//1 3//1\n", "m.obj").unwrap_err();
-        assert!(e.to_string().contains("vertex 2 of 1"), "{e}");
+        assert!(e.to_string().contains("refers to vertex 2"), "{e}");
         let e = parse_case_obj("vt 0 0\n", "m.obj").unwrap_err();
         assert!(e.to_string().contains("unsupported statement 'vt'"));
+        // what a lenient read would warn about or repair is an error
+        for bad in [
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1 1//1\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf -3//1 -2//1 -1//1\n",
+            "v 0 0 0 1\nv 1 0 0 1\nv 0 1 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\ng a\nf 1//1 2//1 3//1\n",
+            "v 0 0 0 \\\n\nvn 0 0 1\n",
+            "# nothing\n",
+        ] {
+            assert!(parse_case_obj(bad, "m.obj").is_err(), "{bad:?}");
+        }
     }
 }

@@ -9,6 +9,7 @@
 //! - [`environment`]: what reflected and refracted rays see (beyond OpenGL);
 //! - [`render`]: the GL-exact reference pipeline (transform, clip, rasterize, shade);
 //! - [`image`], [`compare`]: RGBA8 images, PNG encoding, image metrics;
+//! - [`gl_state`]: the ranges of the GL state every front end checks;
 //! - [`case`]: the conformance case format (JSON);
 //! - [`io`]: the loaders that touch files.
 
@@ -21,6 +22,7 @@ pub mod compare;
 pub mod environment;
 pub mod figure;
 pub mod generate;
+pub mod gl_state;
 pub mod image;
 pub mod io;
 pub mod lanes;

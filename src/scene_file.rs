@@ -36,6 +36,7 @@
 //! `Scene::camera`.
 
 use crate::environment::{EnvMap, Environment};
+use crate::gl_state::{self, LightKind};
 use crate::image::Image;
 use crate::lighting::{Light, LightModel, Material, Rgba, Specular};
 use crate::materials;
@@ -493,7 +494,9 @@ pub fn parse(text: &str, file_name: &str) -> Result<SceneDesc, SceneFileError> {
     }
 
     if let Some(lights) = top.get("lights") {
-        for (i, item) in cx.array_of_tables(&lights)?.iter().enumerate() {
+        let items = cx.array_of_tables(&lights)?;
+        gl_state::light_count(items.len()).map_err(|e| cx.err(&lights, e.to_string()))?;
+        for (i, item) in items.iter().enumerate() {
             desc.lights.push(cx.light(item, i)?);
         }
     }
@@ -756,30 +759,35 @@ impl Cx<'_> {
     /// An RGB or RGBA color, each channel in [0, 1]; alpha 1 when omitted.
     fn color(&self, f: &Field) -> Result<Vec4, SceneFileError> {
         let items = self.array(f, None)?;
-        if items.len() != 3 && items.len() != 4 {
-            return Err(self.err(
-                f,
-                format!(
-                    "a color has 3 (RGB) or 4 (RGBA) channels, got {}",
-                    items.len()
-                ),
-            ));
+        let mut channels = Vec::with_capacity(items.len());
+        for item in &items {
+            channels.push(self.number(item)?);
         }
-        let mut c = Vec4::ONE;
-        for (i, item) in items.iter().enumerate() {
-            let v = self.number(item)?;
-            if !(0.0..=1.0).contains(&v) {
-                return Err(self.err(
-                    item,
-                    format!(
-                        "channel {i} ({}) must be in [0, 1], got {v}",
-                        ["red", "green", "blue", "alpha"][i]
-                    ),
-                ));
+        gl_state::color(&channels).map_err(|e| match e {
+            // point at the channel
+            gl_state::GlRangeError::ColorChannel { index, .. } => {
+                self.err(&items[index], e.to_string())
             }
-            c[i] = v as f32;
-        }
-        Ok(c)
+            _ => self.err(f, e.to_string()),
+        })
+    }
+
+    /// A directional light's direction or a spot axis ([`gl_state::direction`]).
+    fn light_direction(&self, f: &Field) -> Result<glam::Vec3, SceneFileError> {
+        let v = self.vec3(f)?;
+        gl_state::direction(v)
+            .map(|d| d.as_vec3())
+            .map_err(|e| self.err(f, e.to_string()))
+    }
+
+    /// A number checked by [`gl_state`]: its error is reported at the value.
+    fn gl<T>(
+        &self,
+        f: &Field,
+        check: impl FnOnce(f64) -> Result<T, gl_state::GlRangeError>,
+    ) -> Result<T, SceneFileError> {
+        let v = self.number(f)?;
+        check(v).map_err(|e| self.err(f, e.to_string()))
     }
 
     fn ranged(&self, f: &Field, lo: f64, hi: f64) -> Result<f64, SceneFileError> {
@@ -802,21 +810,12 @@ impl Cx<'_> {
             up.unwrap_or(DVec3::Y),
         );
         let at = |key: &str| t.get(key).unwrap_or_else(|| t.field.clone());
-        if eye == center {
-            let f = at("center");
-            return Err(self.err_at(f.pos, &t.field.key_path("center"), "must differ from eye"));
-        }
-        let forward = (center - eye).normalize();
-        if up == DVec3::ZERO {
-            return Err(self.err(&at("up"), "must not be the zero vector"));
-        }
-        if forward.cross(up.normalize()).length() < 1e-9 {
-            let f = at("up");
-            return Err(self.err_at(
-                f.pos,
-                &t.field.key_path("up"),
-                "must not be parallel to the view direction (center - eye)",
-            ));
+        if let Err(e) = gl_state::look_at(eye, center, up) {
+            let key = match e {
+                gl_state::GlRangeError::EyeIsCenter => "center",
+                _ => "up",
+            };
+            return Err(self.err_at(at(key).pos, &t.field.key_path(key), e.to_string()));
         }
         let near = match t.get("near") {
             Some(f) => Some((self.number(&f)?, f)),
@@ -832,37 +831,15 @@ impl Cx<'_> {
             }
             (fovy, None) => {
                 let fovy_deg = match fovy {
-                    Some(f) => {
-                        let v = self.number(&f)?;
-                        if !(v > 0.0 && v < 180.0) {
-                            return Err(self.err(&f, format!("must be in (0, 180), got {v}")));
-                        }
-                        v
-                    }
+                    Some(f) => self.gl(&f, gl_state::fovy)?,
                     None => DEFAULT_FOVY,
                 };
                 let near_v = match near {
-                    Some((v, f)) => {
-                        if v <= 0.0 {
-                            return Err(self.err(
-                                &f,
-                                format!("must be > 0 for a perspective camera, got {v}"),
-                            ));
-                        }
-                        v
-                    }
+                    Some((_, f)) => self.gl(&f, gl_state::perspective_near)?,
                     None => 0.1,
                 };
                 let far_v = match far {
-                    Some((v, f)) => {
-                        if v <= near_v {
-                            return Err(self.err(
-                                &f,
-                                format!("must be greater than near ({near_v}), got {v}"),
-                            ));
-                        }
-                        v
-                    }
+                    Some((_, f)) => self.gl(&f, |v| gl_state::perspective_far(near_v, v))?,
                     None if near_v < 100.0 => 100.0,
                     None => {
                         return Err(self.err_at(
@@ -880,17 +857,17 @@ impl Cx<'_> {
             }
             (None, Some(ortho)) => {
                 let v = self.numbers(&ortho, 4)?;
-                if v[0].0 == v[1].0 {
-                    return Err(self.err(&ortho, "left and right must differ"));
-                }
-                if v[2].0 == v[3].0 {
-                    return Err(self.err(&ortho, "bottom and top must differ"));
-                }
                 let near_v = near.map_or(-1.0, |(v, _)| v);
                 let far_v = far.map_or(1.0, |(v, _)| v);
-                if near_v == far_v {
-                    let f = t.get("far").or_else(|| t.get("near")).unwrap();
-                    return Err(self.err(&f, "near and far must differ"));
+                let box_ = [v[0].0, v[1].0, v[2].0, v[3].0, near_v, far_v];
+                if let Err(e) = gl_state::ortho(box_) {
+                    let f = match e {
+                        gl_state::GlRangeError::OrthoEmpty("near and far") => {
+                            t.get("far").or_else(|| t.get("near")).unwrap_or(ortho)
+                        }
+                        _ => ortho,
+                    };
+                    return Err(self.err(&f, e.to_string()));
                 }
                 Projection::Ortho {
                     left: v[0].0,
@@ -942,7 +919,7 @@ impl Cx<'_> {
             m.emission = self.color(&c)?;
         }
         if let Some(s) = t.get("shininess") {
-            m.shininess = self.ranged(&s, 0.0, 128.0)? as f32;
+            m.shininess = self.gl(&s, gl_state::shininess)?;
         }
         Ok(m)
     }
@@ -988,22 +965,9 @@ impl Cx<'_> {
                 "attenuation",
             ],
         )?;
-        #[derive(Clone, Copy, PartialEq)]
-        enum Type {
-            Directional,
-            Point,
-            Spot,
-        }
         let ty = match t.get("type") {
-            Some(f) => self.choice(
-                &f,
-                &[
-                    ("directional", Type::Directional),
-                    ("point", Type::Point),
-                    ("spot", Type::Spot),
-                ],
-            )?,
-            None => Type::Directional,
+            Some(f) => self.choice(&f, &LightKind::ALL.map(|k| (k.name(), k)))?,
+            None => LightKind::Directional,
         };
         let misplaced = |key: &str, why: &str| -> Result<(), SceneFileError> {
             match t.get(key) {
@@ -1019,7 +983,7 @@ impl Cx<'_> {
             light.specular = Vec4::ONE;
         }
         match ty {
-            Type::Directional => {
+            LightKind::Directional => {
                 for key in ["position", "attenuation"] {
                     misplaced(
                         key,
@@ -1030,15 +994,15 @@ impl Cx<'_> {
                     misplaced(key, "only for spot lights")?;
                 }
                 if let Some(d) = t.get("direction") {
-                    light.position = self.nonzero_vec3(&d)?.as_vec3().extend(0.0);
+                    light.position = self.light_direction(&d)?.extend(0.0);
                 }
             }
-            Type::Point | Type::Spot => {
+            LightKind::Point | LightKind::Spot => {
                 misplaced(
                     "direction",
                     "only for directional lights (point and spot lights have position)",
                 )?;
-                if ty == Type::Point {
+                if ty == LightKind::Point {
                     for key in ["spot_direction", "spot_exponent", "spot_cutoff"] {
                         misplaced(key, "only for spot lights (type = \"spot\")")?;
                     }
@@ -1049,37 +1013,26 @@ impl Cx<'_> {
                 };
                 if let Some(a) = t.get("attenuation") {
                     let v = self.numbers(&a, 3)?;
-                    for (k, (x, item)) in v.iter().enumerate() {
-                        if *x < 0.0 {
-                            return Err(self.err(
-                                item,
-                                format!(
-                                    "{} attenuation must be >= 0, got {x}",
-                                    ["constant", "linear", "quadratic"][k]
-                                ),
-                            ));
-                        }
-                    }
-                    if v.iter().all(|(x, _)| *x == 0.0) {
-                        return Err(self.err(&a, "must not be all zero"));
-                    }
-                    light.attenuation = [v[0].0 as f32, v[1].0 as f32, v[2].0 as f32];
+                    light.attenuation =
+                        gl_state::attenuation([v[0].0, v[1].0, v[2].0]).map_err(|e| match e {
+                            // point at the factor
+                            gl_state::GlRangeError::NegativeAttenuation { index, .. } => {
+                                self.err(&v[index].1, e.to_string())
+                            }
+                            _ => self.err(&a, e.to_string()),
+                        })?;
                 }
             }
         }
-        if ty == Type::Spot {
+        if ty == LightKind::Spot {
             if let Some(d) = t.get("spot_direction") {
-                light.spot_direction = self.nonzero_vec3(&d)?.as_vec3();
+                light.spot_direction = self.light_direction(&d)?;
             }
             if let Some(e) = t.get("spot_exponent") {
-                light.spot_exponent = self.ranged(&e, 0.0, 128.0)? as f32;
+                light.spot_exponent = self.gl(&e, gl_state::spot_exponent)?;
             }
             if let Some(c) = t.get("spot_cutoff") {
-                let v = self.number(&c)?;
-                if !((0.0..=90.0).contains(&v) || v == 180.0) {
-                    return Err(self.err(&c, format!("must be in [0, 90] or exactly 180, got {v}")));
-                }
-                light.spot_cutoff = v as f32;
+                light.spot_cutoff = self.gl(&c, gl_state::spot_cutoff)?;
             }
         }
         if let Some(c) = t.get("ambient") {

@@ -2,6 +2,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::{Vec3, Vec4};
+use polyshade::gl_state;
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -385,35 +386,23 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
+// The GL ranges are the library's (`polyshade::gl_state`), as for scene files and
+// conformance cases.
+
 pub fn parse_color(s: &str) -> Result<Vec4, String> {
     let v = numbers(s, &[3, 4])?;
-    if v.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
-        return Err(format!("'{s}': color components must be in [0, 1]"));
-    }
-    Ok(Vec4::new(
-        v[0],
-        v[1],
-        v[2],
-        v.get(3).copied().unwrap_or(1.0),
-    ))
+    let v: Vec<f64> = v.into_iter().map(f64::from).collect();
+    gl_state::color(&v).map_err(|e| format!("'{s}': {e}"))
 }
 
 pub fn parse_shininess(s: &str) -> Result<f32, String> {
-    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
-    if !(0.0..=128.0).contains(&v) {
-        return Err(format!("shininess must be in [0, 128], got {s}"));
-    }
-    Ok(v)
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    gl_state::shininess(v).map_err(|e| format!("the shininess {e}"))
 }
 
 pub fn parse_fov(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
-    if !(v > 0.0 && v < 180.0) {
-        return Err(format!(
-            "the field of view must be in (0, 180) degrees, got {s}"
-        ));
-    }
-    Ok(v)
+    gl_state::fovy(v).map_err(|e| format!("the field of view {e}"))
 }
 
 pub fn parse_crease(s: &str) -> Result<f32, String> {

@@ -11,6 +11,7 @@
 
 use super::args::{numbers, parse_color, parse_vec3};
 use glam::{DMat4, DVec3, DVec4, Vec3, Vec4};
+use polyshade::gl_state::{self, LightKind};
 use polyshade::Light;
 
 /// Where a `--light`'s coordinates live.
@@ -70,12 +71,16 @@ const SYNTAX: &str = "expected dir:X,Y,Z, point:X,Y,Z or spot:X,Y,Z:DX,DY,DZ:CUT
 pub fn parse_light(s: &str) -> Result<LightSpec, String> {
     let bad = |why: &str| format!("'{s}': {why}");
     let parts: Vec<&str> = s.split(':').collect();
-    let (kind, geometry) = match parts.first().copied() {
-        Some("dir") | Some("directional") => ("dir", 1),
-        Some("point") => ("point", 1),
-        Some("spot") => ("spot", 3),
-        _ => return Err(bad(SYNTAX)),
+    // `dir` is short for `directional`
+    let kind = match parts.first().copied() {
+        Some("dir") => Some(LightKind::Directional),
+        Some(name) => LightKind::from_name(name),
+        None => None,
     };
+    let Some(kind) = kind else {
+        return Err(bad(SYNTAX));
+    };
+    let geometry = if kind == LightKind::Spot { 3 } else { 1 };
     if parts.len() < 1 + geometry {
         return Err(bad(SYNTAX));
     }
@@ -86,25 +91,21 @@ pub fn parse_light(s: &str) -> Result<LightSpec, String> {
         position = rest;
     }
     let p = parse_vec3(position).map_err(|e| bad(&e))?;
+    // the library's GL ranges, named as this syntax names the field
+    let gl = |field: &str, e: gl_state::GlRangeError| bad(&format!("{field}: {e}"));
     let mut light = match kind {
-        "dir" => {
-            if p == Vec3::ZERO {
-                return Err(bad("the direction must not be zero"));
-            }
+        LightKind::Directional => {
+            gl_state::direction(p.as_dvec3()).map_err(|e| gl("the direction", e))?;
             Light::directional(p, Vec3::ONE)
         }
-        "point" => Light::point(p, Vec3::ONE),
-        _ => {
+        LightKind::Point => Light::point(p, Vec3::ONE),
+        LightKind::Spot => {
             let d = parse_vec3(parts[2]).map_err(|e| bad(&e))?;
-            if d == Vec3::ZERO {
-                return Err(bad("the spot direction must not be zero"));
-            }
-            let cutoff: f32 = parts[3]
+            gl_state::direction(d.as_dvec3()).map_err(|e| gl("the spot direction", e))?;
+            let cutoff: f64 = parts[3]
                 .parse()
                 .map_err(|_| bad("the spot cutoff must be a number"))?;
-            if !((0.0..=90.0).contains(&cutoff) || cutoff == 180.0) {
-                return Err(bad("the spot cutoff must be in [0, 90] or exactly 180"));
-            }
+            let cutoff = gl_state::spot_cutoff(cutoff).map_err(|e| gl("the spot cutoff", e))?;
             Light {
                 spot_direction: d,
                 spot_cutoff: cutoff,
@@ -128,19 +129,15 @@ pub fn parse_light(s: &str) -> Result<LightSpec, String> {
             Some((key, value)) => match key.trim() {
                 "att" | "attenuation" => {
                     let a = numbers(value, &[3]).map_err(|e| bad(&e))?;
-                    if a.iter().any(|&x| x < 0.0) || a.iter().all(|&x| x == 0.0) {
-                        return Err(bad("attenuation factors must be >= 0 and not all zero"));
-                    }
-                    light.attenuation = [a[0], a[1], a[2]];
+                    light.attenuation = gl_state::attenuation([a[0], a[1], a[2]].map(f64::from))
+                        .map_err(|e| gl("att", e))?;
                 }
                 "exp" | "exponent" => {
-                    let e: f32 = value
+                    let e: f64 = value
                         .parse()
                         .map_err(|_| bad("the spot exponent must be a number"))?;
-                    if !(0.0..=128.0).contains(&e) {
-                        return Err(bad("the spot exponent must be in [0, 128]"));
-                    }
-                    light.spot_exponent = e;
+                    light.spot_exponent =
+                        gl_state::spot_exponent(e).map_err(|e| gl("the spot exponent", e))?;
                 }
                 "ambient" => light.ambient = rgb(value).map_err(|e| bad(&e))?,
                 "specular" => light.specular = rgb(value).map_err(|e| bad(&e))?,
@@ -161,7 +158,7 @@ pub fn parse_light(s: &str) -> Result<LightSpec, String> {
             },
         }
     }
-    if space == Space::Sphere && parts[1].starts_with('@') && kind == "dir" {
+    if space == Space::Sphere && parts[1].starts_with('@') && kind == LightKind::Directional {
         return Err(bad(
             "a direction has no position: @ applies to point and spot lights",
         ));

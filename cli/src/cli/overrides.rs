@@ -131,16 +131,9 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
         if let Some(u) = args.up {
             scene.camera.up = u.as_dvec3();
         }
-        let f = scene.camera.center - scene.camera.eye;
-        if f.length() == 0.0 {
-            return Err(usage!("--eye and --center must differ"));
-        }
-        if f.normalize()
-            .cross(scene.camera.up.normalize_or_zero())
-            .length()
-            < 1e-9
-        {
-            return Err(usage!("--up must not be parallel to the view direction"));
+        let c = &scene.camera;
+        if let Err(e) = polyshade::gl_state::look_at(c.eye, c.center, c.up) {
+            return Err(usage!("--eye, --center, --up: {e}"));
         }
         // keep the whole scene between near and far
         if let (Some((c, r)), Projection::Perspective { fovy_deg, .. }) = (
@@ -156,9 +149,7 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
         }
     }
     if let Some(fov) = args.fov {
-        if !(fov > 0.0 && fov < 180.0) {
-            return Err(usage!("--fov must be in (0, 180), got {fov}"));
-        }
+        // (in range: `args::parse_fov` checked it)
         if let Projection::Perspective { near, far, .. } = scene.camera.projection {
             scene.camera.projection = Projection::Perspective {
                 fovy_deg: fov,
@@ -166,6 +157,9 @@ pub fn apply_overrides(scene: &mut Scene, args: &RenderArgs, bare: bool) -> Resu
                 far,
             };
         }
+    }
+    if let Err(e) = polyshade::gl_state::light_count(args.lights.len()) {
+        return Err(usage!("--light: {e}"));
     }
     if !args.lights.is_empty() {
         let view = scene.camera.view();

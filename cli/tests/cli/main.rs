@@ -8,4 +8,5 @@ mod codegen;
 mod docs;
 mod examples;
 mod figure;
+mod gl_ranges;
 mod vertex_colors;
