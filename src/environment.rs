@@ -8,8 +8,8 @@
 //! image's 8-bit values are divided by 255, with no sRGB decoding, as OpenGL's
 //! fixed-function pipeline does with textures).
 //!
-//! Nothing here reads files: the front end decodes the PNG and hands over an
-//! [`Image`].
+//! Nothing here reads files: the front end loads the PNG (with
+//! [`crate::io::envmap`]) and hands over an [`Image`].
 //!
 //! World space is y-up: the horizon is the plane `y = 0` of directions; "elevation"
 //! is `asin(d.y)` for a unit direction `d`.

@@ -1,4 +1,5 @@
-//! Mesh file loaders: OBJ (with MTL), PLY, STL and glTF 2.0.
+//! Mesh file loaders: OBJ (with MTL), PLY, STL and glTF 2.0; and [`envmap`], the PNG
+//! images of environment maps.
 //!
 //! [`load_model`] picks the loader from the file extension; each format module also
 //! has a byte-level `parse` entry point (for tests, fuzzing and in-memory data).
@@ -24,6 +25,7 @@ use std::path::Path;
 use crate::lighting::Material;
 use crate::mesh::Mesh;
 
+pub mod envmap;
 pub mod gltf;
 pub mod obj;
 pub mod ply;

@@ -224,35 +224,7 @@ pub fn scene_file_scene(path: &Path, args: &RenderArgs) -> Result<(Scene, Vec<Ty
     Ok((scene, typed))
 }
 
-/// An environment PNG of any 8- or 16-bit color type, as RGBA8.
+/// An environment PNG (the library's decoder, `polyshade::io::envmap`).
 pub fn load_environment_png(path: &Path) -> Result<polyshade::Image> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = decoder
-        .read_info()
-        .map_err(|e| anyhow!("{}: not a readable PNG: {e}", path.display()))?;
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let frame = reader
-        .next_frame(&mut buf)
-        .map_err(|e| anyhow!("{}: not a readable PNG: {e}", path.display()))?;
-    let px = (frame.width * frame.height) as usize;
-    let rgba: Vec<u8> = match frame.color_type {
-        png::ColorType::Rgba => buf[..px * 4].to_vec(),
-        png::ColorType::Rgb => buf[..px * 3]
-            .chunks_exact(3)
-            .flat_map(|c| [c[0], c[1], c[2], 255])
-            .collect(),
-        png::ColorType::GrayscaleAlpha => buf[..px * 2]
-            .chunks_exact(2)
-            .flat_map(|c| [c[0], c[0], c[0], c[1]])
-            .collect(),
-        png::ColorType::Grayscale => buf[..px].iter().flat_map(|&g| [g, g, g, 255]).collect(),
-        png::ColorType::Indexed => bail!("{}: unexpanded palette PNG", path.display()),
-    };
-    Ok(polyshade::Image {
-        width: frame.width,
-        height: frame.height,
-        data: rgba,
-    })
+    Ok(polyshade::io::envmap::load_png(path)?)
 }
