@@ -88,47 +88,94 @@ fn tiny_triangles(c: &mut Criterion) {
     );
 }
 
-/// The same thousand triangles through the AVX2 small-triangle kernel, flat colored
-/// (`render::small`: a row of up to eight pixels a register).
-#[cfg(target_arch = "x86_64")]
-fn tiny_triangles_simd(c: &mut Criterion) {
-    use polyshade::render::raster::DEPTH_CLEAR;
-    use polyshade::render::small::{draw, Band, Paint};
-    if !polyshade::lanes::avx2::available() {
-        return;
+/// The same thousand triangles as a scene drawn by the renderer, flat shaded on one
+/// thread, scalar and SIMD (the kernels are the crate's own; this is what reaches
+/// them through the public API): a 64x64 frame of about a thousand tiny triangles.
+fn tiny_triangles_frame(c: &mut Criterion) {
+    let mut seed = 12345u32;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    for _ in 0..1000 {
+        let (x, y) = (next() * 1.8 - 0.9, next() * 1.8 - 0.9);
+        let base = positions.len() as u32;
+        for _ in 0..3 {
+            positions.push(Vec3::new(
+                x + next() * 0.08,
+                y + next() * 0.08,
+                -next() * 0.5,
+            ));
+        }
+        triangles.push([base, base + 1, base + 2]);
     }
-    let tris = tiny_setups();
-    // 8 columns more than the triangles reach, so the kernel takes every one
-    let (w, h) = (72u32, 64u32);
-    let mut depth = vec![DEPTH_CLEAR; (w * h) as usize];
-    let mut color = vec![0u8; (w * h * 4) as usize];
-    c.bench_function(
-        "draw 1000 tiny triangles (1-3 pixels), AVX2 small-triangle kernel, flat",
-        |b| {
-            b.iter(|| {
-                depth.fill(DEPTH_CLEAR);
-                let mut band = Band {
-                    depth: &mut depth,
-                    color: &mut color,
-                    width: w,
-                    y0: 0,
-                    rows: h,
-                    top: h as i32 - 1,
-                };
-                let mut n = 0u64;
-                for s in &tris {
-                    // SAFETY: AVX2 and FMA checked above.
-                    n += unsafe { draw(black_box(s), &mut band, Paint::Flat([1, 2, 3, 4])) }
-                        .expect("inside the band");
-                }
-                n
-            })
-        },
-    );
+    let mut mesh = polyshade::Mesh {
+        positions,
+        triangles,
+        ..polyshade::Mesh::default()
+    };
+    mesh.compute_normals(polyshade::mesh::NormalWeighting::Uniform);
+    let scene = tile_scene(mesh, polyshade::Shading::Flat, Vec::new());
+    for (name, scalar_only) in [("SIMD", false), ("scalar", true)] {
+        let opts = RenderOptions {
+            threads: Some(1),
+            scalar_only,
+            max_lanes: None,
+        };
+        c.bench_function(
+            &format!("draw 1000 tiny triangles (1-3 pixels), 64x64 frame, flat, {name}"),
+            |b| b.iter(|| render_with(black_box(&scene), &opts).unwrap()),
+        );
+    }
 }
 
-#[cfg(not(target_arch = "x86_64"))]
-fn tiny_triangles_simd(_: &mut Criterion) {}
+/// A 64x64 frame of `mesh` under an orthographic camera looking down -z at the
+/// square [-1, 1]^2.
+fn tile_scene(
+    mesh: polyshade::Mesh,
+    shading: polyshade::Shading,
+    lights: Vec<Light>,
+) -> polyshade::Scene {
+    let material = Material {
+        specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
+        shininess: 40.0,
+        ..Material::default()
+    };
+    polyshade::Scene {
+        width: 64,
+        height: 64,
+        clear_color: Vec4::ZERO,
+        camera: polyshade::Camera {
+            eye: glam::DVec3::new(0.0, 0.0, 1.0),
+            center: glam::DVec3::ZERO,
+            up: glam::DVec3::Y,
+            projection: polyshade::Projection::Ortho {
+                left: -1.0,
+                right: 1.0,
+                bottom: -1.0,
+                top: 1.0,
+                near: 0.1,
+                far: 10.0,
+            },
+        },
+        light_model: LightModel {
+            local_viewer: true,
+            ..LightModel::default()
+        },
+        lights,
+        specular: Specular::BlinnPhong,
+        objects: vec![polyshade::Object::new(
+            std::sync::Arc::new(mesh),
+            material,
+            shading,
+        )],
+        environment: None,
+    }
+}
 
 fn shading_a_tile(c: &mut Criterion) {
     let material = Material {
@@ -159,34 +206,31 @@ fn shading_a_tile(c: &mut Criterion) {
             acc
         })
     });
-    // the same tile through the SIMD fragment stage: batches of 256 fragments,
-    // light by light, colors written into a 64x64 RGBA8 tile
-    let Some(width) = polyshade::render::fast::Width::detect(None) else {
-        return;
+    // the same tile as a frame: a Phong quad covering it, through the fragment
+    // stage's SIMD batches and the scalar reference
+    let quad = polyshade::Mesh {
+        positions: vec![
+            Vec3::new(-1.0, -1.0, -3.0),
+            Vec3::new(1.0, -1.0, -3.0),
+            Vec3::new(1.0, 1.0, -3.0),
+            Vec3::new(-1.0, 1.0, -3.0),
+        ],
+        normals: vec![Vec3::Z; 4],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        ..polyshade::Mesh::default()
     };
-    let object = polyshade::scene::Object::new(
-        std::sync::Arc::new(polyshade::Mesh::default()),
-        material,
-        polyshade::scene::Shading::Phong,
-    );
-    let name = format!(
-        "shade a 64x64 tile, 4 point lights, {} lanes, batches",
-        width.lanes()
-    );
-    let mut color = vec![0u8; 64 * 64 * 4];
-    c.bench_function(&name, |b| {
-        b.iter(|| {
-            let mut batch = polyshade::render::fast::Fragments::new(width);
-            for y in 0..64 {
-                for x in 0..64 {
-                    let p = Vec3::new(x as f32 / 32.0 - 1.0, y as f32 / 32.0 - 1.0, -3.0);
-                    batch.push(y * 64 + x, p, Vec3::Z, &object, &lighting, &mut color);
-                }
-            }
-            batch.flush(&object, &lighting, &mut color);
-            color[0]
-        })
-    });
+    let scene = tile_scene(quad, polyshade::Shading::Phong, lights);
+    for (name, scalar_only) in [("SIMD", false), ("scalar", true)] {
+        let opts = RenderOptions {
+            threads: Some(1),
+            scalar_only,
+            max_lanes: None,
+        };
+        c.bench_function(
+            &format!("render a 64x64 Phong tile, 4 point lights, {name}"),
+            |b| b.iter(|| render_with(black_box(&scene), &opts).unwrap()),
+        );
+    }
 }
 
 fn frames(c: &mut Criterion) {
@@ -208,7 +252,7 @@ criterion_group!(
     triangle_setup,
     coverage,
     tiny_triangles,
-    tiny_triangles_simd,
+    tiny_triangles_frame,
     shading_a_tile,
     frames
 );

@@ -2,8 +2,9 @@
 //! that the scalar reference and the SIMD paths run the *same* sequence of IEEE
 //! operations and give the same bits.
 //!
-//! [`Real`] is implemented for `f32` (the scalar reference, one lane) and, on x86-64,
-//! for [`avx2::F32x8`] (eight lanes). Every operation is an exactly rounded IEEE
+//! [`Real`] is implemented for `f32` (the scalar reference, one lane), for the
+//! crate's portable lanes of 8 and 16 (plain arrays, on every target) and, on x86-64,
+//! for the crate's AVX2 and AVX-512 registers (eight and sixteen lanes). Every operation is an exactly rounded IEEE
 //! operation (add, sub, mul, div, sqrt, and the fused multiply-add `mul_add`, which
 //! is rounded once) or a comparison and select with the same NaN rule in both;
 //! nothing is fused but what calls `mul_add`. `pow` is not the C library's: it is built from
@@ -11,6 +12,23 @@
 //! SIMD path cannot call `powf` and still match it bit for bit. An exponent shared by
 //! every lane and integral (most shininesses and spot exponents) is raised by
 //! repeated squaring instead ([`Real::pow_by`]).
+//!
+//! The register types are not public: their safe methods run AVX2 or AVX-512
+//! instructions, which is sound only inside functions compiled for those features
+//! after the CPU was checked, and only the crate can promise that. So safe code
+//! outside the crate cannot reach an intrinsic:
+//!
+//! ```compile_fail
+//! // error[E0603]: module `avx2` is private
+//! let x = polyshade::lanes::avx2::F32x8::splat(2.0).sqrt();
+//! ```
+//!
+//! while the scalar lane type is the same on every target:
+//!
+//! ```
+//! use polyshade::lanes::Real;
+//! assert_eq!(Real::sqrt(4.0f32), 2.0);
+//! ```
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -375,7 +393,7 @@ impl<R: Real> V3<R> {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub mod avx2 {
+pub(crate) mod avx2 {
     //! Eight f32 lanes in an AVX2 register. Only reach these through functions
     //! compiled with `#[target_feature(enable = "avx2,fma")]` after checking the CPU.
     use super::Real;
@@ -583,6 +601,181 @@ fn write_pixels_one_by_one(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
     }
 }
 
+/// `N` f32 lanes in a plain array, each lane [`Real`]'s `f32` operation: no
+/// intrinsics, so it runs on every target (and is what a target without x86 SIMD
+/// would run). It gives the scalar reference's bits by construction; the tests run
+/// the generic SIMD kernels over it at 8 and 16 lanes, so their lane logic (tails,
+/// masks, the 16-lane batching) is checked on CPUs without AVX-512, and only the
+/// thin intrinsic layer ([`avx2`], [`avx512`]) needs the real ISA.
+///
+/// The renderer's dispatch does not pick them yet (a CPU without AVX2 takes the
+/// scalar reference); only the tests run kernels over them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) struct Portable<const N: usize>(pub(crate) [f32; N]);
+
+macro_rules! portable_binop {
+    ($tr:ident, $f:ident) => {
+        impl<const N: usize> $tr for Portable<N> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                Portable(std::array::from_fn(|k| $tr::$f(self.0[k], o.0[k])))
+            }
+        }
+    };
+}
+portable_binop!(Add, add);
+portable_binop!(Sub, sub);
+portable_binop!(Mul, mul);
+portable_binop!(Div, div);
+
+impl<const N: usize> Neg for Portable<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Portable(self.0.map(|v| -v))
+    }
+}
+
+#[cfg_attr(not(test), allow(dead_code))]
+impl<const N: usize> Portable<N> {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f32) -> f32) -> Self {
+        Portable(self.0.map(f))
+    }
+    #[inline(always)]
+    fn zip(self, o: Self, f: impl Fn(f32, f32) -> f32) -> Self {
+        Portable(std::array::from_fn(|k| f(self.0[k], o.0[k])))
+    }
+    #[inline(always)]
+    fn test(self, o: Self, f: impl Fn(f32, f32) -> bool) -> [bool; N] {
+        std::array::from_fn(|k| f(self.0[k], o.0[k]))
+    }
+}
+
+impl<const N: usize> Real for Portable<N> {
+    type Mask = [bool; N];
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        Portable([v; N])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f32::sqrt)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        Portable(std::array::from_fn(|k| {
+            f32::mul_add(self.0[k], a.0[k], b.0[k])
+        }))
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        self.zip(o, Real::max)
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        self.zip(o, Real::min)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> [bool; N] {
+        self.test(o, |a, b| a > b)
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> [bool; N] {
+        self.test(o, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> [bool; N] {
+        self.test(o, |a, b| a == b)
+    }
+    #[inline(always)]
+    fn and(a: [bool; N], b: [bool; N]) -> [bool; N] {
+        std::array::from_fn(|k| a[k] & b[k])
+    }
+    #[inline(always)]
+    fn or(a: [bool; N], b: [bool; N]) -> [bool; N] {
+        std::array::from_fn(|k| a[k] | b[k])
+    }
+    #[inline(always)]
+    fn not(a: [bool; N]) -> [bool; N] {
+        a.map(|m| !m)
+    }
+    #[inline(always)]
+    fn select(mask: [bool; N], a: Self, b: Self) -> Self {
+        Portable(std::array::from_fn(
+            |k| if mask[k] { a.0[k] } else { b.0[k] },
+        ))
+    }
+    #[inline(always)]
+    fn all(mask: [bool; N]) -> bool {
+        mask.iter().all(|&m| m)
+    }
+    #[inline(always)]
+    fn any(mask: [bool; N]) -> bool {
+        mask.iter().any(|&m| m)
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        self.map(Real::round)
+    }
+    #[inline(always)]
+    fn exp2_int(n: Self) -> Self {
+        n.map(<f32 as Real>::exp2_int)
+    }
+    #[inline(always)]
+    fn frexp(self) -> (Self, Self) {
+        (self.map(|v| v.frexp().0), self.map(|v| v.frexp().1))
+    }
+    #[inline(always)]
+    fn is_finite(self) -> [bool; N] {
+        self.0.map(f32::is_finite)
+    }
+}
+
+impl<const N: usize> Lanes for Portable<N> {
+    const N: usize = N;
+    #[inline(always)]
+    fn load_lanes(s: &[f32]) -> Self {
+        Portable(std::array::from_fn(|k| s[k]))
+    }
+    #[inline(always)]
+    fn store_lanes(self, s: &mut [f32]) {
+        s[..N].copy_from_slice(&self.0);
+    }
+    #[inline(always)]
+    fn pack_rgba8(r: Self, g: Self, b: Self, a: Self, out: &mut [u32]) {
+        // `as i32` truncates as `cvttps` does; the lanes hold integers in [0, 255]
+        for (k, o) in out[..N].iter_mut().enumerate() {
+            let c = |v: Self| (v.0[k] as i32 as u32) & 0xff;
+            *o = c(r) | c(g) << 8 | c(b) << 16 | c(a) << 24;
+        }
+    }
+}
+
+/// For a test that needs an instruction set this CPU lacks: says so on the test
+/// output (written past the test harness's capture, so `cargo test` shows it) and
+/// returns false, or panics where `POLYSHADE_REQUIRE_<ISA>=1` (e.g.
+/// `POLYSHADE_REQUIRE_AVX512=1`) asks for every such test to run. True where the
+/// CPU has it.
+#[cfg(test)]
+pub(crate) fn isa_or_skip(have: bool, isa: &str, test: &str) -> bool {
+    use std::io::Write;
+    if have {
+        return true;
+    }
+    let var = format!("POLYSHADE_REQUIRE_{}", isa.replace('-', "").to_uppercase());
+    if std::env::var_os(&var).is_some_and(|v| v == "1") {
+        panic!("{isa} not on this CPU and {var}=1: {test} cannot run");
+    }
+    let _ = writeln!(
+        std::io::stderr(),
+        "{isa} not on this CPU: {test} skipped ({var}=1 makes it fail)"
+    );
+    false
+}
+
 #[cfg(target_arch = "x86_64")]
 impl Lanes for avx2::F32x8 {
     const N: usize = 8;
@@ -612,7 +805,7 @@ impl Lanes for avx2::F32x8 {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub mod avx512 {
+pub(crate) mod avx512 {
     //! Sixteen f32 lanes in an AVX-512 register, with `__mmask16` masks. It uses
     //! AVX-512F only. Only reach these through functions compiled with
     //! `#[target_feature(enable = "avx512f")]` after checking the CPU ([`available`]).
@@ -887,6 +1080,8 @@ mod tests {
             return;
         }
         #[target_feature(enable = "avx2,fma")]
+        /// # Safety
+        /// the CPU must support AVX2 and FMA (checked by the test before the call).
         unsafe fn check(xs: &[f32; 8], es: &[f32; 8]) -> [f32; 8] {
             let x = F32x8::load(xs);
             let e = F32x8::load(es);
@@ -1047,12 +1242,58 @@ mod tests {
         compare_lanes::<F32x8>(&xs, &es, |x, e| unsafe { run(x, e) });
     }
 
+    /// The portable lanes of 8 and of 16 through every operation, and their masks'
+    /// all/any and RGBA packing, against the scalar reference: on every CPU.
+    #[test]
+    fn portable_lanes_give_the_scalar_bits() {
+        fn check<const N: usize>() {
+            let (xs, es) = special_inputs(N * 4000);
+            compare_lanes::<Portable<N>>(&xs, &es, |xs, es| {
+                let r = every_operation(Portable::<N>::load_lanes(xs), Portable::load_lanes(es));
+                let mut out = vec![0.0; r.len() * N];
+                for (v, o) in r.iter().zip(out.chunks_exact_mut(N)) {
+                    v.store_lanes(o);
+                }
+                out
+            });
+            for xs in [
+                [0.25f32; N],
+                [0.75; N],
+                std::array::from_fn(|i| i as f32 / (N - 1) as f32),
+            ] {
+                let x = Portable(xs);
+                let m = x.gt(Portable::splat(0.5));
+                assert_eq!(Portable::all(m), xs.iter().all(|&x| x > 0.5));
+                assert_eq!(Portable::any(m), xs.iter().any(|&x| x > 0.5));
+                let q = (x * Portable::splat(255.0)).round();
+                let mut px = [0u32; N];
+                Portable::pack_rgba8(
+                    q,
+                    q * Portable::splat(0.5),
+                    Portable::splat(7.0),
+                    q,
+                    &mut px,
+                );
+                for (x, p) in xs.iter().zip(px) {
+                    let q = (x * 255.0).round_ties_even();
+                    let want = u32::from_le_bytes([q as u8, (q * 0.5) as u8, 7, q as u8]);
+                    assert_eq!(p, want, "x {x}");
+                }
+            }
+        }
+        check::<8>();
+        check::<16>();
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn avx512_lanes_give_the_scalar_bits() {
+    fn avx512_lanes_give_the_scalar_bits_needs_avx512() {
         use avx512::F32x16;
-        if !avx512::available() {
-            eprintln!("no AVX-512F on this CPU: the 16-lane check did not run");
+        if !isa_or_skip(
+            avx512::available(),
+            "AVX-512",
+            "avx512_lanes_give_the_scalar_bits",
+        ) {
             return;
         }
         #[target_feature(enable = "avx512f")]
@@ -1100,11 +1341,17 @@ mod tests {
     /// stays) and at the buffer's last pixel. A seeded loop.
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn scattered_pixels_are_the_ones_written_one_at_a_time() {
-        if !avx512::available() {
+    fn scattered_pixels_are_the_ones_written_one_at_a_time_needs_avx512() {
+        if !isa_or_skip(
+            avx512::available(),
+            "AVX-512",
+            "scattered_pixels_are_the_ones_written_one_at_a_time",
+        ) {
             return;
         }
         #[target_feature(enable = "avx512f")]
+        /// # Safety
+        /// the CPU must support AVX-512F (checked by the test before the call).
         unsafe fn wide(words: &[u32; 16], at: &[u32], color: &mut [u8]) {
             <avx512::F32x16 as Lanes>::write_pixels(words, at, color)
         }

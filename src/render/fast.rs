@@ -116,6 +116,12 @@ enum Isa {
     Avx2,
     /// 16 lanes a register (AVX-512F, and AVX2 for the paths without a 16-lane form).
     Avx512,
+    /// The portable lanes of 8 and 16 (plain arrays): only the tests make them, to
+    /// run the Phong batch shader's generic body at both widths on any CPU.
+    #[cfg(test)]
+    Portable8,
+    #[cfg(test)]
+    Portable16,
 }
 
 impl Width {
@@ -147,6 +153,20 @@ impl Width {
         match self.0 {
             Isa::Avx2 => 8,
             Isa::Avx512 => 16,
+            #[cfg(test)]
+            Isa::Portable8 => 8,
+            #[cfg(test)]
+            Isa::Portable16 => 16,
+        }
+    }
+
+    /// The portable lanes of `lanes` (8 or 16), for the tests.
+    #[cfg(test)]
+    pub(crate) fn portable(lanes: usize) -> Width {
+        match lanes {
+            8 => Width(Isa::Portable8),
+            16 => Width(Isa::Portable16),
+            _ => panic!("portable lanes of 8 or 16, not {lanes}"),
         }
     }
 
@@ -340,6 +360,10 @@ impl Fragments {
             Isa::Avx512 => unsafe {
                 push_triangle_avx512(self, t, rect, band, object, lighting, color)
             },
+            #[cfg(test)]
+            Isa::Portable8 | Isa::Portable16 => {
+                unreachable!("the portable widths only shade batches pushed a fragment at a time")
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD width is detected off x86-64"),
         }
@@ -447,6 +471,14 @@ impl Fragments {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F.
             Isa::Avx512 => unsafe { flush_phong_avx512(self, n, object, lighting, color) },
+            #[cfg(test)]
+            Isa::Portable8 => {
+                shade_fragments::<crate::lanes::Portable<8>>(self, n, object, lighting, color)
+            }
+            #[cfg(test)]
+            Isa::Portable16 => {
+                shade_fragments::<crate::lanes::Portable<16>>(self, n, object, lighting, color)
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD width is detected off x86-64"),
         }
@@ -915,6 +947,8 @@ unsafe fn push_triangle_avx512(
     // how many. (A function inlined into this one, intrinsics and all:
     // tests/codegen.rs checks; as a closure the grid's frames were 3% slower.)
     #[inline(always)]
+    /// # Safety
+    /// AVX-512F (the enclosing kernel's features); `v`'s lanes are a waiting register of at most sixteen fragments and `f` has room for them past its length (`SLOTS` is a batch and a register).
     unsafe fn append_16(
         f: &mut Fragments,
         v: &Waiting,
@@ -1109,6 +1143,8 @@ unsafe fn push_triangle_avx2(
     // permutation; returns how many. (Inlined into this function, intrinsics
     // and all, as push_triangle_avx512's `append_16`.)
     #[inline(always)]
+    /// # Safety
+    /// AVX2 and FMA (the enclosing kernel's features); `v`'s lanes are a waiting register of at most eight fragments and `f` has room for them past its length (`SLOTS` is a batch and a register).
     unsafe fn append_8(
         f: &mut Fragments,
         v: &Waiting,
@@ -1328,6 +1364,9 @@ pub(crate) unsafe fn shade_8_rgba(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
+///
+/// # Safety
+/// the CPU must support AVX2 and FMA (register operations only; no memory is touched).
 pub(crate) unsafe fn pack_rgba(
     r: crate::lanes::avx2::F32x8,
     g: crate::lanes::avx2::F32x8,
@@ -1422,6 +1461,9 @@ mod tests {
     /// [`wide_edges_avx512`] on plain values: the coverage bits and the weights.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
+    ///
+    /// # Safety
+    /// the CPU must support AVX-512F (checked by the test before the call).
     unsafe fn wide_lanes_16(
         e0: [i64; 3],
         step: [i64; 3],
@@ -1441,6 +1483,9 @@ mod tests {
     /// [`wide_edges_avx2`] on plain values: the coverage bits and the weights.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
+    ///
+    /// # Safety
+    /// the CPU must support AVX2 and FMA (checked by the test before the call).
     unsafe fn wide_lanes_8(
         e0: [i64; 3],
         step: [i64; 3],
@@ -1512,7 +1557,11 @@ mod tests {
         if !crate::lanes::avx2::available() {
             return;
         }
-        let avx512 = crate::lanes::avx512::available();
+        let avx512 = crate::lanes::isa_or_skip(
+            crate::lanes::avx512::available(),
+            "AVX-512",
+            "fast: the 16-lane wide edges",
+        );
         let mut rng = crate::test_rng::XorShift64(0x5851_f42d_4c95_7f2d);
         let big = |rng: &mut crate::test_rng::XorShift64| {
             let v = (rng.next() >> (12 + rng.next() % 52)) as i64;
@@ -1582,6 +1631,11 @@ mod tests {
     /// four-chain kernels) against the scalar fragment shader, front and back lit.
     #[test]
     fn every_batch_length_gives_the_scalar_bytes() {
+        crate::lanes::isa_or_skip(
+            Width::detect(None).is_some_and(|w| w.is_avx512()),
+            "AVX-512",
+            "every_batch_length at AVX-512's 16 lanes (the portable 16 lanes ran)",
+        );
         let mut rng = crate::test_rng::XorShift32(0x1234_5678);
         let mut next = move || {
             let s = rng.next();
@@ -1667,10 +1721,13 @@ mod tests {
             shininess: back,
             ..material
         };
-        let widths: Vec<Width> = [Some(8), None]
+        // every width this CPU runs, and the portable lanes of 8 and 16: the same
+        // generic body as AVX2's and AVX-512's, so its 16-lane logic runs here too
+        let mut widths: Vec<Width> = [Some(8), None]
             .into_iter()
             .filter_map(Width::detect)
             .collect();
+        widths.extend([Width::portable(8), Width::portable(16)]);
         for width in widths {
             for len in 1..=width.batch() {
                 for back_lit in [false, true] {

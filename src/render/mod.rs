@@ -9,15 +9,20 @@
 //! homogeneous space ([`clip`]), mapped to the viewport, culled by window-space
 //! winding and rasterized with GL's rules ([`raster`]).
 //!
-//! Arithmetic is f32 throughout, as in Mesa, with no fused multiply-adds, in an order
-//! a SIMD path can reproduce exactly.
+//! Arithmetic is f32 throughout, as in Mesa, in an order a SIMD path can reproduce
+//! exactly (multiply-adds fused only where the lanes' `mul_add` is written, on every
+//! path alike).
+//!
+//! The kernel modules (`fast`, `small`, `packet`, `vertex_fast`, `clip`, `surface`)
+//! are the crate's own: the public API is [`Renderer`], [`RenderOptions`],
+//! [`render_with`] and the scalar [`raster`] rules, the same on every architecture.
 
-pub mod clip;
-pub mod fast;
+pub(crate) mod clip;
+pub(crate) mod fast;
 mod packet;
 pub mod raster;
-pub mod small;
-pub mod surface;
+pub(crate) mod small;
+pub(crate) mod surface;
 mod vertex_fast;
 
 use crate::image::Image;

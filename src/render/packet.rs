@@ -229,6 +229,9 @@ impl Packet {
 
     /// Steps 1 and 2 with the packet's ISA, then 3 and 4.
     #[target_feature(enable = "avx2,fma")]
+    ///
+    /// # Safety
+    /// the CPU must support AVX2 and FMA, and AVX-512F for a packet of sixteen (`Packet::new` makes one only after detecting it); `n` triangles of the packet are set and `live` holds their indices.
     unsafe fn draw_with<const GOURAUD: bool>(
         &mut self,
         verts: &[VertexOut],
@@ -251,6 +254,9 @@ impl Packet {
 
     /// Steps 3 and 4 of a draw, from `boxes`.
     #[target_feature(enable = "avx2,fma")]
+    ///
+    /// # Safety
+    /// the CPU must support AVX2 and FMA; `boxes` comes from this packet's step 2 for the same band.
     unsafe fn finish<const GOURAUD: bool>(
         &mut self,
         boxes: &Boxes,
@@ -432,6 +438,9 @@ impl Packet {
 /// quantized depth and (Gouraud) the screen-space weights, into `scratch`. `None`
 /// where no box has a pixel center.
 #[target_feature(enable = "avx2,fma")]
+///
+/// # Safety
+/// the CPU must support AVX2 and FMA; every id in `ids` indexes `verts` (the triangles were validated against the vertex array).
 unsafe fn boxes_avx2<const GOURAUD: bool>(
     ids: &[[i32; MAX_LANES]; 3],
     scratch: &mut Scratch,
@@ -748,6 +757,9 @@ mod avx512 {
 
     /// [`super::centers`] in sixteen lanes.
     #[inline(always)]
+    ///
+    /// # Safety
+    /// the CPU must support AVX-512F (register operations only).
     unsafe fn centers(c: &[__m512i; 3], lo: i32, hi: i32) -> (__m512i, __m512i) {
         const _: () = assert!(ONE == 256);
         let half = ONE as i32 / 2;
@@ -767,6 +779,9 @@ mod avx512 {
 
 /// The first 32-bit word of each lane's vertex `ids[lane]` in a `VertexOut` array.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register arithmetic only; the words are gathered by the caller, which owns the bounds).
 unsafe fn vertex_words(ids: __m256i) -> __m256i {
     const WORDS: i32 = (std::mem::size_of::<VertexOut>() / 4) as i32;
     _mm256_mullo_epi32(ids, _mm256_set1_epi32(WORDS))
@@ -836,6 +851,9 @@ unsafe fn records(verts: &[VertexOut], ids: &[i32; MAX_LANES]) -> [__m256; 8] {
 /// Swaps corners 1 and 2 of `v` in the lanes set in `swap`: a clockwise triangle's,
 /// as `raster::setup` orders them.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn swap_12(v: &mut [__m256i; 3], swap: __m256i) {
     let (b, c) = (v[1], v[2]);
     v[1] = _mm256_blendv_epi8(b, c, swap);
@@ -844,12 +862,18 @@ unsafe fn swap_12(v: &mut [__m256i; 3], swap: __m256i) {
 
 /// The smallest of three corners' coordinates, per lane.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn min3(v: &[__m256i; 3]) -> __m256i {
     _mm256_min_epi32(_mm256_min_epi32(v[0], v[1]), v[2])
 }
 
 /// The largest of three corners' coordinates, per lane.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn max3(v: &[__m256i; 3]) -> __m256i {
     _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2])
 }
@@ -859,6 +883,9 @@ unsafe fn max3(v: &[__m256i; 3]) -> __m256i {
 /// after the minimum, the last at or before the maximum; the arithmetic shift is
 /// the floor division by `ONE`.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn centers(c: &[__m256i; 3], lo: i32, hi: i32) -> (__m256i, __m256i) {
     const _: () = assert!(ONE == 256);
     let half = ONE as i32 / 2;
@@ -875,6 +902,9 @@ unsafe fn centers(c: &[__m256i; 3], lo: i32, hi: i32) -> (__m256i, __m256i) {
 
 /// The largest of eight lanes.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn hmax(v: __m256i) -> i32 {
     let m = _mm_max_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
     let m = _mm_max_epi32(m, _mm_shuffle_epi32::<0b01_00_11_10>(m));
@@ -897,6 +927,9 @@ struct Edges {
 /// The [`Edges`] of oriented corners `x`, `y` (fixed point) at each lane's pixel
 /// `(x_start, y_start)`. Exact for corners within `MAX_W + 1` pixels of the pixel.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn edges(x: &[__m256i; 3], y: &[__m256i; 3], x_start: __m256i, y_start: __m256i) -> Edges {
     let one = _mm256_set1_epi32(ONE as i32);
     let half = _mm256_set1_epi32(ONE as i32 / 2);
@@ -1224,8 +1257,12 @@ mod tests {
 
     /// The same with AVX-512's packets of up to sixteen.
     #[test]
-    fn wide_packets_give_the_scalar_bytes() {
-        if crate::render::fast::Width::detect(None).is_some_and(|w| w.is_avx512()) {
+    fn wide_packets_give_the_scalar_bytes_needs_avx512() {
+        if crate::lanes::isa_or_skip(
+            crate::render::fast::Width::detect(None).is_some_and(|w| w.is_avx512()),
+            "AVX-512",
+            "wide_packets_give_the_scalar_bytes",
+        ) {
             packets_match_the_scalar_path(true);
         }
     }

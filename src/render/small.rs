@@ -498,6 +498,9 @@ pub(crate) fn scalar_rgba(paint: Paint, w: &[f32; 3]) -> [u8; 4] {
 /// The edge functions of the box's first row at eight pixels from x_start, without
 /// and with the fill rule's bias.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> ([__m256i; 3], [__m256i; 3]) {
     let mut e = [_mm256_setzero_si256(); 3];
     let mut biased = [_mm256_setzero_si256(); 3];
@@ -515,6 +518,9 @@ unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> ([__m256i; 3], [__m256i; 3]) {
 /// its own and passed every register through memory.)
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 and FMA (register operations only).
 unsafe fn register(
     s: &Setup,
     band: &mut Band,
@@ -532,6 +538,9 @@ unsafe fn register(
 /// [`register`] from the screen-space weights `b` (`e * (1 / area2)`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 and FMA (register operations only).
 unsafe fn register_weighted(
     s: &Setup,
     band: &mut Band,
@@ -607,6 +616,9 @@ pub(crate) unsafe fn plane_depth_16(s: &Setup, x: i64, j: i64) -> __m512 {
 /// 1))`, halves to even: the conversion rounds in the current mode, which Rust
 /// leaves at nearest-even.
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 (register operations only).
 pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
     // clamp as f32::clamp: max then min (a NaN becomes 0 here, as the scalar
     // code's conversion to u32 makes it 0)
@@ -632,6 +644,9 @@ pub(crate) unsafe fn quantize_depth_16(z: __m512) -> __m512i {
 /// The perspective-correct weights of the original vertices 0, 1, 2 from the
 /// screen-space weights `b` (setup order), as [`super::raster::perspective_weights`].
 #[inline(always)]
+///
+/// # Safety
+/// the CPU must support AVX2 and FMA (register operations only).
 unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
     use crate::lanes::avx2::F32x8;
     let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], _mm256_set1_ps(s.inv_w[k])));
@@ -726,7 +741,11 @@ pub(crate) mod tests {
             }
             out
         }
-        let wide = crate::lanes::avx512::available();
+        let wide = crate::lanes::isa_or_skip(
+            crate::lanes::avx512::available(),
+            "AVX-512",
+            "small: the 16-lane depth quantization check",
+        );
         for z in zs.chunks_exact(16) {
             let want: Vec<u32> = z
                 .iter()
@@ -812,7 +831,11 @@ pub(crate) mod tests {
             return;
         }
         // (and sixteen at a time where AVX-512 is here)
-        let avx512_here = crate::lanes::avx512::available();
+        let avx512_here = crate::lanes::isa_or_skip(
+            crate::lanes::avx512::available(),
+            "AVX-512",
+            "small: big triangles' 16-pixel runs",
+        );
         let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
         let (width, rows, y0) = (301u32, 24u32, 40u32);
         let n = (width * rows) as usize;

@@ -324,6 +324,8 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
 #[cfg(target_arch = "x86_64")]
 impl VertexLanes for crate::lanes::avx512::F32x16 {
     #[inline(always)]
+    // SAFETY (for callers): the trait's contract, in `VertexLanes`' docs: AVX-512F
+    // and FMA, and the pointers' reach it states.
     unsafe fn load_vec3(p: *const Vec3) -> V3<Self> {
         use crate::lanes::avx512::F32x16;
         use std::arch::x86_64::*;
@@ -342,6 +344,8 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
     /// vertex by vertex into a block and gathered from there: on the faceted
     /// bench sphere (GL_FLAT) that copy was most of `provoking_avx512`.
     #[inline(always)]
+    // SAFETY (for callers): the trait's contract, in `VertexLanes`' docs: AVX-512F
+    // and FMA, and the pointers' reach it states.
     unsafe fn provoking_vertices(
         tris: &[[u32; 3]],
         positions: &[Vec3],
@@ -917,10 +921,14 @@ mod tests {
             .into_iter()
             .filter_map(Width::detect)
             .collect();
-        if widths.is_empty() {
-            eprintln!("no AVX2 here: nothing to compare");
+        if !crate::lanes::isa_or_skip(!widths.is_empty(), "AVX2", "the_simd_vertex_stage") {
             return;
         }
+        crate::lanes::isa_or_skip(
+            widths.iter().any(|w| w.is_avx512()),
+            "AVX-512",
+            "the_simd_vertex_stage at 16 lanes",
+        );
         let mut rng = Rng(crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15));
         let view = look_at(DVec3::new(0.5, 1.0, 4.0), DVec3::ZERO, DVec3::Y);
         let model = DMat4::from_scale_rotation_translation(
@@ -1043,11 +1051,17 @@ mod tests {
     /// fewer than sixteen triangles take the same values the other way.
     #[test]
     #[allow(clippy::needless_range_loop)] // (lane j of six registers, and triangle j)
-    fn gathered_provoking_vertices_are_the_last_ones() {
-        if !crate::lanes::avx512::available() {
+    fn gathered_provoking_vertices_are_the_last_ones_needs_avx512() {
+        if !crate::lanes::isa_or_skip(
+            crate::lanes::avx512::available(),
+            "AVX-512",
+            "gathered_provoking_vertices_are_the_last_ones",
+        ) {
             return;
         }
         #[target_feature(enable = "avx512f,avx2,fma")]
+        /// # Safety
+        /// the CPU must support AVX-512F, AVX2 and FMA (checked by the test before the call); `t` holds at least sixteen triangles.
         unsafe fn gathered(t: &[[u32; 3]], p: &[Vec3], n: &[Vec3]) -> [[f32; 16]; 6] {
             use crate::lanes::avx512::F32x16;
             let (a, b) = <F32x16 as super::VertexLanes>::provoking_vertices(t, p, n);

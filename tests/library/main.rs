@@ -3,6 +3,7 @@
 //! seeded property loops. One test crate, so that the suite links once.
 
 mod conformance;
+mod differential;
 mod optics;
 mod properties;
 mod snapshot;

@@ -440,8 +440,18 @@ fn simd_and_threads_give_the_scalar_bytes() {
 fn phong_batches_across_triangles_give_the_scalar_bytes() {
     use polyshade::render::{render_with, RenderOptions};
     #[cfg(target_arch = "x86_64")]
-    if !polyshade::lanes::avx512::available() {
-        eprintln!("no AVX-512F on this CPU: only the AVX2 batches were checked");
+    if !std::arch::is_x86_feature_detected!("avx512f") {
+        // (written past the harness's capture, so that `cargo test` shows it)
+        use std::io::Write;
+        assert!(
+            std::env::var_os("POLYSHADE_REQUIRE_AVX512").is_none_or(|v| v != "1"),
+            "AVX-512 not on this CPU and POLYSHADE_REQUIRE_AVX512=1"
+        );
+        let _ = writeln!(
+            std::io::stderr(),
+            "AVX-512 not on this CPU: phong_batches_across_triangles checked the 8-lane \
+             batches only (POLYSHADE_REQUIRE_AVX512=1 makes it fail)"
+        );
     }
     let mut r = rng(31);
     let random_light = |r: &mut Pcg64| Light {
