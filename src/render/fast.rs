@@ -2,7 +2,7 @@
 //! fragments, light by light, 16 lanes a register with AVX-512 or 8 with AVX2,
 //! through the same [`crate::lighting::MaterialTerms`] code as the scalar reference
 //! ([`crate::lighting::shade_fragment`]), so the bytes are the same (tests say so); and
-//! Gouraud's vertex lighting and fragments with AVX2.
+//! Gouraud's vertex lighting and colors with AVX2 (for `small`'s kernels).
 //!
 //! Phong fragments are gathered across triangles ([`Fragments`]): their eye-space
 //! position and normal are interpolated when they are pushed, in the scalar
@@ -14,59 +14,6 @@ use crate::lighting::{
 };
 use crate::scene::Object;
 use glam::Vec3;
-
-/// Gouraud fragments of one triangle waiting to be shaded together: where they go
-/// and their weights.
-pub struct Batch {
-    pub len: usize,
-    pub at: [usize; 8],
-    pub weights: [[f32; 8]; 3],
-}
-
-impl Batch {
-    pub fn new() -> Batch {
-        Batch {
-            len: 0,
-            at: [0; 8],
-            weights: [[0.0; 8]; 3],
-        }
-    }
-
-    #[inline]
-    pub fn push(&mut self, at: usize, w: &[f32; 3]) {
-        let k = self.len;
-        self.at[k] = at;
-        for (v, wv) in w.iter().enumerate() {
-            self.weights[v][k] = *wv;
-        }
-        self.len += 1;
-    }
-
-    #[inline]
-    pub fn is_full(&self) -> bool {
-        self.len == 8
-    }
-
-    /// The weights as lanes, unused lanes repeating the last fragment (their results
-    /// are not written). Only for AVX2 functions (it is inlined into them).
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn lane_weights(&mut self) -> [crate::lanes::avx2::F32x8; 3] {
-        let len = self.len.max(1);
-        for v in 0..3 {
-            for k in len..8 {
-                self.weights[v][k] = self.weights[v][len - 1];
-            }
-        }
-        std::array::from_fn(|v| crate::lanes::avx2::F32x8::load(&self.weights[v]))
-    }
-}
-
-impl Default for Batch {
-    fn default() -> Self {
-        Batch::new()
-    }
-}
 
 /// Eight lanes from `f(0..8)` (the closure is inlined: no indirect calls).
 #[cfg(target_arch = "x86_64")]
@@ -1278,67 +1225,7 @@ unsafe fn push_triangle_avx2(
     passed
 }
 
-/// Gouraud's vertex lighting for eight vertices at their (eye position, normal):
-/// front (and back under two-sided lighting) colors into their varyings (`stride`
-/// floats a vertex), as `render::light_vertices` does one at a time.
-///
-/// # Safety
-/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn light_8_vertices(
-    object: &Object,
-    lighting: &Lighting,
-    two_side: bool,
-    eye: &[(glam::Vec3, glam::Vec3)],
-    vary: &mut [f32],
-    stride: usize,
-) {
-    let pos: [glam::Vec3; 8] = std::array::from_fn(|k| eye[k].0);
-    let normal: [glam::Vec3; 8] = std::array::from_fn(|k| eye[k].1);
-    let front = shade_8(&object.material, lighting, &pos, &normal);
-    for (v, s) in vary.chunks_exact_mut(stride).zip(&front) {
-        super::put_shade(v, super::PRIMARY, s);
-    }
-    if two_side {
-        let neg: [glam::Vec3; 8] = std::array::from_fn(|k| -normal[k]);
-        let back = shade_8(&object.back_material, lighting, &pos, &neg);
-        for (v, s) in vary.chunks_exact_mut(stride).zip(&back) {
-            super::put_shade(v, super::BACK, s);
-        }
-    }
-}
-
-/// [`crate::lighting::shade`] at eight points at once.
-///
-/// # Safety
-/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn shade_8(
-    material: &Material,
-    lighting: &Lighting,
-    pos: &[glam::Vec3; 8],
-    normal: &[glam::Vec3; 8],
-) -> [crate::lighting::Shade; 8] {
-    use crate::lanes::avx2::F32x8;
-    let p = lanes_v3(|k| pos[k]);
-    let n = lanes_v3(|k| normal[k]);
-    let s = shade_lanes::<F32x8>(material, lighting, p, n);
-    let mut c = [[0.0f32; 8]; 6];
-    s.primary.x.store(&mut c[0]);
-    s.primary.y.store(&mut c[1]);
-    s.primary.z.store(&mut c[2]);
-    s.secondary.x.store(&mut c[3]);
-    s.secondary.y.store(&mut c[4]);
-    s.secondary.z.store(&mut c[5]);
-    std::array::from_fn(|k| crate::lighting::Shade {
-        primary: glam::Vec4::new(c[0][k], c[1][k], c[2][k], s.alpha),
-        secondary: glam::Vec3::new(c[3][k], c[4][k], c[5][k]),
-    })
-}
-
-/// [`shade_8`] as RGBA8: `to_rgba8(shade(..).color())` at eight points.
+/// [`crate::lighting::shade`] at eight points as RGBA8: `to_rgba8(shade(..).color())`.
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`Width`] has it).
@@ -1383,29 +1270,6 @@ pub(crate) unsafe fn pack_rgba(
     let rg = _mm256_or_si256(q(r), _mm256_slli_epi32::<8>(q(g)));
     let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(q(b)), _mm256_slli_epi32::<24>(q(a)));
     _mm256_or_si256(rg, ba)
-}
-
-/// Gouraud fragments eight at a time: the interpolated primary and secondary colors,
-/// summed and clamped, as `Shade::weighted(..).color()` and `to_rgba8` do one at a
-/// time. `at` is the offset of the colors in the varyings (front or back).
-///
-/// # Safety
-/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, color: &mut [u8]) {
-    use std::arch::x86_64::*;
-    let len = batch.len;
-    if len == 0 {
-        return;
-    }
-    let w = batch.lane_weights();
-    let mut rgba = [0u32; 8];
-    _mm256_storeu_si256(rgba.as_mut_ptr().cast(), gouraud_rgba(w, vary, at));
-    for (&at, rgba) in batch.at[..len].iter().zip(rgba) {
-        color[at * 4..at * 4 + 4].copy_from_slice(&rgba.to_ne_bytes());
-    }
-    batch.len = 0;
 }
 
 /// Gouraud's color at eight fragments with weights `w` (of the original vertices):

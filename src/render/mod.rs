@@ -899,7 +899,6 @@ fn vertex_stage(
     scratch: (Vec<VertexOut>, Vec<f32>),
 ) -> Vertices {
     use rayon::prelude::*;
-    let simd = width.is_some();
     let mesh = &object.mesh;
     let colors = object.vertex_colors();
     let (mut all, mut varyings) = scratch;
@@ -995,15 +994,7 @@ fn vertex_stage(
                     eye.push(one(start + k, v, &mut vary[k * stride..(k + 1) * stride]));
                 }
                 let colors = colors.map(|c| &c[start..start + verts.len()]);
-                light_vertices(
-                    object,
-                    lighting,
-                    two_side,
-                    simd,
-                    (&eye, colors),
-                    vary,
-                    stride,
-                );
+                light_vertices(object, lighting, two_side, (&eye, colors), vary, stride);
             } else {
                 for (k, v) in verts.iter_mut().enumerate() {
                     one(start + k, v, &mut vary[k * stride..(k + 1) * stride]);
@@ -1019,37 +1010,17 @@ fn vertex_stage(
     }
 }
 
-/// Gouraud's per-vertex lighting, into the vertices' varyings; eight vertices at a
-/// time with AVX2 where available (the same bits as one at a time).
+/// Gouraud's per-vertex lighting, into the vertices' varyings, one vertex at a time:
+/// the scalar reference, and the SIMD kernel's leftovers (fewer than a register).
 fn light_vertices(
     object: &Object,
     lighting: &Lighting,
     two_side: bool,
-    simd: bool,
     (eye, colors): (&[(Vec3, Vec3)], Option<&[Vec4]>),
     vary: &mut [f32],
     stride: usize,
 ) {
-    let mut start = 0;
-    #[cfg(target_arch = "x86_64")]
-    if simd && colors.is_none() {
-        while start + 8 <= eye.len() {
-            // SAFETY: `simd` is only set when a `fast::Width` was detected (AVX2).
-            unsafe {
-                fast::light_8_vertices(
-                    object,
-                    lighting,
-                    two_side,
-                    &eye[start..start + 8],
-                    &mut vary[start * stride..(start + 8) * stride],
-                    stride,
-                )
-            };
-            start += 8;
-        }
-    }
-    let _ = simd; // unused where there is no AVX2 path (non-x86-64 targets)
-    for (k, &(p, n)) in eye.iter().enumerate().skip(start) {
+    for (k, &(p, n)) in eye.iter().enumerate() {
         let vary = &mut vary[k * stride..(k + 1) * stride];
         let front = shade(&colored(&object.material, colors, k), lighting, p, n);
         put_shade(vary, PRIMARY, &front);
@@ -1881,24 +1852,6 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             }
             pass
         };
-        #[cfg(target_arch = "x86_64")]
-        // Triangles of a few pixels take the one-at-a-time path: a batch's setup
-        // and eight lanes cost more than the two or three fragments they shade.
-        if batched_gouraud && tri.setup.area2 >= GOURAUD_BATCH_AREA2 {
-            let at = if tri.back_lit { BACK } else { PRIMARY };
-            let mut batch = fast::Batch::new();
-            raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-                batch.push(color_at(f.x, f.y), &f.weights);
-                shaded += 1;
-                if batch.is_full() {
-                    // SAFETY: `batched_gouraud` implies a detected `fast::Width` (AVX2).
-                    unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
-                }
-            });
-            // SAFETY: as above.
-            unsafe { fast::flush_gouraud(&mut batch, &vary, at, color) };
-            continue;
-        }
         raster::scan_tested(&tri.setup, rect, &mut test, |f| {
             let rgba = to_rgba8(fragment_color(
                 object,
@@ -1939,10 +1892,6 @@ fn corner_varyings<'a>(
         }
     }
 }
-
-/// The smallest triangle (twice its area in fixed-point units: 16 pixels) whose
-/// Gouraud fragments are shaded in SIMD batches.
-const GOURAUD_BATCH_AREA2: i64 = 2 * 16 * raster::ONE * raster::ONE;
 
 /// Asks the cache for `p`'s first line (a hint: no effect on results).
 #[inline(always)]

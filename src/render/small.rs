@@ -16,7 +16,8 @@
 //!   ([`super::raster::plane_depth`], on eight or sixteen lanes);
 //! - depth is quantized as [`super::raster::quantize_depth`] does, rounded to the
 //!   nearest integer with halves to even (the conversion's default rounding);
-//! - Gouraud colors go through [`super::fast::gouraud_rgba`], as the batched path.
+//! - Gouraud colors go through [`super::fast::gouraud_rgba`] (the scalar
+//!   `Shade::weighted(..).color()` and `to_rgba8`, eight lanes at a time).
 //!
 //! A triangle [`draw`] or [`draw_wide`] does not take (too big, or touching the
 //! band's last pixels, where a row's last register would pass the end of the
