@@ -2,7 +2,7 @@
 //! fragments, light by light, 16 lanes a register with AVX-512 or 8 with AVX2,
 //! through the same [`crate::lighting::MaterialTerms`] code as the scalar reference
 //! ([`crate::lighting::shade_fragment`]), so the bytes are the same (tests say so); and
-//! Gouraud's vertex lighting and fragments with AVX2.
+//! Gouraud's vertex lighting and colors with AVX2 (for `small`'s kernels).
 //!
 //! Phong fragments are gathered across triangles ([`Fragments`]): their eye-space
 //! position and normal are interpolated when they are pushed, in the scalar
@@ -14,59 +14,6 @@ use crate::lighting::{
 };
 use crate::scene::Object;
 use glam::Vec3;
-
-/// Gouraud fragments of one triangle waiting to be shaded together: where they go
-/// and their weights.
-pub struct Batch {
-    pub len: usize,
-    pub at: [usize; 8],
-    pub weights: [[f32; 8]; 3],
-}
-
-impl Batch {
-    pub fn new() -> Batch {
-        Batch {
-            len: 0,
-            at: [0; 8],
-            weights: [[0.0; 8]; 3],
-        }
-    }
-
-    #[inline]
-    pub fn push(&mut self, at: usize, w: &[f32; 3]) {
-        let k = self.len;
-        self.at[k] = at;
-        for (v, wv) in w.iter().enumerate() {
-            self.weights[v][k] = *wv;
-        }
-        self.len += 1;
-    }
-
-    #[inline]
-    pub fn is_full(&self) -> bool {
-        self.len == 8
-    }
-
-    /// The weights as lanes, unused lanes repeating the last fragment (their results
-    /// are not written). Only for AVX2 functions (it is inlined into them).
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn lane_weights(&mut self) -> [crate::lanes::avx2::F32x8; 3] {
-        let len = self.len.max(1);
-        for v in 0..3 {
-            for k in len..8 {
-                self.weights[v][k] = self.weights[v][len - 1];
-            }
-        }
-        std::array::from_fn(|v| crate::lanes::avx2::F32x8::load(&self.weights[v]))
-    }
-}
-
-impl Default for Batch {
-    fn default() -> Self {
-        Batch::new()
-    }
-}
 
 /// Eight lanes from `f(0..8)` (the closure is inlined: no indirect calls).
 #[cfg(target_arch = "x86_64")]
@@ -116,6 +63,12 @@ enum Isa {
     Avx2,
     /// 16 lanes a register (AVX-512F, and AVX2 for the paths without a 16-lane form).
     Avx512,
+    /// The portable lanes of 8 and 16 (plain arrays): only the tests make them, to
+    /// run the Phong batch shader's generic body at both widths on any CPU.
+    #[cfg(test)]
+    Portable8,
+    #[cfg(test)]
+    Portable16,
 }
 
 impl Width {
@@ -147,6 +100,20 @@ impl Width {
         match self.0 {
             Isa::Avx2 => 8,
             Isa::Avx512 => 16,
+            #[cfg(test)]
+            Isa::Portable8 => 8,
+            #[cfg(test)]
+            Isa::Portable16 => 16,
+        }
+    }
+
+    /// The portable lanes of `lanes` (8 or 16), for the tests.
+    #[cfg(test)]
+    pub(crate) fn portable(lanes: usize) -> Width {
+        match lanes {
+            8 => Width(Isa::Portable8),
+            16 => Width(Isa::Portable16),
+            _ => panic!("portable lanes of 8 or 16, not {lanes}"),
         }
     }
 
@@ -340,6 +307,10 @@ impl Fragments {
             Isa::Avx512 => unsafe {
                 push_triangle_avx512(self, t, rect, band, object, lighting, color)
             },
+            #[cfg(test)]
+            Isa::Portable8 | Isa::Portable16 => {
+                unreachable!("the portable widths only shade batches pushed a fragment at a time")
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD width is detected off x86-64"),
         }
@@ -447,6 +418,14 @@ impl Fragments {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Width(Isa::Avx512)` is only made after detecting AVX-512F.
             Isa::Avx512 => unsafe { flush_phong_avx512(self, n, object, lighting, color) },
+            #[cfg(test)]
+            Isa::Portable8 => {
+                shade_fragments::<crate::lanes::Portable<8>>(self, n, object, lighting, color)
+            }
+            #[cfg(test)]
+            Isa::Portable16 => {
+                shade_fragments::<crate::lanes::Portable<16>>(self, n, object, lighting, color)
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD width is detected off x86-64"),
         }
@@ -915,6 +894,8 @@ unsafe fn push_triangle_avx512(
     // how many. (A function inlined into this one, intrinsics and all:
     // tests/codegen.rs checks; as a closure the grid's frames were 3% slower.)
     #[inline(always)]
+    /// # Safety
+    /// AVX-512F (the enclosing kernel's features); `v`'s lanes are a waiting register of at most sixteen fragments and `f` has room for them past its length (`SLOTS` is a batch and a register).
     unsafe fn append_16(
         f: &mut Fragments,
         v: &Waiting,
@@ -1109,6 +1090,8 @@ unsafe fn push_triangle_avx2(
     // permutation; returns how many. (Inlined into this function, intrinsics
     // and all, as push_triangle_avx512's `append_16`.)
     #[inline(always)]
+    /// # Safety
+    /// AVX2 and FMA (the enclosing kernel's features); `v`'s lanes are a waiting register of at most eight fragments and `f` has room for them past its length (`SLOTS` is a batch and a register).
     unsafe fn append_8(
         f: &mut Fragments,
         v: &Waiting,
@@ -1242,67 +1225,7 @@ unsafe fn push_triangle_avx2(
     passed
 }
 
-/// Gouraud's vertex lighting for eight vertices at their (eye position, normal):
-/// front (and back under two-sided lighting) colors into their varyings (`stride`
-/// floats a vertex), as `render::light_vertices` does one at a time.
-///
-/// # Safety
-/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn light_8_vertices(
-    object: &Object,
-    lighting: &Lighting,
-    two_side: bool,
-    eye: &[(glam::Vec3, glam::Vec3)],
-    vary: &mut [f32],
-    stride: usize,
-) {
-    let pos: [glam::Vec3; 8] = std::array::from_fn(|k| eye[k].0);
-    let normal: [glam::Vec3; 8] = std::array::from_fn(|k| eye[k].1);
-    let front = shade_8(&object.material, lighting, &pos, &normal);
-    for (v, s) in vary.chunks_exact_mut(stride).zip(&front) {
-        super::put_shade(v, super::PRIMARY, s);
-    }
-    if two_side {
-        let neg: [glam::Vec3; 8] = std::array::from_fn(|k| -normal[k]);
-        let back = shade_8(&object.back_material, lighting, &pos, &neg);
-        for (v, s) in vary.chunks_exact_mut(stride).zip(&back) {
-            super::put_shade(v, super::BACK, s);
-        }
-    }
-}
-
-/// [`crate::lighting::shade`] at eight points at once.
-///
-/// # Safety
-/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn shade_8(
-    material: &Material,
-    lighting: &Lighting,
-    pos: &[glam::Vec3; 8],
-    normal: &[glam::Vec3; 8],
-) -> [crate::lighting::Shade; 8] {
-    use crate::lanes::avx2::F32x8;
-    let p = lanes_v3(|k| pos[k]);
-    let n = lanes_v3(|k| normal[k]);
-    let s = shade_lanes::<F32x8>(material, lighting, p, n);
-    let mut c = [[0.0f32; 8]; 6];
-    s.primary.x.store(&mut c[0]);
-    s.primary.y.store(&mut c[1]);
-    s.primary.z.store(&mut c[2]);
-    s.secondary.x.store(&mut c[3]);
-    s.secondary.y.store(&mut c[4]);
-    s.secondary.z.store(&mut c[5]);
-    std::array::from_fn(|k| crate::lighting::Shade {
-        primary: glam::Vec4::new(c[0][k], c[1][k], c[2][k], s.alpha),
-        secondary: glam::Vec3::new(c[3][k], c[4][k], c[5][k]),
-    })
-}
-
-/// [`shade_8`] as RGBA8: `to_rgba8(shade(..).color())` at eight points.
+/// [`crate::lighting::shade`] at eight points as RGBA8: `to_rgba8(shade(..).color())`.
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`Width`] has it).
@@ -1328,6 +1251,9 @@ pub(crate) unsafe fn shade_8_rgba(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
+///
+/// # Safety
+/// the CPU must support AVX2 and FMA (register operations only; no memory is touched).
 pub(crate) unsafe fn pack_rgba(
     r: crate::lanes::avx2::F32x8,
     g: crate::lanes::avx2::F32x8,
@@ -1344,29 +1270,6 @@ pub(crate) unsafe fn pack_rgba(
     let rg = _mm256_or_si256(q(r), _mm256_slli_epi32::<8>(q(g)));
     let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(q(b)), _mm256_slli_epi32::<24>(q(a)));
     _mm256_or_si256(rg, ba)
-}
-
-/// Gouraud fragments eight at a time: the interpolated primary and secondary colors,
-/// summed and clamped, as `Shade::weighted(..).color()` and `to_rgba8` do one at a
-/// time. `at` is the offset of the colors in the varyings (front or back).
-///
-/// # Safety
-/// The CPU must support AVX2 ([`crate::lanes::avx2::available`]; every [`Width`] has it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub unsafe fn flush_gouraud(batch: &mut Batch, vary: &[&[f32]; 3], at: usize, color: &mut [u8]) {
-    use std::arch::x86_64::*;
-    let len = batch.len;
-    if len == 0 {
-        return;
-    }
-    let w = batch.lane_weights();
-    let mut rgba = [0u32; 8];
-    _mm256_storeu_si256(rgba.as_mut_ptr().cast(), gouraud_rgba(w, vary, at));
-    for (&at, rgba) in batch.at[..len].iter().zip(rgba) {
-        color[at * 4..at * 4 + 4].copy_from_slice(&rgba.to_ne_bytes());
-    }
-    batch.len = 0;
 }
 
 /// Gouraud's color at eight fragments with weights `w` (of the original vertices):
@@ -1422,6 +1325,9 @@ mod tests {
     /// [`wide_edges_avx512`] on plain values: the coverage bits and the weights.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
+    ///
+    /// # Safety
+    /// the CPU must support AVX-512F (checked by the test before the call).
     unsafe fn wide_lanes_16(
         e0: [i64; 3],
         step: [i64; 3],
@@ -1441,6 +1347,9 @@ mod tests {
     /// [`wide_edges_avx2`] on plain values: the coverage bits and the weights.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
+    ///
+    /// # Safety
+    /// the CPU must support AVX2 and FMA (checked by the test before the call).
     unsafe fn wide_lanes_8(
         e0: [i64; 3],
         step: [i64; 3],
@@ -1512,7 +1421,11 @@ mod tests {
         if !crate::lanes::avx2::available() {
             return;
         }
-        let avx512 = crate::lanes::avx512::available();
+        let avx512 = crate::lanes::isa_or_skip(
+            crate::lanes::avx512::available(),
+            "AVX-512",
+            "fast: the 16-lane wide edges",
+        );
         let mut rng = crate::test_rng::XorShift64(0x5851_f42d_4c95_7f2d);
         let big = |rng: &mut crate::test_rng::XorShift64| {
             let v = (rng.next() >> (12 + rng.next() % 52)) as i64;
@@ -1582,6 +1495,11 @@ mod tests {
     /// four-chain kernels) against the scalar fragment shader, front and back lit.
     #[test]
     fn every_batch_length_gives_the_scalar_bytes() {
+        crate::lanes::isa_or_skip(
+            Width::detect(None).is_some_and(|w| w.is_avx512()),
+            "AVX-512",
+            "every_batch_length at AVX-512's 16 lanes (the portable 16 lanes ran)",
+        );
         let mut rng = crate::test_rng::XorShift32(0x1234_5678);
         let mut next = move || {
             let s = rng.next();
@@ -1667,10 +1585,13 @@ mod tests {
             shininess: back,
             ..material
         };
-        let widths: Vec<Width> = [Some(8), None]
+        // every width this CPU runs, and the portable lanes of 8 and 16: the same
+        // generic body as AVX2's and AVX-512's, so its 16-lane logic runs here too
+        let mut widths: Vec<Width> = [Some(8), None]
             .into_iter()
             .filter_map(Width::detect)
             .collect();
+        widths.extend([Width::portable(8), Width::portable(16)]);
         for width in widths {
             for len in 1..=width.batch() {
                 for back_lit in [false, true] {
