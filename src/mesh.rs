@@ -7,6 +7,7 @@
 //! by their loader. Triangles are counter-clockwise seen from the front.
 
 use glam::{Vec2, Vec3, Vec4};
+use rayon::prelude::*;
 
 /// How per-vertex normals are computed for a mesh that has none.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -284,6 +285,159 @@ pub(crate) fn weld_key(p: Vec3) -> [u32; 3] {
     p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() })
 }
 
+/// The position class of every vertex (equal [`weld_key`]s, one class), numbered in
+/// the order of the classes' first vertices, and the number of classes. A sort of
+/// (key, index) pairs rather than a hash map: no hashing per vertex, and the
+/// numbering is the same as a map's in first-insertion order.
+pub(crate) fn weld_classes(positions: &[Vec3]) -> (Vec<u32>, usize) {
+    let mut order: Vec<([u32; 3], u32)> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (weld_key(p), i as u32))
+        .collect();
+    order.par_sort_unstable();
+    // each vertex's class representative: the first vertex at its position
+    let mut class_of = vec![0u32; positions.len()];
+    for run in order.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, i) in run {
+            class_of[i as usize] = run[0].1;
+        }
+    }
+    drop(order);
+    // representatives come before the rest of their class, so one pass numbers them
+    let mut count = 0u32;
+    for i in 0..class_of.len() {
+        let first = class_of[i] as usize;
+        class_of[i] = if first == i {
+            count += 1;
+            count - 1
+        } else {
+            class_of[first]
+        };
+    }
+    (class_of, count as usize)
+}
+
+/// A corner as grouping reads it: its face's normal for the crease test and the
+/// face's contribution to the corner's normal (`None` for a degenerate face), and the
+/// position classes at the other two corners of its triangle.
+#[derive(Clone, Copy, Debug, Default)]
+struct Slot {
+    face: Option<(glam::DVec3, glam::DVec3)>,
+    others: [u32; 2],
+}
+
+/// What grouping the corners at one position into smooth groups reads
+/// ([`Mesh::compute_creased_normals`]).
+struct Grouping<'a> {
+    triangles: &'a [[u32; 3]],
+    /// Each slot of `corners`.
+    slots: &'a [Slot],
+    /// The corners at each position class, class after class.
+    corners: &'a [u32],
+    /// Where each class's corners start in `corners` (one more entry: the end).
+    start: &'a [u32],
+    smooth_all: bool,
+    cos_crease: f64,
+}
+
+impl Grouping<'_> {
+    /// Groups the corners of `classes`: `groups` gets each corner slot's group (the
+    /// slot of the group's number, as in `corners`) and `normals` each group's
+    /// normal at that slot; both are the slots from `start[classes.start]` on.
+    fn group(&self, classes: std::ops::Range<usize>, groups: &mut [u32], normals: &mut [Vec3]) {
+        use glam::DVec3;
+        let base = self.start[classes.start] as usize;
+        let (mut parent, mut by_edge, mut local_group, mut sums) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let vertex = |corner: u32| self.triangles[corner as usize / 3][corner as usize % 3];
+        for c in classes {
+            let (s0, s1) = (self.start[c] as usize, self.start[c + 1] as usize);
+            let here = &self.corners[s0..s1];
+            let slot = &self.slots[s0..s1];
+            let out = &mut groups[s0 - base..s1 - base];
+            let m = here.len();
+            parent.clear();
+            parent.extend(0..m as u32);
+            if self.smooth_all {
+                parent.fill(0);
+            } else {
+                // corners whose faces share an edge through this position, by the
+                // class at the edge's other end
+                by_edge.clear();
+                for (l, c) in slot.iter().enumerate() {
+                    if c.face.is_some() {
+                        by_edge.extend(c.others.map(|other| (other, l as u32)));
+                    }
+                }
+                by_edge.sort_unstable();
+                for run in by_edge.chunk_by(|a, b| a.0 == b.0) {
+                    // a manifold edge has two faces; a non-manifold one with many
+                    // is compared with its neighbours in the run and with its first
+                    // face only, which keeps this linear
+                    for (i, &(_, li)) in run.iter().enumerate().skip(1) {
+                        let firsts: &[(u32, u32)] = if i <= 8 { &run[..i] } else { &run[..1] };
+                        let last = [run[i - 1]];
+                        for &(_, lj) in firsts.iter().chain(&last) {
+                            let (Some(a), Some(b)) =
+                                (slot[li as usize].face, slot[lj as usize].face)
+                            else {
+                                continue;
+                            };
+                            if a.0.dot(b.0) >= self.cos_crease {
+                                let (ra, rb) = (root(&mut parent, li), root(&mut parent, lj));
+                                parent[ra.max(rb) as usize] = ra.min(rb);
+                            }
+                        }
+                    }
+                }
+            }
+            // a group per local root among valid corners, numbered in corner order
+            local_group.clear();
+            local_group.resize(m, u32::MAX);
+            let mut count = 0u32;
+            for (l, c) in slot.iter().enumerate() {
+                if !self.smooth_all && c.face.is_none() {
+                    continue;
+                }
+                let r = root(&mut parent, l as u32) as usize;
+                if local_group[r] == u32::MAX {
+                    local_group[r] = count;
+                    count += 1;
+                }
+                out[l] = local_group[r];
+            }
+            // degenerate corners: their vertex's first group here, else the first group
+            for l in 0..m {
+                if out[l] != u32::MAX {
+                    continue;
+                }
+                let v = vertex(here[l]);
+                let same_vertex = (0..m)
+                    .find_map(|o| (out[o] != u32::MAX && vertex(here[o]) == v).then_some(out[o]));
+                out[l] = same_vertex.unwrap_or_else(|| {
+                    count = count.max(1);
+                    0
+                });
+            }
+            // the normal of each group: its corners' contributions in triangle order
+            sums.clear();
+            sums.resize(count as usize, DVec3::ZERO);
+            for (l, c) in slot.iter().enumerate() {
+                if let Some((_, each)) = c.face {
+                    sums[out[l] as usize] += each;
+                }
+            }
+            for (g, s) in sums.iter().enumerate() {
+                normals[s0 - base + g] = s.try_normalize().unwrap_or(DVec3::ZERO).as_vec3();
+            }
+            for g in out.iter_mut() {
+                *g += s0 as u32;
+            }
+        }
+    }
+}
+
 /// Union-find root with path halving.
 fn root(parent: &mut [u32], mut i: u32) -> u32 {
     while parent[i as usize] != i {
@@ -342,39 +496,12 @@ impl Mesh {
         crease_deg: f32,
         facet_normals: &[Vec3],
     ) {
-        use glam::DVec3;
         let n = self.positions.len();
         self.normals = Vec::new();
-        // weld: the position class of every vertex
-        let mut class_of = Vec::with_capacity(n);
-        let mut classes: std::collections::HashMap<[u32; 3], u32> =
-            std::collections::HashMap::with_capacity(n);
-        for &p in &self.positions {
-            let next = classes.len() as u32;
-            class_of.push(*classes.entry(weld_key(p)).or_insert(next));
-        }
-        let class_count = classes.len();
-        drop(classes);
-        // faces: unit normal (for the crease test) and per-corner contributions
-        let faces: Vec<Option<(DVec3, [DVec3; 3])>> = self
-            .triangles
-            .iter()
-            .enumerate()
-            .map(|(ti, t)| {
-                if t.iter().any(|&i| i as usize >= n) {
-                    return None;
-                }
-                let p = t.map(|i| self.positions[i as usize].as_dvec3());
-                let (unit, each) = face_contributions(p, weighting)?;
-                let test = facet_normals
-                    .get(ti)
-                    .and_then(|f| f.as_dvec3().try_normalize())
-                    .filter(|f| f.dot(unit) > 0.0)
-                    .unwrap_or(unit);
-                Some((test, each))
-            })
-            .collect();
-        // the corners (triangle * 3 + k) at each class, in triangle order
+        let (class_of, class_count) = weld_classes(&self.positions);
+        // the corners (triangle * 3 + k) at each class, in triangle order, each slot
+        // with what grouping reads of its corner (so that it reads the slots in
+        // order, not the faces at random)
         let mut start = vec![0u32; class_count + 1];
         for t in &self.triangles {
             if t.iter().all(|&i| (i as usize) < n) {
@@ -388,117 +515,72 @@ impl Mesh {
         }
         let mut fill = start.clone();
         let mut corners = vec![0u32; start[class_count] as usize];
+        let mut slots = vec![Slot::default(); corners.len()];
         for (ti, t) in self.triangles.iter().enumerate() {
-            if t.iter().all(|&i| (i as usize) < n) {
-                for (k, &i) in t.iter().enumerate() {
-                    let c = class_of[i as usize] as usize;
-                    corners[fill[c] as usize] = (ti * 3 + k) as u32;
-                    fill[c] += 1;
-                }
+            if t.iter().any(|&i| i as usize >= n) {
+                continue;
+            }
+            // the face's normal for the crease test and its corners' contributions
+            let p = t.map(|i| self.positions[i as usize].as_dvec3());
+            let face = face_contributions(p, weighting).map(|(unit, each)| {
+                let test = facet_normals
+                    .get(ti)
+                    .and_then(|f| f.as_dvec3().try_normalize())
+                    .filter(|f| f.dot(unit) > 0.0)
+                    .unwrap_or(unit);
+                (test, each)
+            });
+            let class = t.map(|i| class_of[i as usize]);
+            for k in 0..3 {
+                let c = class[k] as usize;
+                let at = fill[c] as usize;
+                fill[c] += 1;
+                corners[at] = (ti * 3 + k) as u32;
+                slots[at] = Slot {
+                    face: face.map(|(test, each)| (test, each[k])),
+                    others: [class[(k + 1) % 3], class[(k + 2) % 3]],
+                };
             }
         }
         drop(fill);
-        let smooth_all = crease_deg.is_nan() || crease_deg >= 180.0;
-        let cos_crease = f64::from(crease_deg).to_radians().cos();
-        // group of every corner, as a global group id; the normal of every group
-        let mut group_of_corner = vec![u32::MAX; self.triangles.len() * 3];
-        let mut group_normal: Vec<Vec3> = Vec::new();
-        let mut parent: Vec<u32> = Vec::new();
-        let mut by_edge: Vec<(u32, u32)> = Vec::new();
-        let mut local_group: Vec<u32> = Vec::new();
-        let mut sums: Vec<DVec3> = Vec::new();
-        for c in 0..class_count {
-            let here = &corners[start[c] as usize..start[c + 1] as usize];
-            let m = here.len();
-            parent.clear();
-            parent.extend(0..m as u32);
-            let valid = |corner: u32| faces[corner as usize / 3].as_ref();
-            if smooth_all {
-                parent.fill(0);
-            } else {
-                // corners whose faces share an edge through this position, by the
-                // class at the edge's other end
-                by_edge.clear();
-                for (l, &corner) in here.iter().enumerate() {
-                    if valid(corner).is_none() {
-                        continue;
-                    }
-                    let (t, k) = (corner as usize / 3, corner as usize % 3);
-                    let tri = self.triangles[t];
-                    for other in [tri[(k + 1) % 3], tri[(k + 2) % 3]] {
-                        by_edge.push((class_of[other as usize], l as u32));
-                    }
-                }
-                by_edge.sort_unstable();
-                for run in by_edge.chunk_by(|a, b| a.0 == b.0) {
-                    // a manifold edge has two faces; a non-manifold one with many
-                    // is compared with its neighbours in the run and with its first
-                    // face only, which keeps this linear
-                    for (i, &(_, li)) in run.iter().enumerate().skip(1) {
-                        let firsts: &[(u32, u32)] = if i <= 8 { &run[..i] } else { &run[..1] };
-                        let last = [run[i - 1]];
-                        for &(_, lj) in firsts.iter().chain(&last) {
-                            let (Some(a), Some(b)) =
-                                (valid(here[li as usize]), valid(here[lj as usize]))
-                            else {
-                                continue;
-                            };
-                            if a.0.dot(b.0) >= cos_crease {
-                                let (ra, rb) = (root(&mut parent, li), root(&mut parent, lj));
-                                parent[ra.max(rb) as usize] = ra.min(rb);
-                            }
-                        }
-                    }
-                }
-            }
-            // one global group per local root among valid corners
-            local_group.clear();
-            local_group.resize(m, u32::MAX);
-            let first_group = group_normal.len() as u32;
-            for (l, &corner) in here.iter().enumerate() {
-                if !smooth_all && valid(corner).is_none() {
-                    continue;
-                }
-                let r = root(&mut parent, l as u32) as usize;
-                if local_group[r] == u32::MAX {
-                    local_group[r] = group_normal.len() as u32;
-                    group_normal.push(Vec3::ZERO);
-                }
-                group_of_corner[corner as usize] = local_group[r];
-            }
-            // degenerate corners: their vertex's first group here, else the first group
-            for &corner in here {
-                if group_of_corner[corner as usize] != u32::MAX {
-                    continue;
-                }
-                let v = self.triangles[corner as usize / 3][corner as usize % 3];
-                let same_vertex = here.iter().find_map(|&o| {
-                    let g = group_of_corner[o as usize];
-                    (g != u32::MAX && self.triangles[o as usize / 3][o as usize % 3] == v)
-                        .then_some(g)
-                });
-                let g = same_vertex.unwrap_or_else(|| {
-                    if first_group as usize == group_normal.len() {
-                        group_normal.push(Vec3::ZERO);
-                    }
-                    first_group
-                });
-                group_of_corner[corner as usize] = g;
-            }
-            // the normal of each group: its corners' contributions in triangle order
-            sums.clear();
-            sums.resize(group_normal.len() - first_group as usize, DVec3::ZERO);
-            for &corner in here {
-                if let Some((_, each)) = valid(corner) {
-                    let g = group_of_corner[corner as usize] - first_group;
-                    sums[g as usize] += each[corner as usize % 3];
-                }
-            }
-            for (g, s) in sums.iter().enumerate() {
-                group_normal[first_group as usize + g] =
-                    s.try_normalize().unwrap_or(DVec3::ZERO).as_vec3();
+        // the smooth groups, class by class: each class's groups are numbered by the
+        // corner slots of the class (slot start[c] + the group's number in c), and a
+        // group's normal is kept at its number's slot. Classes are independent, so
+        // blocks of whole classes are grouped in parallel; the sums within a group
+        // are in triangle order whatever the thread count.
+        let grouping = Grouping {
+            triangles: &self.triangles,
+            slots: &slots,
+            corners: &corners,
+            start: &start,
+            smooth_all: crease_deg.is_nan() || crease_deg >= 180.0,
+            cos_crease: f64::from(crease_deg).to_radians().cos(),
+        };
+        let mut slot_group = vec![u32::MAX; corners.len()];
+        let mut group_normal = vec![Vec3::ZERO; corners.len()];
+        let mut blocks = Vec::new();
+        {
+            let per_block = class_count.div_ceil(256).max(1);
+            let (mut groups, mut normals) = (&mut slot_group[..], &mut group_normal[..]);
+            let mut c0 = 0;
+            while c0 < class_count {
+                let c1 = (c0 + per_block).min(class_count);
+                let len = (start[c1] - start[c0]) as usize;
+                let (g, g_rest) = std::mem::take(&mut groups).split_at_mut(len);
+                let (s, s_rest) = std::mem::take(&mut normals).split_at_mut(len);
+                (groups, normals) = (g_rest, s_rest);
+                blocks.push((c0..c1, g, s));
+                c0 = c1;
             }
         }
+        blocks
+            .into_par_iter()
+            .for_each(|(classes, groups, normals)| grouping.group(classes, groups, normals));
+        let mut group_of_corner = vec![u32::MAX; self.triangles.len() * 3];
+        for (&corner, &g) in corners.iter().zip(&slot_group) {
+            group_of_corner[corner as usize] = g;
+        }
+        drop((slot_group, corners, start, slots, class_of));
         // vertices: the first group seen at a vertex keeps it, others get copies
         let mut vertex_group = vec![u32::MAX; n];
         let mut copies: std::collections::HashMap<(u32, u32), u32> =

@@ -8,28 +8,23 @@
 
 use super::overlay::{draw_lines, Segment};
 use super::{describe, number, require_objects, Figure, FigureError, Panel, Renders, Row};
-use crate::mesh::{vertex_normals, Mesh, NormalWeighting};
+use crate::mesh::{vertex_normals, weld_classes, Mesh, NormalWeighting};
 use crate::scene::{Scene, Shading};
 use glam::Vec3;
-use std::collections::HashMap;
 use std::sync::Arc;
 
 const FACE_COLOR: [u8; 3] = [200, 30, 30];
 const VERTEX_COLOR: [u8; 3] = [250, 200, 20];
 
-/// One vertex per distinct position, with uniform vertex normals.
+/// One vertex per distinct position (as the crease normals weld them,
+/// [`weld_classes`]: -0 and +0 are one), with uniform vertex normals.
 pub fn welded(mesh: &Mesh) -> Mesh {
-    let mut index: HashMap<[u32; 3], u32> = HashMap::new();
-    let mut positions = Vec::new();
-    let mut remap = Vec::with_capacity(mesh.positions.len());
-    for p in &mesh.positions {
-        let i = *index
-            .entry(p.to_array().map(f32::to_bits))
-            .or_insert_with(|| {
-                positions.push(*p);
-                positions.len() as u32 - 1
-            });
-        remap.push(i);
+    let (remap, count) = weld_classes(&mesh.positions);
+    let mut positions = Vec::with_capacity(count);
+    for (p, &class) in mesh.positions.iter().zip(&remap) {
+        if class as usize == positions.len() {
+            positions.push(*p);
+        }
     }
     let triangles: Vec<[u32; 3]> = mesh
         .triangles

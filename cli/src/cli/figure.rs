@@ -34,7 +34,8 @@ pub enum FigureKind {
     Wireframe,
     /// Face normals, vertex normals, and vertices split at a crease angle.
     Normals,
-    /// An animated GIF of a light circling a coarse sphere, Gouraud beside Phong.
+    /// An animation of a light (or the camera, `--orbit`) circling a coarse sphere,
+    /// Gouraud beside Phong: a GIF (`-o NAME.gif`) or an animated PNG (`-o NAME.png`).
     Highlight,
     /// Plot: a Snell diagram and the Fresnel reflectances, both directions through
     /// the interface (`--ior-from N1 --ior N2`).
@@ -71,6 +72,10 @@ pub struct FigureArgs {
     /// highlight: frames per second (default 12).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=50))]
     pub fps: Option<u32>,
+    /// highlight: what circles the view direction, the key light or the camera
+    /// (default light).
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub orbit: Option<OrbitArg>,
     /// Print the figure's measurements on standard output.
     #[arg(long)]
     pub report: bool,
@@ -95,6 +100,15 @@ pub struct FigureArgs {
     /// [2, 100] (default 16; the centre is a quarter of it).
     #[arg(long, value_name = "PX")]
     pub kernel_width: Option<f64>,
+}
+
+/// What circles in the highlight animation.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OrbitArg {
+    /// The key light circles; the camera stays.
+    Light,
+    /// The camera circles the object; the lights stay.
+    Camera,
 }
 
 impl FigureKind {
@@ -183,21 +197,31 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
     if !args.exponents.is_empty() && kind != FigureKind::Specular {
         return Ok(usage("--exponents applies to the specular figure"));
     }
-    if (args.frames.is_some() || args.fps.is_some()) && kind != FigureKind::Highlight {
-        return Ok(usage("--frames and --fps apply to the highlight animation"));
+    if (args.frames.is_some() || args.fps.is_some() || args.orbit.is_some())
+        && kind != FigureKind::Highlight
+    {
+        return Ok(usage(
+            "--frames, --fps and --orbit apply to the highlight animation",
+        ));
     }
     let Some(output) = args.render.output.clone() else {
         return Ok(usage("-o/--output is required: the figure's image"));
     };
-    let is_gif = output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
-    if (kind == FigureKind::Highlight) != is_gif {
-        return Ok(usage(if is_gif {
-            "only the highlight figure is an animation (GIF); the others write PNG"
-        } else {
-            "the highlight figure is an animated GIF: give -o NAME.gif"
-        }));
+    let extension = |name: &str| {
+        output
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case(name))
+    };
+    let (is_gif, is_png) = (extension("gif"), extension("png"));
+    if kind == FigureKind::Highlight && !is_gif && !is_png {
+        return Ok(usage(
+            "the highlight figure is an animation: give -o NAME.gif or -o NAME.png (APNG)",
+        ));
+    }
+    if kind != FigureKind::Highlight && is_gif {
+        return Ok(usage(
+            "only the highlight figure is an animation (GIF); the others write PNG",
+        ));
     }
     if args.render.list_materials {
         return Ok(usage("--list-materials applies to render"));
@@ -211,10 +235,15 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
     };
     let default_input = r.input.is_none();
     if kind == FigureKind::Highlight {
+        let motion = match args.orbit {
+            Some(OrbitArg::Camera) => figure::highlight::Motion::Camera,
+            Some(OrbitArg::Light) | None => figure::highlight::Motion::Light,
+        };
         return highlight(
             &args.panels,
             args.frames,
             args.fps,
+            motion,
             args.report,
             &scene,
             &renders,
@@ -265,12 +294,13 @@ pub fn run(args: FigureArgs) -> Result<ExitCode> {
 }
 
 /// The highlight animation: frames in parallel with a progress bar on a terminal,
-/// one GIF.
+/// one GIF or (for `-o NAME.png`) one animated PNG.
 #[allow(clippy::too_many_arguments)]
 fn highlight(
     panels_dir: &Option<PathBuf>,
     frames: Option<u32>,
     fps: Option<u32>,
+    motion: figure::highlight::Motion,
     report: bool,
     scene: &Scene,
     renders: &Renders,
@@ -286,10 +316,19 @@ fn highlight(
     };
     let tick = || bar.inc(1);
     let animation =
-        highlight::animate(scene, renders, frames, &tick).map_err(|e| anyhow!("{e}"))?;
+        highlight::animate(scene, renders, frames, motion, &tick).map_err(|e| anyhow!("{e}"))?;
     bar.finish_and_clear();
-    let gif = highlight::encode_gif(&animation.frames, fps.unwrap_or(highlight::FPS))
-        .map_err(|e| anyhow!("{e}"))?;
+    let fps = fps.unwrap_or(highlight::FPS);
+    let is_png = output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let format = if is_png {
+        highlight::Format::Apng
+    } else {
+        highlight::Format::Gif
+    };
+    let bytes =
+        highlight::encode(&animation.frames, fps, format, renders).map_err(|e| anyhow!("{e}"))?;
     if let Some(dir) = panels_dir {
         let pngs = animation
             .panels
@@ -303,7 +342,7 @@ fn highlight(
                 .with_context(|| format!("cannot write {}", path.display()))?;
         }
     }
-    super::output::write_atomic(output, &gif)
+    super::output::write_atomic(output, &bytes)
         .with_context(|| format!("cannot write {}", output.display()))?;
     if report {
         super::print_out(&highlight::format_report(&animation.path))?;

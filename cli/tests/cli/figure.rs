@@ -205,3 +205,106 @@ fn refraction_takes_both_indices_in_one_ior() {
     assert!(String::from_utf8_lossy(&a).contains("\n1.333,1,"));
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// The frames of an animated PNG, RGBA, and each frame's delay (numerator,
+/// denominator).
+fn apng_frames(bytes: &[u8]) -> (Vec<Vec<u8>>, Vec<(u16, u16)>) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let n = reader.info().animation_control().unwrap().num_frames;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let (mut frames, mut delays) = (Vec::new(), Vec::new());
+    for _ in 0..n {
+        let out = reader.next_frame(&mut buf).unwrap();
+        let fc = reader.info().frame_control().copied().unwrap();
+        assert_eq!(
+            (fc.width, fc.height),
+            (out.width, out.height),
+            "a partial frame"
+        );
+        frames.push(buf[..out.buffer_size()].to_vec());
+        delays.push((fc.delay_num, fc.delay_den));
+    }
+    (frames, delays)
+}
+
+/// The frames of a GIF as a viewer shows them (each drawn over the one before), RGBA.
+fn gif_frames(bytes: &[u8]) -> Vec<Vec<u8>> {
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = options.read_info(std::io::Cursor::new(bytes)).unwrap();
+    let w = d.width() as usize;
+    let mut screen = vec![0u8; w * d.height() as usize * 4];
+    let mut frames = Vec::new();
+    while let Some(f) = d.read_next_frame().unwrap() {
+        let (x, y, fw) = (f.left as usize, f.top as usize, f.width as usize);
+        for (r, row) in f.buffer.chunks_exact(fw * 4).enumerate() {
+            screen[((y + r) * w + x) * 4..][..fw * 4].copy_from_slice(row);
+        }
+        frames.push(screen.clone());
+    }
+    frames
+}
+
+#[test]
+fn the_highlight_animation_is_an_apng_of_the_gifs_frames_for_either_orbit() {
+    let d = temp_dir("apng");
+    let animate = |orbit: &str, name: &str| {
+        let out = d.join(name);
+        run(polyshade()
+            .args(["figure", "highlight", "--frames", "3", "--fps", "6"])
+            .args(["--size", "40x40", "--aa", "1", "--orbit", orbit, "-o"])
+            .arg(&out));
+        std::fs::read(out).unwrap()
+    };
+    let apng = animate("camera", "a.png");
+    let gif = animate("camera", "a.gif");
+    let (frames, delays) = apng_frames(&apng);
+    assert_eq!(delays, vec![(1, 6); 3]);
+    let shown = gif_frames(&gif);
+    assert_eq!(shown.len(), 3);
+    // the GIF's frames are the APNG's under a 256-color palette
+    for (a, g) in frames.iter().zip(&shown) {
+        assert_eq!(a.len(), g.len());
+        let error: u64 = a.iter().zip(g).map(|(p, q)| p.abs_diff(*q) as u64).sum();
+        assert!(
+            error < 4 * a.len() as u64,
+            "mean error {}",
+            error as f64 / a.len() as f64
+        );
+    }
+    assert!(frames[0] != frames[1], "the camera does not move");
+    // a light orbit is another animation; the default orbit is the light's
+    let light = animate("light", "l.png");
+    assert!(apng_frames(&light).0 != frames);
+    let out = d.join("default.png");
+    run(polyshade()
+        .args(["figure", "highlight", "--frames", "3", "--fps", "6"])
+        .args(["--size", "40x40", "--aa", "1", "-o"])
+        .arg(&out));
+    assert!(std::fs::read(out).unwrap() == light);
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn animation_options_elsewhere_and_other_formats_are_usage_errors() {
+    let d = temp_dir("anim-usage");
+    for (args, name) in [
+        (&["figure", "terms", "--orbit", "camera"][..], "x.png"),
+        (&["figure", "terms", "--frames", "3"], "x.png"),
+        (&["figure", "terms"], "x.gif"),
+        (&["figure", "highlight"], "x.jpg"),
+        (&["figure", "highlight", "--orbit", "sun"], "x.gif"),
+    ] {
+        let out = polyshade()
+            .args(args)
+            .arg("-o")
+            .arg(d.join(name))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?} -o {name}");
+        assert!(!d.join(name).exists());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
