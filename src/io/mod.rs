@@ -25,6 +25,7 @@ use crate::lighting::Material;
 use crate::mesh::Mesh;
 
 pub mod gltf;
+pub mod limit;
 pub mod obj;
 pub mod ply;
 pub mod stl;
@@ -107,6 +108,15 @@ pub enum LoadError {
         /// What is wrong and where.
         message: String,
     },
+    /// The file holds more triangles than [`LoadOptions::max_triangles`] allows
+    /// (found before it was read whole where its header says so, see [`limit`]).
+    #[error("{file}: too large to load: {message}")]
+    TooLarge {
+        /// The file.
+        file: String,
+        /// How many triangles it has or declares, and the limit.
+        message: String,
+    },
 }
 
 impl LoadError {
@@ -116,7 +126,8 @@ impl LoadError {
             LoadError::Io { file, .. }
             | LoadError::UnknownFormat { file, .. }
             | LoadError::Syntax { file, .. }
-            | LoadError::Invalid { file, .. } => file,
+            | LoadError::Invalid { file, .. }
+            | LoadError::TooLarge { file, .. } => file,
         }
     }
 
@@ -157,6 +168,26 @@ impl LoadError {
 pub fn load_model(path: &Path) -> Result<Model, LoadError> {
     let mut model = load_by_extension(path)?;
     warn_if_nothing_to_draw(&mut model, &path.display().to_string());
+    Ok(model)
+}
+
+pub use limit::LoadOptions;
+
+/// [`load_model`] under limits: a file with more triangles than
+/// `options.max_triangles` is a [`LoadError::TooLarge`], refused before it is read
+/// whole wherever its header or a streamed count shows it ([`limit`]).
+pub fn load_model_with(path: &Path, options: &LoadOptions) -> Result<Model, LoadError> {
+    if let Some(max) = options.max_triangles {
+        limit::check(path, max)?;
+    }
+    let model = load_model(path)?;
+    if let Some(max) = options.max_triangles {
+        limit::check_loaded(
+            &path.display().to_string(),
+            model.triangle_count() as u64,
+            max,
+        )?;
+    }
     Ok(model)
 }
 
