@@ -36,7 +36,8 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Command::Render(args) => cli::render::render_command(*args).map(|()| ExitCode::SUCCESS),
+        Command::Render(args) => cli::render::run(*args),
+        Command::Thumbnail(args) => cli::thumbnail::run(args).map(|()| ExitCode::SUCCESS),
         Command::Bench(args) => cli::bench::bench_command(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cli::compare::compare_command(args),
         Command::Figure(args) => cli::figure::run(*args),

@@ -31,6 +31,10 @@ pub enum Command {
     /// The lecture's figures: labelled sheets of renders (terms, shading,
     /// specular, tessellation).
     Figure(Box<super::figure::FigureArgs>),
+    /// A desktop thumbnail (freedesktop thumbnailer conventions): a square PNG of
+    /// SIZE pixels, transparent background, the mesh framed and lit; the command
+    /// that polyshade.thumbnailer runs.
+    Thumbnail(super::thumbnail::ThumbnailArgs),
     /// Numerical checks of the BRDF models.
     Brdf {
         #[command(subcommand)]
@@ -97,11 +101,20 @@ pub struct RenderArgs {
     /// open_box[:N], plane_grid[:N], each with `:faceted` where it has facets; see
     /// --list-shapes; a file of that name wins); none renders the built-in scene.
     pub input: Option<PathBuf>,
+    /// More inputs: with several inputs, a directory (its mesh files, recursively) or
+    /// `-` (paths on standard input, one a line), `-o` is a template naming each
+    /// output (see --help of -o and docs/batch.md).
+    #[arg(value_name = "INPUT")]
+    pub more_inputs: Vec<PathBuf>,
     /// The image to write, in the format its extension names: .png, .jpg/.jpeg,
     /// .bmp, .tga, .ppm/.pnm (other extensions are refused; a device or FIFO
     /// without one gets PNG); `-` writes a PNG to standard output. Regular files
     /// are replaced atomically, symlinks followed, devices and FIFOs written
     /// through. Required unless a listing flag is given.
+    /// With several inputs (or a directory, or `-`) a template: {stem} {name} {ext}
+    /// {dir} {index} are each input's file stem, file name, extension, directory
+    /// (relative to the directory argument it was found in) and position in the
+    /// input list, e.g. `-o thumbs/{dir}/{stem}.png`.
     #[arg(short, long, value_name = "OUT")]
     pub output: Option<PathBuf>,
     /// Image size, WxH, each side 1..16384 [default: 1024x768 for meshes and
@@ -216,6 +229,26 @@ pub struct RenderArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
+    /// Inputs rendered at once in a batch [default: one per core, the fastest for
+    /// small meshes on a 2-core machine]; the cores are split between them.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256), value_name = "N")]
+    pub jobs: Option<u32>,
+    /// Render only the K-th of N shards of the inputs (K in 0..N), chosen by a hash
+    /// of each input's path (FNV-1a of the path as given, or relative to the
+    /// directory argument it was found in): the same inputs whatever their order.
+    #[arg(long, value_parser = parse_shard, value_name = "K/N")]
+    pub shard: Option<(u64, u64)>,
+    /// Write one JSON line per input here (path, output, status, message, ms,
+    /// triangles), as each finishes.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Skip an input whose output exists and is newer than it (a rerun resumes).
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// Refuse a mesh file with more triangles than this, before reading it whole
+    /// where its header or a streamed count shows it (0: no limit).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_TRIANGLES)]
+    pub max_triangles: u64,
     /// Print the material presets and exit (no -o needed).
     #[arg(long)]
     pub list_materials: bool,
@@ -362,6 +395,22 @@ pub struct CompareArgs {
     pub amplify: u32,
 }
 
+/// The default of --max-triangles: 20 million triangles (a 1 GB binary STL), which
+/// renders in a few GiB.
+pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
+
+/// `K/N` with N >= 1 and K < N.
+pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {
+    let bad = || format!("'{s}': expected K/N with 0 <= K < N, e.g. 0/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: u64 = k.trim().parse().map_err(|_| bad())?;
+    let n: u64 = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || k >= n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
 pub fn numbers(s: &str, n: &[usize]) -> Result<Vec<f32>, String> {
     let v: Result<Vec<f32>, _> = s.split(',').map(|x| x.trim().parse::<f32>()).collect();
     let v = v.map_err(|_| format!("'{s}' is not a list of numbers"))?;
@@ -485,5 +534,9 @@ mod tests {
         );
         assert!(parse_tangent("0,0,0").is_err());
         assert!(parse_tangent("sideways").is_err());
+        assert_eq!(parse_shard("3/4"), Ok((3, 4)));
+        assert!(parse_shard("4/4").is_err());
+        assert!(parse_shard("0/0").is_err());
+        assert!(parse_shard("1").is_err());
     }
 }

@@ -134,7 +134,19 @@ pub fn prepare_mesh(mut mesh: Mesh, facets: &[Vec3], args: &RenderArgs) -> Mesh 
 }
 
 pub fn load_parts(path: &Path, args: &RenderArgs) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
-    let model = polyshade::io::load_model(path).map_err(|e| anyhow!("{e}"))?;
+    load_parts_with(path, args, &mut |w| warn(w))
+}
+
+/// [`load_parts`] with the warnings handed to `warn`, under --max-triangles.
+pub fn load_parts_with(
+    path: &Path,
+    args: &RenderArgs,
+    warn: &mut dyn FnMut(&str),
+) -> Result<Vec<(Arc<Mesh>, Option<Material>)>> {
+    let limits = polyshade::io::LoadOptions {
+        max_triangles: (args.max_triangles > 0).then_some(args.max_triangles),
+    };
+    let model = polyshade::io::load_model_with(path, &limits).map_err(|e| anyhow!("{e}"))?;
     for w in &model.warnings {
         warn(w);
     }
@@ -159,13 +171,22 @@ pub fn mesh_scene(path: &Path, args: &RenderArgs) -> Result<Scene> {
     framed(load_parts(path, args)?, args)
 }
 
+/// [`mesh_scene`] with the loader's warnings handed to `warn`.
+pub fn mesh_scene_with(
+    path: &Path,
+    args: &RenderArgs,
+    warn: &mut dyn FnMut(&str),
+) -> Result<Scene> {
+    framed(load_parts_with(path, args, warn)?, args)
+}
+
 /// A generated shape, framed as a bare mesh.
 pub fn shape_scene(g: &Generator, spec: &str, args: &RenderArgs) -> Result<Scene> {
     let mesh = polyshade::generate::generate(g).map_err(|e| usage!("{spec}: {e}"))?;
     framed(vec![(Arc::new(prepare_mesh(mesh, &[], args)), None)], args)
 }
 
-fn framed(parts: Vec<(Arc<Mesh>, Option<Material>)>, args: &RenderArgs) -> Result<Scene> {
+pub fn framed(parts: Vec<(Arc<Mesh>, Option<Material>)>, args: &RenderArgs) -> Result<Scene> {
     let (w, h) = args.size.unwrap_or((1024, 768));
     let orbit = Orbit {
         azimuth_deg: args.azimuth.unwrap_or(35.0),

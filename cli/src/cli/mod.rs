@@ -7,6 +7,7 @@
 //! in an error's chain; `main` is the one place that turns errors into a status.
 
 pub mod args;
+pub mod batch;
 pub mod bench;
 pub mod checks;
 pub mod compare;
@@ -18,6 +19,7 @@ pub mod overrides;
 pub mod plot;
 pub mod render;
 pub mod shapes;
+pub mod thumbnail;
 
 use polyshade::render::RenderOptions;
 use std::io::Write;

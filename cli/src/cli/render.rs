@@ -2,20 +2,34 @@
 
 use super::args::RenderArgs;
 use super::checks::{energy_warnings, TypedMaterial};
-use super::inputs::{case_scene, input_kind, mesh_scene, scene_file_scene, shape_scene, Input};
+use super::inputs::{
+    case_scene, input_kind, mesh_scene_with, scene_file_scene, shape_scene, Input,
+};
 use super::output::Format;
 use super::overrides::apply_overrides;
 use super::{options, print_out, usage, warn};
 use anyhow::{anyhow, Context, Result};
 use polyshade::case::load_case_file;
-use polyshade::render::{render_supersampled, MAX_PIXELS};
+use polyshade::render::{
+    render_supersampled, RenderError, RenderOptions, Rendered, Renderer, Stats, MAX_PIXELS,
+};
 use polyshade::scene::{Scene, MAX_IMAGE_SIDE};
 use std::io::IsTerminal;
+use std::process::ExitCode;
 use std::time::Instant;
 
 // 2 x 2 supersampling by default: smooth edges at a quarter of 3 x 3's memory
 // (a 1280x720 render of a 70k-triangle mesh stays under 50 MiB)
 const DEFAULT_AA: u32 = 2;
+
+/// `polyshade render`: many inputs (or a directory, `-`, a template, a batch option)
+/// go to [`super::batch`], one input is rendered here.
+pub fn run(args: RenderArgs) -> Result<ExitCode> {
+    if super::batch::is_batch(&args) {
+        return super::batch::run(args);
+    }
+    render_command(args).map(|()| ExitCode::SUCCESS)
+}
 
 pub fn render_command(args: RenderArgs) -> Result<()> {
     if args.list_materials || args.list_shapes {
@@ -37,30 +51,100 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
     })?;
     let format = Format::for_path(&output).map_err(|e| usage!("{e}"))?;
     let started = Instant::now();
-    let mut typed: Vec<TypedMaterial> = Vec::new();
     let input = input_kind(args.input.as_deref())?;
+    let prepared = prepare(input, &args, &mut |w| warn(w))?;
+    let options = options(args.threads);
+    let done = finish(
+        prepared,
+        &args,
+        format,
+        &mut |scene, aa| render_supersampled(scene, aa, &options),
+        &mut |w| warn(w),
+    )?;
+    super::output::write_atomic(&output, &done.bytes)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    if std::io::stderr().is_terminal() {
+        eprintln!(
+            "polyshade: {}x{} ({} triangles, aa {}) in {:.0} ms -> {}",
+            done.width,
+            done.height,
+            done.stats.triangles,
+            done.aa,
+            started.elapsed().as_secs_f64() * 1e3,
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+/// An input resolved into the scene to render.
+pub struct Prepared {
+    pub scene: Scene,
+    /// The supersampling when --aa is not given.
+    pub default_aa: u32,
+    /// A conformance case: GL's framebuffer as it is (no opaque background rule).
+    pub is_case: bool,
+    /// Where the materials come from, for the energy check.
+    pub typed: Vec<TypedMaterial>,
+}
+
+/// Resolves an input into its scene; the loaders' warnings go to `warn`.
+pub fn prepare(input: Input, args: &RenderArgs, warn: &mut dyn FnMut(&str)) -> Result<Prepared> {
+    let mut typed: Vec<TypedMaterial> = Vec::new();
     let is_case = matches!(input, Input::Case(_));
-    let (mut scene, default_aa) = match input {
+    let (scene, default_aa) = match input {
         Input::Builtin => {
             let (w, h) = args.size.unwrap_or((1280, 720));
             let mut scene = polyshade::builtin::builtin_scene(w, h);
-            apply_overrides(&mut scene, &args, false)?;
+            apply_overrides(&mut scene, args, false)?;
             (scene, DEFAULT_AA)
         }
         Input::Case(path) => {
             let (case, mesh) = load_case_file(&path).map_err(|e| anyhow!("{e}"))?;
-            (case_scene(&case, mesh, &args)?, 1)
+            (case_scene(&case, mesh, args)?, 1)
         }
         Input::SceneFile(path) => {
-            let (mut scene, from_file) = scene_file_scene(&path, &args)?;
+            let (mut scene, from_file) = scene_file_scene(&path, args)?;
             typed = from_file;
-            apply_overrides(&mut scene, &args, false)?;
+            apply_overrides(&mut scene, args, false)?;
             (scene, DEFAULT_AA)
         }
-        Input::Mesh(path) => (mesh_scene(&path, &args)?, DEFAULT_AA),
-        Input::Shape(g, spec) => (shape_scene(&g, &spec, &args)?, DEFAULT_AA),
+        Input::Mesh(path) => (mesh_scene_with(&path, args, warn)?, DEFAULT_AA),
+        Input::Shape(g, spec) => (shape_scene(&g, &spec, args)?, DEFAULT_AA),
     };
-    if command_line_colors(&args) {
+    Ok(Prepared {
+        scene,
+        default_aa,
+        is_case,
+        typed,
+    })
+}
+
+/// A rendered and encoded image.
+pub struct Finished {
+    pub bytes: Vec<u8>,
+    pub stats: Stats,
+    pub aa: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// Renders a prepared scene with `render` (the scene and the supersampling factor)
+/// and encodes it in `format`; warnings go to `warn`.
+pub fn finish(
+    prepared: Prepared,
+    args: &RenderArgs,
+    format: Format,
+    render: &mut dyn FnMut(&Scene, u32) -> Result<Rendered, RenderError>,
+    warn: &mut dyn FnMut(&str),
+) -> Result<Finished> {
+    let Prepared {
+        mut scene,
+        default_aa,
+        is_case,
+        mut typed,
+    } = prepared;
+    if command_line_colors(args) {
         // the command line's colors replace every object's
         typed = scene
             .objects
@@ -109,16 +193,15 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
             o.back_material.diffuse.w = 1.0;
         }
     }
-    let mut rendered =
-        render_supersampled(&scene, aa, &options(args.threads)).with_context(|| {
-            format!(
-                "cannot render {}x{} at --aa {aa} ({}x{} samples)",
-                scene.width,
-                scene.height,
-                scene.width as u64 * aa as u64,
-                scene.height as u64 * aa as u64
-            )
-        })?;
+    let mut rendered = render(&scene, aa).with_context(|| {
+        format!(
+            "cannot render {}x{} at --aa {aa} ({}x{} samples)",
+            scene.width,
+            scene.height,
+            scene.width as u64 * aa as u64,
+            scene.height as u64 * aa as u64
+        )
+    })?;
     if opaque {
         for p in rendered.image.data.chunks_exact_mut(4) {
             p[3] = 255;
@@ -140,19 +223,47 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
             [under.x as u8, under.y as u8, under.z as u8],
         )
         .map_err(|e| anyhow!("{e}"))?;
-    super::output::write_atomic(&output, &bytes)
-        .with_context(|| format!("cannot write {}", output.display()))?;
-    if std::io::stderr().is_terminal() {
-        eprintln!(
-            "polyshade: {}x{} ({} triangles, aa {aa}) in {:.0} ms -> {}",
-            scene.width,
-            scene.height,
-            rendered.stats.triangles,
-            started.elapsed().as_secs_f64() * 1e3,
-            output.display()
+    Ok(Finished {
+        bytes,
+        stats: rendered.stats,
+        aa,
+        width: scene.width,
+        height: scene.height,
+    })
+}
+
+/// [`render_supersampled`] in a kept [`Renderer`] (its buffers and thread pool
+/// reused from input to input): the same pixels.
+pub fn render_kept(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    aa: u32,
+    options: &RenderOptions,
+) -> Result<Rendered, RenderError> {
+    let aa = aa.max(1);
+    polyshade::render::check_size(scene.width as u64, scene.height as u64)?;
+    let stats = if aa == 1 {
+        renderer.render(scene, options)?
+    } else {
+        let (w, h) = (
+            scene.width as u64 * aa as u64,
+            scene.height as u64 * aa as u64,
         );
-    }
-    Ok(())
+        polyshade::render::check_size(w, h)?;
+        let mut big = scene.clone();
+        big.width = w as u32;
+        big.height = h as u32;
+        renderer.render(&big, options)?
+    };
+    let image = renderer
+        .take_image()
+        .unwrap_or_else(|| polyshade::Image::filled(0, 0, [0; 4]));
+    let image = if aa == 1 {
+        image
+    } else {
+        polyshade::render::downsample(&image, aa)
+    };
+    Ok(Rendered { image, stats })
 }
 
 /// True when the command line sets material colors.

@@ -3,6 +3,7 @@
 //! `tests/` folder. One test crate, so that the suite links once.
 
 mod bad_input;
+mod batch;
 mod cli;
 mod codegen;
 mod docs;
