@@ -420,7 +420,7 @@ fn gnu_parallel_over_four_shards_renders_every_input_exactly_once() {
             "render",
             "lib",
             "-o",
-            "shards/{}/{{dir}}/{{stem}}.png",
+            "shards/{}/{dir}/{stem}.png",
             "--size",
             "16x16",
             "--jobs",
