@@ -40,6 +40,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bench(args) => cli::bench::bench_command(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cli::compare::compare_command(args),
         Command::Figure(args) => cli::figure::run(*args),
+        Command::View(args) => cli::view::view_command(*args),
         Command::Brdf {
             command: BrdfCommand::Check { samples, seed },
         } => {

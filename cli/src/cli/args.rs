@@ -31,6 +31,13 @@ pub enum Command {
     /// The lecture's figures: labelled sheets of renders (terms, shading,
     /// specular, tessellation).
     Figure(Box<super::figure::FigureArgs>),
+    /// Explore the illumination model live in a window: INPUT and the options are
+    /// those of `render` (the first frame is the image `render` gives), then keys
+    /// change the shading, the terms, the material and the lights (`?` lists them).
+    ///
+    /// Exit status 0 when the window is closed (or q/Esc), 1 when the work failed,
+    /// 2 for a usage error.
+    View(Box<super::view::ViewArgs>),
     /// Numerical checks of the BRDF models.
     Brdf {
         #[command(subcommand)]

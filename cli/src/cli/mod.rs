@@ -18,6 +18,7 @@ pub mod overrides;
 pub mod plot;
 pub mod render;
 pub mod shapes;
+pub mod view;
 
 use polyshade::render::RenderOptions;
 use std::io::Write;

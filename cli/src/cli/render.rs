@@ -37,49 +37,11 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
     })?;
     let format = Format::for_path(&output).map_err(|e| usage!("{e}"))?;
     let started = Instant::now();
-    let mut typed: Vec<TypedMaterial> = Vec::new();
-    let input = input_kind(args.input.as_deref())?;
-    let is_case = matches!(input, Input::Case(_));
-    let (mut scene, default_aa) = match input {
-        Input::Builtin => {
-            let (w, h) = args.size.unwrap_or((1280, 720));
-            let mut scene = polyshade::builtin::builtin_scene(w, h);
-            apply_overrides(&mut scene, &args, false)?;
-            (scene, DEFAULT_AA)
-        }
-        Input::Case(path) => {
-            let (case, mesh) = load_case_file(&path).map_err(|e| anyhow!("{e}"))?;
-            (case_scene(&case, mesh, &args)?, 1)
-        }
-        Input::SceneFile(path) => {
-            let (mut scene, from_file) = scene_file_scene(&path, &args)?;
-            typed = from_file;
-            apply_overrides(&mut scene, &args, false)?;
-            (scene, DEFAULT_AA)
-        }
-        Input::Mesh(path) => (mesh_scene(&path, &args)?, DEFAULT_AA),
-        Input::Shape(g, spec) => (shape_scene(&g, &spec, &args)?, DEFAULT_AA),
-    };
-    if command_line_colors(&args) {
-        // the command line's colors replace every object's
-        typed = scene
-            .objects
-            .iter()
-            .map(|o| TypedMaterial {
-                label: "the material of --ambient/--diffuse/--specular-color".into(),
-                material: o.material,
-                local_weight: 1.0 - o.optics.map_or(0.0, |op| op.reflectivity),
-                ward: o.optics.is_some_and(|op| op.anisotropy.is_some()),
-            })
-            .collect();
-    } else if let Some(r) = args.reflectivity {
-        for t in &mut typed {
-            t.local_weight = 1.0 - r;
-        }
-    }
-    for w in energy_warnings(&typed) {
-        warn(&w);
-    }
+    let Resolved {
+        mut scene,
+        default_aa,
+        is_case,
+    } = resolve(&args)?;
     let asked = args.aa.unwrap_or(default_aa);
     let aa = fit_aa(scene.width, scene.height, asked);
     if aa < asked && args.aa.is_some() {
@@ -153,6 +115,70 @@ pub fn render_command(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The scene an input and the command line resolve to, before the image size limits
+/// and the background's opacity are applied (shared with `polyshade view`, whose
+/// first frame is this scene).
+pub struct Resolved {
+    pub scene: Scene,
+    /// The supersampling factor when `--aa` is not given.
+    pub default_aa: u32,
+    /// A conformance case: GL's framebuffer as it is (no opaque background rule).
+    pub is_case: bool,
+}
+
+/// Resolves the input and options into a scene, warning about materials that
+/// reflect more light than they receive.
+pub fn resolve(args: &RenderArgs) -> Result<Resolved> {
+    let mut typed: Vec<TypedMaterial> = Vec::new();
+    let input = input_kind(args.input.as_deref())?;
+    let is_case = matches!(input, Input::Case(_));
+    let (scene, default_aa) = match input {
+        Input::Builtin => {
+            let (w, h) = args.size.unwrap_or((1280, 720));
+            let mut scene = polyshade::builtin::builtin_scene(w, h);
+            apply_overrides(&mut scene, args, false)?;
+            (scene, DEFAULT_AA)
+        }
+        Input::Case(path) => {
+            let (case, mesh) = load_case_file(&path).map_err(|e| anyhow!("{e}"))?;
+            (case_scene(&case, mesh, args)?, 1)
+        }
+        Input::SceneFile(path) => {
+            let (mut scene, from_file) = scene_file_scene(&path, args)?;
+            typed = from_file;
+            apply_overrides(&mut scene, args, false)?;
+            (scene, DEFAULT_AA)
+        }
+        Input::Mesh(path) => (mesh_scene(&path, args)?, DEFAULT_AA),
+        Input::Shape(g, spec) => (shape_scene(&g, &spec, args)?, DEFAULT_AA),
+    };
+    if command_line_colors(args) {
+        // the command line's colors replace every object's
+        typed = scene
+            .objects
+            .iter()
+            .map(|o| TypedMaterial {
+                label: "the material of --ambient/--diffuse/--specular-color".into(),
+                material: o.material,
+                local_weight: 1.0 - o.optics.map_or(0.0, |op| op.reflectivity),
+                ward: o.optics.is_some_and(|op| op.anisotropy.is_some()),
+            })
+            .collect();
+    } else if let Some(r) = args.reflectivity {
+        for t in &mut typed {
+            t.local_weight = 1.0 - r;
+        }
+    }
+    for w in energy_warnings(&typed) {
+        warn(&w);
+    }
+    Ok(Resolved {
+        scene,
+        default_aa,
+        is_case,
+    })
 }
 
 /// True when the command line sets material colors.

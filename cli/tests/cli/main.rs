@@ -9,3 +9,4 @@ mod docs;
 mod examples;
 mod figure;
 mod vertex_colors;
+mod view;
