@@ -352,6 +352,15 @@ pub const HELP: &[(&str, &str)] = &[
     ("q Esc", "quit"),
 ];
 
+/// Darkens a box of the image (the background of text).
+fn shade_box(image: &mut Image, x: i32, y: i32, w: i32, h: i32) {
+    for py in y.max(0)..(y + h).min(image.height as i32) {
+        for px in x.max(0)..(x + w).min(image.width as i32) {
+            text::blend(image, px as u32, py as u32, [0, 0, 0], 0.6);
+        }
+    }
+}
+
 /// A dark translucent box with `lines` in it, at (`x`, `y`).
 fn text_box(image: &mut Image, x: i32, y: i32, lines: &[String], px: f32) {
     let lh = text::line_height(px) as i32 + 2;
@@ -363,11 +372,7 @@ fn text_box(image: &mut Image, x: i32, y: i32, lines: &[String], px: f32) {
         .unwrap_or(0)
         + 2 * pad;
     let h = lh * lines.len() as i32 + 2 * pad;
-    for py in y.max(0)..(y + h).min(image.height as i32) {
-        for px_ in x.max(0)..(x + w).min(image.width as i32) {
-            text::blend(image, px_ as u32, py as u32, [0, 0, 0], 0.6);
-        }
-    }
+    shade_box(image, x, y, w, h);
     for (i, l) in lines.iter().enumerate() {
         text::draw_text(
             image,
@@ -387,28 +392,24 @@ pub fn draw_hud(image: &mut Image, lines: &[String], scale: f32) {
 
 pub fn draw_help(image: &mut Image, scale: f32) {
     let px = 15.0 * scale;
-    let key_w = HELP
-        .iter()
-        .map(|(k, _)| text::text_width(k, px))
-        .max()
-        .unwrap_or(0);
-    let space = text::text_width(" ", px).max(1);
-    let lines: Vec<String> = HELP
-        .iter()
-        .map(|(k, what)| {
-            let pad = ((key_w - text::text_width(k, px)) / space + 2) as usize;
-            format!("{k}{}{what}", " ".repeat(pad))
-        })
-        .collect();
-    let w = lines
-        .iter()
-        .map(|l| text::text_width(l, px))
-        .max()
-        .unwrap_or(0) as i32;
-    let h = (text::line_height(px) as i32 + 2) * lines.len() as i32;
-    let x = (image.width as i32 - w) / 2;
-    let y = (image.height as i32 - h) / 2;
-    text_box(image, x.max(0), y.max(0), &lines, px);
+    let gap = (px * 1.5) as i32;
+    let pad = (px * 0.5) as i32;
+    let lh = text::line_height(px) as i32 + 2;
+    let width = |t: &str| text::text_width(t, px) as i32;
+    let key_w = HELP.iter().map(|(k, _)| width(k)).max().unwrap_or(0);
+    let what_w = HELP.iter().map(|(_, w)| width(w)).max().unwrap_or(0);
+    let (w, h) = (
+        key_w + gap + what_w + 2 * pad,
+        lh * HELP.len() as i32 + 2 * pad,
+    );
+    let x = ((image.width as i32 - w) / 2).max(0);
+    let y = ((image.height as i32 - h) / 2).max(0);
+    shade_box(image, x, y, w, h);
+    for (i, (key, what)) in HELP.iter().enumerate() {
+        let ty = y + pad + i as i32 * lh;
+        text::draw_text(image, x + pad, ty, key, px, [255, 220, 120]);
+        text::draw_text(image, x + pad + key_w + gap, ty, what, px, [235, 235, 235]);
+    }
 }
 
 /// The image as the window's 0RGB pixels.

@@ -173,23 +173,28 @@ pub fn view_command(args: ViewArgs) -> Result<ExitCode> {
 fn bench(mut state: state::ViewState, mut painter: draw::Painter, n: u32) -> Result<String> {
     let (w, h) = (state.scene.width, state.scene.height);
     let mut pixels = vec![0u32; w as usize * h as usize];
-    let mut time = |state: &mut state::ViewState, quality: draw::Quality| -> Result<Vec<f64>> {
-        // 2 frames to warm the buffers and the thread pool
-        let mut ms = Vec::new();
-        for i in 0..n + 2 {
-            // 3 degrees of orbit a frame
-            state.orbit(3f64.to_radians() / 0.01, 0.0);
-            let start = Instant::now();
-            let image = painter.frame(state, quality)?;
-            draw::to_xrgb(&image, &mut pixels);
-            if i >= 2 {
-                ms.push(start.elapsed().as_secs_f64() * 1e3);
+    let mut time =
+        |state: &mut state::ViewState, quality: draw::Quality| -> Result<(Vec<f64>, f64)> {
+            // 2 frames to warm the buffers and the thread pool
+            let mut ms = Vec::new();
+            let mut cpu_start = 0.0;
+            for i in 0..n + 2 {
+                if i == 2 {
+                    cpu_start = cpu_seconds();
+                }
+                // 3 degrees of orbit a frame
+                state.orbit(3f64.to_radians() / 0.01, 0.0);
+                let start = Instant::now();
+                let image = painter.frame(state, quality)?;
+                draw::to_xrgb(&image, &mut pixels);
+                if i >= 2 {
+                    ms.push(start.elapsed().as_secs_f64() * 1e3);
+                }
             }
-        }
-        Ok(ms)
-    };
-    let moving = time(&mut state, draw::Quality::Moving { half: false })?;
-    let rest = time(&mut state, draw::Quality::Rest)?;
+            Ok((ms, (cpu_seconds() - cpu_start) * 1e3 / n as f64))
+        };
+    let (moving, moving_cpu) = time(&mut state, draw::Quality::Moving { half: false })?;
+    let (rest, rest_cpu) = time(&mut state, draw::Quality::Rest)?;
     let stats = |v: &[f64]| {
         let mut s = v.to_vec();
         s.sort_by(f64::total_cmp);
@@ -205,10 +210,26 @@ fn bench(mut state: state::ViewState, mut painter: draw::Painter, n: u32) -> Res
     let threads = painter.options.effective_threads();
     Ok(format!(
         "{w}x{h}, {} triangles, {threads} threads, {n} frames each\n\
-         moving (aa 1):  mean {mm:.1} ms, median {md:.1} ms, p95 {mp:.1} ms ({:.1} frames/s)\n\
-         at rest (aa {}): mean {rm:.1} ms, median {rd:.1} ms, p95 {rp:.1} ms\n",
+         moving (aa 1):  mean {mm:.1} ms, median {md:.1} ms, p95 {mp:.1} ms ({:.1} frames/s); CPU {moving_cpu:.1} ms a frame\n\
+         at rest (aa {}): mean {rm:.1} ms, median {rd:.1} ms, p95 {rp:.1} ms; CPU {rest_cpu:.1} ms a frame\n\
+         (CPU: the process's user and system time, all threads, from /proc/self/stat: what the\n\
+         frames cost whatever else the machine runs)\n",
         painter.triangles,
         1e3 / mm,
         painter.aa
     ))
+}
+
+/// The process's user and system CPU time in seconds (Linux `/proc/self/stat`,
+/// in clock ticks of 1/100 s; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // the fields after the command name, which is in parentheses
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    // utime and stime are fields 14 and 15 of stat: 11 and 12 counted from the state (field 3)
+    (tick(11) + tick(12)) / 100.0
 }

@@ -455,8 +455,9 @@ mod tests {
         let before = s.scene.objects[0].material.shininess;
         s.key("]");
         assert_eq!(s.scene.objects[0].material.shininess, before + 8.0);
+        let two = s.scene.light_model.two_side;
         s.key("t");
-        assert!(!s.scene.light_model.two_side);
+        assert_eq!(s.scene.light_model.two_side, !two);
         s.key("v");
         assert!(s.scene.light_model.local_viewer);
         s.key("c");
@@ -493,7 +494,6 @@ mod tests {
             s.preset_name(),
             Some(polyshade::materials::preset_names()[0])
         );
-        s.key("M");
         s.key("M");
         assert_eq!(
             s.preset_name(),

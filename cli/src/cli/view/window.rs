@@ -227,11 +227,9 @@ impl ApplicationHandler for App {
                             _ => Drag::None,
                         };
                     }
-                    ElementState::Released => {
-                        if self.drag != Drag::None {
-                            self.drag = Drag::None;
-                            self.camera_moved();
-                        }
+                    ElementState::Released if self.drag != Drag::None => {
+                        self.drag = Drag::None;
+                        self.camera_moved();
                     }
                     _ => {}
                 }
@@ -299,7 +297,7 @@ impl ApplicationHandler for App {
 /// Opens the window and runs until it is closed.
 pub fn run(state: ViewState, painter: Painter, saver: Saver, title: String) -> Result<()> {
     let event_loop = EventLoop::new().map_err(|e| {
-        anyhow!("cannot open a window: {e} (polyshade view needs an X11 or Wayland display; DISPLAY or WAYLAND_DISPLAY is not usable)")
+        anyhow!("cannot open a window: {e} (polyshade view needs an X11 or Wayland display)")
     })?;
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App {
