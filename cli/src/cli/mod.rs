@@ -20,6 +20,7 @@ pub mod plot;
 pub mod render;
 pub mod shapes;
 pub mod thumbnail;
+pub mod view;
 
 use polyshade::render::RenderOptions;
 use std::io::Write;

@@ -142,26 +142,9 @@ pub fn finish(
         mut scene,
         default_aa,
         is_case,
-        mut typed,
+        typed,
     } = prepared;
-    if command_line_colors(args) {
-        // the command line's colors replace every object's
-        typed = scene
-            .objects
-            .iter()
-            .map(|o| TypedMaterial {
-                label: "the material of --ambient/--diffuse/--specular-color".into(),
-                material: o.material,
-                local_weight: 1.0 - o.optics.map_or(0.0, |op| op.reflectivity),
-                ward: o.optics.is_some_and(|op| op.anisotropy.is_some()),
-            })
-            .collect();
-    } else if let Some(r) = args.reflectivity {
-        for t in &mut typed {
-            t.local_weight = 1.0 - r;
-        }
-    }
-    for w in energy_warnings(&typed) {
+    for w in energy_warnings(&checked_materials(args, &scene, typed)) {
         warn(&w);
     }
     let asked = args.aa.unwrap_or(default_aa);
@@ -264,6 +247,57 @@ pub fn render_kept(
         polyshade::render::downsample(&image, aa)
     };
     Ok(Rendered { image, stats })
+}
+
+/// The scene an input and the command line resolve to, before the image size limits
+/// and the background's opacity are applied (shared with `polyshade view`, whose
+/// first frame is this scene).
+pub struct Resolved {
+    pub scene: Scene,
+    /// The supersampling factor when `--aa` is not given.
+    pub default_aa: u32,
+}
+
+/// Resolves the input and options into a scene, warning about materials that
+/// reflect more light than they receive.
+pub fn resolve(args: &RenderArgs) -> Result<Resolved> {
+    let input = input_kind(args.input.as_deref())?;
+    let Prepared {
+        scene,
+        default_aa,
+        typed,
+        ..
+    } = prepare(input, args, &mut |w| warn(w))?;
+    for w in energy_warnings(&checked_materials(args, &scene, typed)) {
+        warn(&w);
+    }
+    Ok(Resolved { scene, default_aa })
+}
+
+/// The materials the energy check reads: the command line's colors replace every
+/// object's, and `--reflectivity` every object's mirror weight.
+fn checked_materials(
+    args: &RenderArgs,
+    scene: &Scene,
+    mut typed: Vec<TypedMaterial>,
+) -> Vec<TypedMaterial> {
+    if command_line_colors(args) {
+        typed = scene
+            .objects
+            .iter()
+            .map(|o| TypedMaterial {
+                label: "the material of --ambient/--diffuse/--specular-color".into(),
+                material: o.material,
+                local_weight: 1.0 - o.optics.map_or(0.0, |op| op.reflectivity),
+                ward: o.optics.is_some_and(|op| op.anisotropy.is_some()),
+            })
+            .collect();
+    } else if let Some(r) = args.reflectivity {
+        for t in &mut typed {
+            t.local_weight = 1.0 - r;
+        }
+    }
+    typed
 }
 
 /// True when the command line sets material colors.

@@ -11,3 +11,4 @@ mod examples;
 mod figure;
 mod gl_ranges;
 mod vertex_colors;
+mod view;
