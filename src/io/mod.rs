@@ -160,6 +160,47 @@ pub fn load_model(path: &Path) -> Result<Model, LoadError> {
     Ok(model)
 }
 
+/// Loads a mesh file held in memory (a browser's file picker, an upload), choosing
+/// the format from the extension of `file`, the name errors give it, as
+/// [`load_model`] does; the same loaders, the same errors. Nothing is read from the
+/// file system: the MTL files an OBJ names are missing (a warning) and a glTF's
+/// external buffers are an error (a `.glb` or data URIs carry their own).
+pub fn load_model_from_bytes(bytes: &[u8], file: &str) -> Result<Model, LoadError> {
+    let extension = Path::new(file)
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if !matches!(extension.as_str(), "obj" | "ply" | "stl" | "gltf" | "glb") {
+        let file = file.to_owned();
+        return Err(LoadError::UnknownFormat { file, extension });
+    }
+    if bytes.is_empty() {
+        return Err(LoadError::invalid(file, "the file is empty (0 bytes)"));
+    }
+    let mut model = match extension.as_str() {
+        "obj" => {
+            let mut no_files = |_: &str| -> std::io::Result<Vec<u8>> {
+                Err(std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "not given (a mesh loaded from memory has no folder)",
+                ))
+            };
+            obj::parse(bytes, file, &mut no_files)?
+        }
+        "ply" => ply::parse(bytes, file)?,
+        "stl" => stl::parse(bytes, file)?,
+        "glb" if !bytes.starts_with(b"glTF") => {
+            return Err(LoadError::invalid(
+                file,
+                "not a GLB file (it does not start with the magic 'glTF')",
+            ))
+        }
+        _ => gltf::parse(bytes, file, None)?,
+    };
+    warn_if_nothing_to_draw(&mut model, file);
+    Ok(model)
+}
+
 /// Adds a warning when the model has faces but every one of them is degenerate
 /// (zero area, or a NaN or infinite corner): the picture will be empty.
 pub(crate) fn warn_if_nothing_to_draw(model: &mut Model, file: &str) {
@@ -458,6 +499,47 @@ mod tests {
         // Ignoring a failure here is fine: the write below reports it.
         let _ = std::fs::create_dir_all(&dir);
         dir.join(name)
+    }
+
+    /// The page's loader is the command line's: each malformed mesh file of
+    /// tests/bad-input gives the same error from memory as from its path (but those
+    /// whose error is about a file beside them, which memory does not have).
+    #[test]
+    fn bytes_load_as_the_file_does() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad-input");
+        let mut compared = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+            if !matches!(ext.as_deref(), Some("obj" | "ply" | "stl" | "gltf" | "glb"))
+                || path.is_dir()
+            {
+                continue;
+            }
+            let bytes = std::fs::read(&path).unwrap();
+            let name = path.display().to_string();
+            let from_file = load_model(&path).map(|m| m.warnings);
+            let from_bytes = load_model_from_bytes(&bytes, &name).map(|m| m.warnings);
+            // (a glTF's external buffer: memory has no folder to find it in)
+            let beside = match &from_bytes {
+                Err(e) => e.to_string().contains("no directory was given"),
+                Ok(_) => false,
+            };
+            if beside {
+                continue;
+            }
+            match (&from_file, &from_bytes) {
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                (Ok(a), Ok(b)) => assert_eq!(a, b, "{name}"),
+                _ => panic!("{name}: {from_file:?} from the file, {from_bytes:?} from bytes"),
+            }
+            compared += 1;
+        }
+        assert!(compared >= 20, "only {compared} files compared");
+        let e = load_model_from_bytes(b"v 0 0 0", "mesh.xyz").unwrap_err();
+        assert!(matches!(e, LoadError::UnknownFormat { .. }), "{e}");
+        let e = load_model_from_bytes(b"", "a.obj").unwrap_err();
+        assert_eq!(e.to_string(), "a.obj: the file is empty (0 bytes)");
     }
 
     #[test]

@@ -13,6 +13,7 @@
 //! a SIMD path can reproduce exactly.
 
 pub mod clip;
+mod clock;
 pub mod fast;
 mod packet;
 pub mod raster;
@@ -25,6 +26,7 @@ use crate::lighting::{shade, Lighting, Material, Shade};
 use crate::mesh::{vertex_normals, NormalWeighting};
 use crate::scene::{Cull, Object, Scene, Shading, MAX_IMAGE_SIDE};
 use clip::{clip_triangle, ClipVertex, MAX_VARYINGS};
+use clock::Clock;
 use glam::{DMat3, Mat3, Vec3, Vec4, Vec4Swizzles};
 use raster::{facing, setup, WindowVertex};
 use std::borrow::Cow;
@@ -290,6 +292,11 @@ impl Renderer {
     /// that every parallel stage inside uses exactly that many threads, one included
     /// (outside a pool, rayon's iterators would use the global pool).
     fn install<R: Send>(&mut self, threads: usize, f: impl FnOnce() -> R + Send) -> R {
+        // wasm32 without threads: no pool can be built (rayon's global pool runs its
+        // work on the calling thread there)
+        if cfg!(all(target_arch = "wasm32", not(target_feature = "atomics"))) {
+            return f();
+        }
         if self.pool.as_ref().is_none_or(|(n, _)| *n != threads) {
             self.pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -312,7 +319,7 @@ impl Renderer {
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut times = StageTimes::default();
         let work = || {
-            let start = std::time::Instant::now();
+            let start = Clock::now();
             let mut frame = match frame.take() {
                 Some(mut f) => {
                     f.reset(scene.width, scene.height, scene.clear_color);
@@ -385,7 +392,7 @@ fn draw_scene(
     scratch: &mut Scratch,
     times: &mut StageTimes,
 ) -> Stats {
-    let start = std::time::Instant::now();
+    let start = Clock::now();
     // Optics (beyond OpenGL): the environment as the background.
     if let Some(env) = scene.environment.as_ref().filter(|e| e.background) {
         frame.clear_now(); // (the depth; the background covers every pixel)
@@ -435,7 +442,7 @@ fn draw_scene(
             stats.dropped_nonfinite += c.stats.dropped_nonfinite;
             stats.culled += c.stats.culled;
         }
-        let start = std::time::Instant::now();
+        let start = Clock::now();
         // one object: no other reads the depth it leaves, and it starts from a
         // cleared one
         let band_depth = scene.objects.len() == 1;
@@ -455,7 +462,7 @@ fn draw_scene(
         };
     }
     // a scene without objects: the clear no band did
-    let start = std::time::Instant::now();
+    let start = Clock::now();
     frame.clear_now();
     times.clear += start.elapsed();
     stats
@@ -1091,7 +1098,7 @@ fn prepare_object(
 ) -> PreparedObject {
     use rayon::prelude::*;
     let simd = width.is_some();
-    let start = std::time::Instant::now();
+    let start = Clock::now();
     let Scratch {
         vertices,
         varyings,
@@ -1148,7 +1155,7 @@ fn prepare_object(
         (n_varyings, color_at),
         (vertices, varyings),
     );
-    let vertex_done = std::time::Instant::now();
+    let vertex_done = Clock::now();
     times.vertex += vertex_done - start;
     // GL_FLAT's polygon colors on the vertex stage's lanes (plain GL objects)
     let flat_kernel = width

@@ -233,6 +233,7 @@ trait VertexLanes: Lanes {
 ///
 /// # Safety
 /// The target features of `R`.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn copied_provoking_vertices<R: VertexLanes>(
     tris: &[[u32; 3]],

@@ -16,7 +16,6 @@ pub mod refraction;
 use crate::image::Image;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use std::fmt::Write as _;
 
 /// The font family every label is drawn in.
@@ -56,19 +55,27 @@ pub fn font(px: f64) -> TextStyle<'static> {
 }
 
 /// Registers the embedded font with plotters (once per process; plotters keeps
-/// its font table in a global).
+/// its font table in a global). On wasm32 plotters has no font table: it measures
+/// and draws text with the browser's fonts.
 fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        for name in [FONT, "sans-serif"] {
-            // the bytes are fixed at build time and `text`'s tests parse them
-            if plotters::style::register_font(name, FontStyle::Normal, super::text::DEJAVU_SANS)
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            for name in [FONT, "sans-serif"] {
+                // the bytes are fixed at build time and `text`'s tests parse them
+                if plotters::style::register_font(
+                    name,
+                    plotters::style::FontStyle::Normal,
+                    super::text::DEJAVU_SANS,
+                )
                 .is_err()
-            {
-                unreachable!("the embedded DejaVu Sans parses");
+                {
+                    unreachable!("the embedded DejaVu Sans parses");
+                }
             }
-        }
-    });
+        });
+    }
 }
 
 /// The file format of a plot.

@@ -1,0 +1,39 @@
+//! The clock of [`StageTimes`](super::StageTimes): `std::time::Instant`, except on
+//! wasm32-unknown-unknown, which has no clock (`Instant::now` panics there): there
+//! every stage time is zero, and a front end times whole frames with its own clock
+//! (the browser's `performance.now()`). The pixels never depend on it.
+
+use std::time::Duration;
+
+/// A point in time, or nothing where the target has no clock.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Clock(
+    #[cfg(not(all(target_arch = "wasm32", target_os = "unknown")))] std::time::Instant,
+);
+
+impl Clock {
+    pub(super) fn now() -> Clock {
+        Clock(
+            #[cfg(not(all(target_arch = "wasm32", target_os = "unknown")))]
+            std::time::Instant::now(),
+        )
+    }
+
+    pub(super) fn elapsed(&self) -> Duration {
+        Clock::now() - *self
+    }
+}
+
+impl std::ops::Sub for Clock {
+    type Output = Duration;
+
+    fn sub(self, earlier: Clock) -> Duration {
+        #[cfg(not(all(target_arch = "wasm32", target_os = "unknown")))]
+        return self.0.duration_since(earlier.0);
+        #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
+        {
+            let _ = earlier;
+            Duration::ZERO
+        }
+    }
+}
