@@ -615,7 +615,9 @@ def _render_state(
     pixels, stats, messages = _native.render_state(
         text,
         "<state>",
-        os.path.join(os.getcwd(), "scene.toml"),
+        # relative mesh paths stay relative (to the working directory), as the
+        # command line's messages name them
+        "scene.toml",
         meshes,
         bare=bare,
         size=_size(size),
@@ -651,7 +653,7 @@ def _render_file(
     pixels, stats, messages = _native.render_state(
         text,
         path,
-        os.path.abspath(path),
+        path,
         [],
         bare=None,
         size=_size(size),

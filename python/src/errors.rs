@@ -8,10 +8,7 @@ use pyo3::prelude::*;
 /// class could not be found (the Python half not importable: a broken install).
 fn make(name: &str, message: &str) -> PyErr {
     Python::attach(|py| {
-        let class = match py
-            .import("polyshade.errors")
-            .and_then(|m| m.getattr(name))
-        {
+        let class = match py.import("polyshade.errors").and_then(|m| m.getattr(name)) {
             Ok(c) => c,
             Err(e) => return e,
         };

@@ -79,9 +79,8 @@ fn float_rows<'py>(
     name: &str,
     widths: &[usize],
 ) -> PyResult<PyReadonlyArray2<'py, f32>> {
-    let arr = contiguous(value, "float32").map_err(|e| {
-        errors::mesh(&format!("{name}: not an array of numbers ({e})"))
-    })?;
+    let arr = contiguous(value, "float32")
+        .map_err(|e| errors::mesh(&format!("{name}: not an array of numbers ({e})")))?;
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
     if shape.len() != 2 || !widths.contains(&shape[1]) {
         let want = widths
@@ -113,7 +112,10 @@ impl PyMesh {
     }
 
     fn concat<T: Copy>(&self, of: impl Fn(&Mesh) -> &[T]) -> Vec<T> {
-        self.parts.iter().flat_map(|(m, _)| of(m).to_vec()).collect()
+        self.parts
+            .iter()
+            .flat_map(|(m, _)| of(m).to_vec())
+            .collect()
     }
 }
 

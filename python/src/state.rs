@@ -145,8 +145,8 @@ fn resolve(
             MeshSource::Generate(spec) => {
                 let g = Generator::from_json(spec, "generate")
                     .map_err(|e| Fail::Scene(format!("{at}: {e}")))?;
-                let mesh =
-                    polyshade::generate::generate(&g).map_err(|e| Fail::Scene(format!("{at}: {e}")))?;
+                let mesh = polyshade::generate::generate(&g)
+                    .map_err(|e| Fail::Scene(format!("{at}: {e}")))?;
                 Ok(default_part(vec![(Arc::new(prepare(mesh, &[])), None)]))
             }
         }
@@ -321,16 +321,18 @@ fn stats_dict<'py>(py: Python<'py>, f: &Frame) -> PyResult<Bound<'py, PyDict>> {
 type Orbit5 = (f64, f64, Option<f64>, f64, bool, bool);
 
 fn bare_of(b: Option<Orbit5>) -> Option<Bare> {
-    b.map(|(az, el, distance, fovy_deg, default_lights, default_light_model)| Bare {
-        orbit: Orbit {
-            azimuth_deg: az,
-            elevation_deg: el,
-            distance,
+    b.map(
+        |(az, el, distance, fovy_deg, default_lights, default_light_model)| Bare {
+            orbit: Orbit {
+                azimuth_deg: az,
+                elevation_deg: el,
+                distance,
+            },
+            fovy_deg,
+            default_lights,
+            default_light_model,
         },
-        fovy_deg,
-        default_lights,
-        default_light_model,
-    })
+    )
 }
 
 fn options(threads: Option<usize>) -> RenderOptions {
@@ -379,7 +381,11 @@ pub fn render_state<'py>(
         });
         let (frame, warnings) = match result {
             Ok(r) => r.map_err(Fail::into_py)?,
-            Err(_) => return Err(errors::internal("internal error (please report it): a panic while rendering")),
+            Err(_) => {
+                return Err(errors::internal(
+                    "internal error (please report it): a panic while rendering",
+                ))
+            }
         };
         let stats = stats_dict(py, &frame)?;
         Ok((to_numpy(py, frame.image)?, stats, warnings))
@@ -413,7 +419,13 @@ pub fn time_render(
             let mut times = Vec::with_capacity(frames);
             for _ in 0..frames {
                 let t = std::time::Instant::now();
-                render_scene(scene.clone(), aa, false, &RenderOptions::default(), &mut Vec::new())?;
+                render_scene(
+                    scene.clone(),
+                    aa,
+                    false,
+                    &RenderOptions::default(),
+                    &mut Vec::new(),
+                )?;
                 times.push(t.elapsed().as_secs_f64());
             }
             Ok(times)
@@ -441,12 +453,18 @@ pub fn render_case<'py>(
                     path.display()
                 )));
             }
-            let (case, mesh) = polyshade::case::load_case_file(&path)
-                .map_err(|e| Fail::Scene(e.to_string()))?;
+            let (case, mesh) =
+                polyshade::case::load_case_file(&path).map_err(|e| Fail::Scene(e.to_string()))?;
             let scene = case.scene(Arc::new(mesh));
             let mut warnings = Vec::new();
             // keep_alpha: a case's image is the framebuffer, alpha and all
-            let frame = render_scene(scene, Some(aa.unwrap_or(1)), true, &options(threads), &mut warnings)?;
+            let frame = render_scene(
+                scene,
+                Some(aa.unwrap_or(1)),
+                true,
+                &options(threads),
+                &mut warnings,
+            )?;
             Ok((frame, warnings))
         });
         let (frame, warnings) = result.map_err(Fail::into_py)?;
@@ -654,12 +672,18 @@ fn desc_dict<'py>(py: Python<'py>, desc: &SceneDesc, path: &Path) -> PyResult<Bo
     d.set_item("objects", objects)?;
     match &desc.environment {
         None => d.set_item("environment", py.None())?,
-        Some(EnvironmentDesc::Image { path: p, background, .. }) => {
+        Some(EnvironmentDesc::Image {
+            path: p,
+            background,
+            ..
+        }) => {
             let e = PyDict::new(py);
             e.set_item("type", "image")?;
             e.set_item(
                 "image",
-                MeshSource::File(p.clone()).path_from(path).unwrap_or_default(),
+                MeshSource::File(p.clone())
+                    .path_from(path)
+                    .unwrap_or_default(),
             )?;
             e.set_item("background", *background)?;
             d.set_item("environment", e)?;
@@ -768,7 +792,10 @@ pub fn make_figure<'py>(
     diff: bool,
     crease: Option<f32>,
     threads: Option<usize>,
-) -> PyResult<(Bound<'py, PyArray3<u8>>, Vec<(String, String, Bound<'py, PyArray3<u8>>)>)> {
+) -> PyResult<(
+    Bound<'py, PyArray3<u8>>,
+    Vec<(String, String, Bound<'py, PyArray3<u8>>)>,
+)> {
     crate::guard(|| {
         let Some((generator, panel_size)) = figure_defaults(kind) else {
             return Err(errors::scene(&format!(
@@ -783,11 +810,9 @@ pub fn make_figure<'py>(
             Some("flat_gl") => Some(polyshade::Shading::FlatProvoking),
             Some("gouraud") => Some(polyshade::Shading::Gouraud),
             Some("phong") => Some(polyshade::Shading::Phong),
-            Some(s) => {
-                return Err(errors::scene(&format!(
-                    "shading: unknown shading {s:?} (expected one of: flat, flat_gl, gouraud, phong)"
-                )))
-            }
+            Some(s) => return Err(errors::scene(&format!(
+                "shading: unknown shading {s:?} (expected one of: flat, flat_gl, gouraud, phong)"
+            ))),
         };
         let specular = match specular {
             None => None,
@@ -818,13 +843,7 @@ pub fn make_figure<'py>(
                     let (w, h) = size.unwrap_or(panel_size);
                     let mesh = polyshade::generate::generate(&generator)
                         .map_err(|e| Fail::Scene(e.to_string()))?;
-                    let mut scene = fig::defaults::scene_of(
-                        mesh,
-                        w,
-                        h,
-                        &Orbit::default(),
-                        35.0,
-                    );
+                    let mut scene = fig::defaults::scene_of(mesh, w, h, &Orbit::default(), 35.0);
                     for o in &mut scene.objects {
                         if let Some(s) = shading {
                             o.shading = s;
@@ -868,7 +887,11 @@ pub fn make_figure<'py>(
         let sheet = py.detach(|| fig::sheet::compose(&made, &fig::sheet::Style::default()));
         let mut panels = Vec::new();
         for p in made.panels() {
-            panels.push((p.name.clone(), p.label.clone(), to_numpy(py, p.image.clone())?));
+            panels.push((
+                p.name.clone(),
+                p.label.clone(),
+                to_numpy(py, p.image.clone())?,
+            ));
         }
         Ok((to_numpy(py, sheet)?, panels))
     })
@@ -877,7 +900,10 @@ pub fn make_figure<'py>(
 /// PNG bytes of an `(h, w, 4)` uint8 array (`Image._repr_png_`, `Image.save`): the
 /// encoder `polyshade render -o x.png` uses, so the files are the same bytes.
 #[pyfunction]
-pub fn encode_png<'py>(py: Python<'py>, pixels: PyReadonlyArray3<'py, u8>) -> PyResult<Bound<'py, PyBytes>> {
+pub fn encode_png<'py>(
+    py: Python<'py>,
+    pixels: PyReadonlyArray3<'py, u8>,
+) -> PyResult<Bound<'py, PyBytes>> {
     crate::guard(|| {
         let shape = pixels.shape();
         if shape[2] != 4 {

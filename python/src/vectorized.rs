@@ -46,7 +46,12 @@ fn _reflect<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (s, n) = (vecs(&s)?, vecs(&n)?);
     same_len(&[s.len(), n.len()])?;
-    let r = py.detach(|| s.iter().zip(&n).map(|(&s, &n)| optics::reflect(s, n)).collect());
+    let r = py.detach(|| {
+        s.iter()
+            .zip(&n)
+            .map(|(&s, &n)| optics::reflect(s, n))
+            .collect()
+    });
     to_rows(py, r)
 }
 

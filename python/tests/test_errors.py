@@ -14,8 +14,11 @@ import polyshade
 tomllib = pytest.importorskip("tomllib")
 
 
-def test_the_bad_input_corpus(root):
+def test_the_bad_input_corpus(root, monkeypatch):
+    # run from the corpus with relative names, as the command line's test does, so
+    # the messages name the files as they do there
     corpus = root / "tests" / "bad-input"
+    monkeypatch.chdir(corpus)
     expected = tomllib.loads((corpus / "expected.toml").read_text())
     assert len(expected["files"]) > 40
     problems = []
@@ -24,9 +27,10 @@ def test_the_bad_input_corpus(root):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                polyshade.render(str(corpus / name), size=(16, 16)) if not name.endswith(
-                    ".json"
-                ) else polyshade.render(str(corpus / name))
+                if name.endswith(".json"):
+                    polyshade.render(name)  # a case fixes its size
+                else:
+                    polyshade.render(name, size=(16, 16))
         except polyshade.PolyshadeError as e:
             if not isinstance(e, (ValueError, OSError)):
                 problems.append(f"{name}: {type(e).__name__} is neither a ValueError nor an OSError")

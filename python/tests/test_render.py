@@ -189,7 +189,10 @@ def test_scene_file_examples_load(root):
 def test_presets_and_defaults():
     names = polyshade.material_presets()
     assert "gold" in names and "default" in names
-    assert polyshade.Material() == polyshade.Material.preset("default")
+    gl, preset = polyshade.Material(), polyshade.Material.preset("default")
+    for key in ("ambient", "diffuse", "specular", "emission"):
+        # the library's values are float32
+        assert np.array_equal(np.float32(getattr(gl, key)), np.float32(getattr(preset, key))), key
     assert polyshade.Material.preset("gold").shininess == pytest.approx(51.2)
     with pytest.raises(polyshade.SceneError, match="unknown material preset 'gould'"):
         polyshade.Material.preset("gould")
