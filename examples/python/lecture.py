@@ -61,17 +61,20 @@ for s in (5, 20, 100):
 try:
     import matplotlib
 
-    matplotlib.use("Agg") if "ipykernel" not in sys.modules else None
+    if "ipykernel" not in sys.modules:
+        matplotlib.use("Agg")  # a script: draw into the file, open no window
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(6, 4))
+    fig = plt.figure(figsize=(7, 4.2))
     ax = fig.add_subplot(projection="polar")
+    ax.set_title("f(l, v) in the plane of incidence, light 45 degrees left of the normal", fontsize=9)
     for label, f in lobes.items():
         ax.plot(np.radians(theta), f, label=label, linestyle="-" if label.startswith("phong") else "--")
     ax.set_thetamin(-90)
     ax.set_thetamax(90)
     ax.set_theta_zero_location("N")
-    ax.legend(loc="lower left", fontsize=7)
+    ax.set_theta_direction(-1)  # the viewer's angle grows to the right
+    ax.legend(loc="upper left", bbox_to_anchor=(0.95, 1.0), fontsize=7)
     fig.savefig(os.path.join(OUT, "lobes.png"), dpi=100)
 except ImportError:
     print("matplotlib is not installed: the lobes are in `lobes`, not plotted")
@@ -81,15 +84,19 @@ peak
 # %% [markdown]
 # ## A turntable
 #
-# A torus in gold, turned about the vertical axis: each frame a render from another
-# azimuth (`Orbit`), laid out as a strip.
+# A torus, tilted with numpy (its vertices and normals rotated 60 degrees about x:
+# any arrays render), in gold, turned about the vertical axis: each frame a render
+# from another azimuth (`Orbit`), laid out as a strip.
 
 # %%
 torus = polyshade.Mesh.generate(
     "torus", major_radius=1.0, minor_radius=0.4, major_segments=48, minor_segments=24
 )
+c, s = np.cos(np.radians(60)), np.sin(np.radians(60))
+tilt = np.array([[1, 0, 0], [0, c, -s], [0, s, c]], dtype=np.float32)
+tilted = polyshade.Mesh(torus.vertices @ tilt.T, torus.faces, torus.normals @ tilt.T)
 frames = [
-    polyshade.render(torus, size=(160, 120), material="gold", camera=polyshade.Orbit(azimuth=a, elevation=30))
+    polyshade.render(tilted, size=(160, 120), material="gold", camera=polyshade.Orbit(azimuth=a, elevation=20))
     for a in range(0, 360, 45)
 ]
 turntable = np.hstack(frames).view(polyshade.Image)

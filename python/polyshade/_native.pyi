@@ -87,6 +87,7 @@ def time_render(
     bare: Optional[_Bare] = None,
     aa: Optional[int] = None,
     frames: int = 10,
+    threads: Optional[int] = None,
 ) -> List[float]:
     """Seconds of each of ``frames`` renders in Rust alone."""
 

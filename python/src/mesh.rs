@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 use std::path::Path;
 use std::sync::Arc;
 
+/// A point as Python gets it.
+type Xyz = (f32, f32, f32);
+
 /// One part of a mesh and the material its file gives it, as the scene resolver
 /// takes them.
 pub type Parts = Vec<(Arc<Mesh>, Option<Material>)>;
@@ -292,7 +295,7 @@ impl PyMesh {
 
     /// `(low, high)` corners of the bounding box of the vertices faces use, or None.
     #[getter]
-    fn bounds(&self) -> Option<((f32, f32, f32), (f32, f32, f32))> {
+    fn bounds(&self) -> Option<(Xyz, Xyz)> {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         for (m, _) in &self.parts {
@@ -362,7 +365,7 @@ fn faces_of(faces: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<[u32; 3]>> {
 fn colors_of(value: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vec4>> {
     let np = value.py().import("numpy")?;
     let arr = np.call_method1("asarray", (value,))?;
-    let is_u8 = arr.getattr("dtype")?.str()?.to_string() == "uint8";
+    let is_u8 = arr.getattr("dtype")?.str()? == "uint8";
     let a = float_rows(&arr, "colors", &[3, 4])?;
     let (rows, width) = (a.shape()[0], a.shape()[1]);
     if rows != n {

@@ -320,6 +320,15 @@ fn stats_dict<'py>(py: Python<'py>, f: &Frame) -> PyResult<Bound<'py, PyDict>> {
 
 type Orbit5 = (f64, f64, Option<f64>, f64, bool, bool);
 
+/// A render as Python gets it: the pixels, the counts, the warnings.
+type Rendered<'py> = (Bound<'py, PyArray3<u8>>, Bound<'py, PyDict>, Vec<String>);
+
+/// A figure as Python gets it: the sheet and each panel's (name, label, pixels).
+type Sheet<'py> = (
+    Bound<'py, PyArray3<u8>>,
+    Vec<(String, String, Bound<'py, PyArray3<u8>>)>,
+);
+
 fn bare_of(b: Option<Orbit5>) -> Option<Bare> {
     b.map(
         |(az, el, distance, fovy_deg, default_lights, default_light_model)| Bare {
@@ -361,7 +370,7 @@ pub fn render_state<'py>(
     keep_alpha: bool,
     threads: Option<usize>,
     synthetic: bool,
-) -> PyResult<(Bound<'py, PyArray3<u8>>, Bound<'py, PyDict>, Vec<String>)> {
+) -> PyResult<Rendered<'py>> {
     crate::guard(|| {
         let parts = parts_of(&meshes, py);
         let src = Source {
@@ -395,7 +404,7 @@ pub fn render_state<'py>(
 /// Seconds each of `frames` renders of a state takes in Rust alone (resolved once;
 /// for the overhead benchmark, `python/bench/overhead.py`).
 #[pyfunction]
-#[pyo3(signature = (text, meshes, bare=None, aa=None, frames=10))]
+#[pyo3(signature = (text, meshes, bare=None, aa=None, frames=10, threads=None))]
 pub fn time_render(
     py: Python<'_>,
     text: &str,
@@ -403,6 +412,7 @@ pub fn time_render(
     bare: Option<Orbit5>,
     aa: Option<u32>,
     frames: usize,
+    threads: Option<usize>,
 ) -> PyResult<Vec<f64>> {
     crate::guard(|| {
         let parts = parts_of(&meshes, py);
@@ -423,7 +433,7 @@ pub fn time_render(
                     scene.clone(),
                     aa,
                     false,
-                    &RenderOptions::default(),
+                    &options(threads),
                     &mut Vec::new(),
                 )?;
                 times.push(t.elapsed().as_secs_f64());
@@ -444,7 +454,7 @@ pub fn render_case<'py>(
     path: PathBuf,
     aa: Option<u32>,
     threads: Option<usize>,
-) -> PyResult<(Bound<'py, PyArray3<u8>>, Bound<'py, PyDict>, Vec<String>)> {
+) -> PyResult<Rendered<'py>> {
     crate::guard(|| {
         let result = py.detach(|| -> Result<(Frame, Vec<String>), Fail> {
             if path.is_dir() {
@@ -792,10 +802,7 @@ pub fn make_figure<'py>(
     diff: bool,
     crease: Option<f32>,
     threads: Option<usize>,
-) -> PyResult<(
-    Bound<'py, PyArray3<u8>>,
-    Vec<(String, String, Bound<'py, PyArray3<u8>>)>,
-)> {
+) -> PyResult<Sheet<'py>> {
     crate::guard(|| {
         let Some((generator, panel_size)) = figure_defaults(kind) else {
             return Err(errors::scene(&format!(
@@ -810,9 +817,11 @@ pub fn make_figure<'py>(
             Some("flat_gl") => Some(polyshade::Shading::FlatProvoking),
             Some("gouraud") => Some(polyshade::Shading::Gouraud),
             Some("phong") => Some(polyshade::Shading::Phong),
-            Some(s) => return Err(errors::scene(&format!(
+            Some(s) => {
+                return Err(errors::scene(&format!(
                 "shading: unknown shading {s:?} (expected one of: flat, flat_gl, gouraud, phong)"
-            ))),
+            )))
+            }
         };
         let specular = match specular {
             None => None,

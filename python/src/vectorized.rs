@@ -55,6 +55,9 @@ fn _reflect<'py>(
     to_rows(py, r)
 }
 
+/// Refracted directions and the total-internal-reflection mask.
+type Refracted<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<bool>>);
+
 /// `refract(s, n, n1, n2)` per row: the directions (NaN under total internal
 /// reflection) and a mask of total internal reflection.
 #[pyfunction]
@@ -64,7 +67,7 @@ fn _refract<'py>(
     n: PyReadonlyArray2<'py, f64>,
     n1: PyReadonlyArray1<'py, f64>,
     n2: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<bool>>)> {
+) -> PyResult<Refracted<'py>> {
     let (s, n) = (vecs(&s)?, vecs(&n)?);
     let (n1, n2) = (n1.as_slice()?, n2.as_slice()?);
     same_len(&[s.len(), n.len(), n1.len(), n2.len()])?;
