@@ -48,7 +48,12 @@ def main() -> None:
     scene, bare = _scene._bare_state(mesh, (w, h), None, None, None, None, None, None, None)
     text, meshes = _scene._write(scene, {})
     _native.time_render(text, meshes, bare=bare, frames=3, threads=args.threads)  # warm up
-    rust = _native.time_render(text, meshes, bare=bare, frames=args.frames, threads=args.threads)
+    pairs = _native.time_render(text, meshes, bare=bare, frames=args.frames, threads=args.threads)
+    render_only = [render for _, render in pairs]
+    framing = [resolve for resolve, _ in pairs]
+    # the same render in Rust: framing the bare mesh (camera, lights) and rendering,
+    # what a Rust program rendering this mesh does
+    rust = [a + b for a, b in pairs]
 
     def python(arrays):
         polyshade.render(arrays, size=(w, h), threads=args.threads)  # warm up
@@ -64,7 +69,9 @@ def main() -> None:
     prepared = python(mesh)
     r, rmin = median_ms(rust), min_ms(rust)
     print(f"{'':40s} median    min   (of {args.frames}; overhead against Rust's)")
-    print(f"{'rust render_supersampled':40s}{r:7.2f} {rmin:7.2f} ms")
+    print(f"{'rust: framing':40s}{median_ms(framing):7.2f} {min_ms(framing):7.2f} ms")
+    print(f"{'rust: render_supersampled':40s}{median_ms(render_only):7.2f} {min_ms(render_only):7.2f} ms")
+    print(f"{'rust: both (the baseline)':40s}{r:7.2f} {rmin:7.2f} ms")
     for label, t in [
         ("python render(Mesh)", prepared),
         ("python render((v, f, normals))", with_normals),
@@ -72,6 +79,31 @@ def main() -> None:
     ]:
         m, mn = median_ms(t), min_ms(t)
         print(f"{label:40s}{m:7.2f} {mn:7.2f} ms  overhead {m - r:+.2f} / {mn - rmin:+.2f} ms")
+    fixed_cost(v, f, n, max(args.frames, 50), args.threads)
+
+
+def fixed_cost(v, f, n, frames: int, threads) -> None:
+    """The per-call cost of Python without the frame: the same mesh at 1 x 1, aa 1,
+    where the render is the vertex stage alone, through Python and in Rust (minima:
+    on a loaded machine the medians drown a millisecond)."""
+    mesh = polyshade.Mesh(v, f, n)
+    scene, bare = _scene._bare_state(mesh, (1, 1), None, None, None, None, None, None, None)
+    text, meshes = _scene._write(scene, {})
+    pairs = _native.time_render(text, meshes, bare=bare, aa=1, frames=frames, threads=threads)
+    rust = [a + b for a, b in pairs]
+    out = {}
+    for label, arrays in [("render(Mesh)", mesh), ("render((v, f, normals))", (v, f, n))]:
+        times = []
+        for _ in range(frames):
+            t = time.perf_counter()
+            polyshade.render(arrays, size=(1, 1), aa=1, threads=threads)
+            times.append(time.perf_counter() - t)
+        out[label] = times
+    r = min_ms(rust)
+    print(f"at 1x1, aa 1 (min of {frames}): rust (framing + render) {r:.3f} ms", end="")
+    for label, times in out.items():
+        print(f"; python {label} {min_ms(times):.3f} ms (+{min_ms(times) - r:.3f})", end="")
+    print()
 
 
 if __name__ == "__main__":

@@ -577,8 +577,11 @@ def load_scene(path: PathLike) -> Scene:
 # --- rendering ------------------------------------------------------------------------
 
 
-def _bare_tuple(orbit: Orbit, default_lights: bool, default_light_model: bool) -> Tuple[Any, ...]:
+def _bare_tuple(
+    frame: bool, orbit: Orbit, default_lights: bool, default_light_model: bool
+) -> Tuple[Any, ...]:
     return (
+        frame,
         float(orbit.azimuth),
         float(orbit.elevation),
         None if orbit.distance is None else float(orbit.distance),
@@ -668,6 +671,9 @@ def _render_file(
     return image
 
 
+_PLACEHOLDER_CAMERA = Camera(eye=(0.0, 0.0, 1.0), center=(0.0, 0.0, 0.0))
+
+
 def _bare_state(
     mesh: Any,
     size: Optional[Tuple[int, int]],
@@ -682,10 +688,13 @@ def _bare_state(
     """The state ``polyshade render MESH`` renders: the mesh framed from an orbit, two
     default lights, the clay material, two-sided lighting, Phong shading, 1024 x 768."""
     orbit = camera if isinstance(camera, Orbit) else Orbit()
+    frame = not isinstance(camera, Camera)
     scene = Scene(
         size=_size(size) or (1024, 768),
         background=background,
-        camera=camera if isinstance(camera, Camera) else None,
+        # framed from the orbit: the file's camera is a placeholder the renderer
+        # replaces (so the scene file's own framing is not computed first)
+        camera=camera if isinstance(camera, Camera) else _PLACEHOLDER_CAMERA,
         light_model=light_model if light_model is not None else LightModel(),
         specular=specular or "blinn",
         lights=list(lights) if lights is not None else [],
@@ -698,7 +707,7 @@ def _bare_state(
             )
         ],
     )
-    return scene, _bare_tuple(orbit, lights is None, light_model is None)
+    return scene, _bare_tuple(frame, orbit, lights is None, light_model is None)
 
 
 def render(

@@ -59,6 +59,9 @@ impl Fail {
 /// none) and its light model (when the state gives none).
 #[derive(Clone, Copy, Debug)]
 pub struct Bare {
+    /// Frame the camera from `orbit` (the state's camera is a placeholder, written so
+    /// that `SceneDesc::resolve` does not frame the bounding sphere a first time).
+    pub frame: bool,
     pub orbit: Orbit,
     pub fovy_deg: f64,
     pub default_lights: bool,
@@ -152,7 +155,7 @@ fn resolve(
         }
     })?;
     if let Some(b) = bare {
-        if !desc.camera_given() {
+        if b.frame {
             let (center, radius) =
                 autoframe::bounding_sphere(&scene.objects).unwrap_or((DVec3::ZERO, 1.0));
             scene.camera = autoframe::orbit_camera(
@@ -318,7 +321,7 @@ fn stats_dict<'py>(py: Python<'py>, f: &Frame) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-type Orbit5 = (f64, f64, Option<f64>, f64, bool, bool);
+type Orbit5 = (bool, f64, f64, Option<f64>, f64, bool, bool);
 
 /// A render as Python gets it: the pixels, the counts, the warnings.
 type Rendered<'py> = (Bound<'py, PyArray3<u8>>, Bound<'py, PyDict>, Vec<String>);
@@ -331,7 +334,8 @@ type Sheet<'py> = (
 
 fn bare_of(b: Option<Orbit5>) -> Option<Bare> {
     b.map(
-        |(az, el, distance, fovy_deg, default_lights, default_light_model)| Bare {
+        |(frame, az, el, distance, fovy_deg, default_lights, default_light_model)| Bare {
+            frame,
             orbit: Orbit {
                 azimuth_deg: az,
                 elevation_deg: el,
@@ -352,7 +356,7 @@ fn options(threads: Option<usize>) -> RenderOptions {
 }
 
 /// Renders a state: `text` is a scene file's text, `meshes[i]` the in-memory mesh of
-/// object `i` (or None), `bare` the bare-mesh defaults `(azimuth, elevation,
+/// object `i` (or None), `bare` the bare-mesh defaults `(frame, azimuth, elevation,
 /// distance, fovy, default_lights, default_light_model)` or None for a scene.
 /// Returns the `(h, w, 4)` pixels, the render's counts and the warnings.
 #[pyfunction]
@@ -401,8 +405,9 @@ pub fn render_state<'py>(
     })
 }
 
-/// Seconds each of `frames` renders of a state takes in Rust alone (resolved once;
-/// for the overhead benchmark, `python/bench/overhead.py`).
+/// Seconds of each of `frames` renders of a state in Rust alone, as `(resolve,
+/// render)` pairs: resolving the state (parsing, framing, lights) and
+/// `render_supersampled` (for the overhead benchmark, `python/bench/overhead.py`).
 #[pyfunction]
 #[pyo3(signature = (text, meshes, bare=None, aa=None, frames=10, threads=None))]
 pub fn time_render(
@@ -413,7 +418,7 @@ pub fn time_render(
     aa: Option<u32>,
     frames: usize,
     threads: Option<usize>,
-) -> PyResult<Vec<f64>> {
+) -> PyResult<Vec<(f64, f64)>> {
     crate::guard(|| {
         let parts = parts_of(&meshes, py);
         let src = Source {
@@ -425,18 +430,14 @@ pub fn time_render(
         };
         let bare = bare_of(bare);
         py.detach(|| {
-            let (scene, _) = resolve(&src, &parts, bare)?;
             let mut times = Vec::with_capacity(frames);
             for _ in 0..frames {
                 let t = std::time::Instant::now();
-                render_scene(
-                    scene.clone(),
-                    aa,
-                    false,
-                    &options(threads),
-                    &mut Vec::new(),
-                )?;
-                times.push(t.elapsed().as_secs_f64());
+                let (scene, _) = resolve(&src, &parts, bare)?;
+                let resolved = t.elapsed().as_secs_f64();
+                let t = std::time::Instant::now();
+                render_scene(scene, aa, false, &options(threads), &mut Vec::new())?;
+                times.push((resolved, t.elapsed().as_secs_f64()));
             }
             Ok(times)
         })
