@@ -2245,7 +2245,7 @@ shading = "flat"
             "[camera]\nfovy = 180\n",
             2,
             "camera.fovy",
-            "(0, 180), got 180",
+            "(0, 180) degrees, got 180",
         );
         check("[camera]\nfovy = 0\n", 2, "camera.fovy", "got 0");
         check(
@@ -2266,13 +2266,13 @@ shading = "flat"
             "[camera]\neye = [1, 2, 3]\n\ncenter = [1, 2, 3]\n",
             4,
             "camera.center",
-            "differ from eye",
+            "eye and center must differ",
         );
         check(
             "[camera]\neye = [0, 0, -1]\n",
             1,
             "camera.center",
-            "differ from eye",
+            "eye and center must differ",
         );
         check(
             "[camera]\neye = [0, 5, 0]\ncenter = [0, 0, 0]\n",

@@ -553,10 +553,13 @@ mod tests {
             let name = path.display().to_string();
             let from_file = load_model(&path).map(|m| m.warnings);
             let from_bytes = load_model_from_bytes(&bytes, &name).map(|m| m.warnings);
-            // (a glTF's external buffer: memory has no folder to find it in)
+            // (a glTF's external buffer or an OBJ's material library: memory has no
+            // folder to find them in)
             let beside = match &from_bytes {
                 Err(e) => e.to_string().contains("no directory was given"),
-                Ok(_) => false,
+                Ok(w) => w
+                    .iter()
+                    .any(|w| w.contains("a mesh loaded from memory has no folder")),
             };
             if beside {
                 continue;
