@@ -51,7 +51,11 @@ pub fn load_parts(path: &Path) -> Result<(Parts, Vec<String>), crate::state::Fai
             path.display()
         )));
     }
-    let model = polyshade::io::load_model(path).map_err(|e| match e {
+    // the command line's default limit: a giant file is refused before it is read
+    let limits = polyshade::io::LoadOptions {
+        max_triangles: Some(polyshade::io::DEFAULT_MAX_TRIANGLES),
+    };
+    let model = polyshade::io::load_model_with(path, &limits).map_err(|e| match e {
         polyshade::io::LoadError::Io { .. } => Fail::File(e.to_string()),
         _ => Fail::Mesh(e.to_string()),
     })?;

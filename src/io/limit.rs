@@ -21,6 +21,10 @@ use std::path::Path;
 
 use super::LoadError;
 
+/// The default limit of the command line's `--max-triangles` and of the Python
+/// package: 20 million triangles (a 1 GB binary STL), which renders in a few GiB.
+pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
+
 /// Limits the loaders check (see [`super::load_model_with`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {

@@ -173,7 +173,7 @@ pub fn load_model(path: &Path) -> Result<Model, LoadError> {
     Ok(model)
 }
 
-pub use limit::LoadOptions;
+pub use limit::{LoadOptions, DEFAULT_MAX_TRIANGLES};
 
 /// [`load_model`] under limits: a file with more triangles than
 /// `options.max_triangles` is a [`LoadError::TooLarge`], refused before it is read

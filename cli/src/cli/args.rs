@@ -23,7 +23,7 @@ pub enum Command {
     /// (.json) or, with no input, the built-in scene, to an image.
     ///
     /// Exit status 0 on success, 1 when the work failed, 2 for a usage error.
-    Render(Box<RenderArgs>),
+    Render(Box<RenderCommand>),
     /// Time the rendering of a conformance case (mesh loaded once, frames rendered
     /// into memory).
     Bench(BenchArgs),
@@ -100,6 +100,38 @@ pub enum NormalsArg {
     Angle,
     /// Keep the file's normals when it has them (default), else uniform.
     File,
+}
+
+/// `polyshade render`: the render options that every command taking an input
+/// shares, and the options only a batch of inputs has.
+#[derive(Args, Debug)]
+pub struct RenderCommand {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    #[command(flatten)]
+    pub batch: BatchArgs,
+}
+
+/// The options of `render` with many inputs (not of `figure`, `view` or
+/// `thumbnail`, whose own flags would clash with them: `figure --report` prints).
+#[derive(Args, Debug, Default)]
+pub struct BatchArgs {
+    /// Inputs rendered at once in a batch [default: one per core, the fastest for
+    /// small meshes on a 2-core machine]; the cores are split between them.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256), value_name = "N")]
+    pub jobs: Option<u32>,
+    /// Render only the K-th of N shards of the inputs (K in 0..N), chosen by a hash
+    /// of each input's path (FNV-1a of the path as given, or relative to the
+    /// directory argument it was found in): the same inputs whatever their order.
+    #[arg(long, value_parser = parse_shard, value_name = "K/N")]
+    pub shard: Option<(u64, u64)>,
+    /// Write one JSON line per input here (path, output, status, message, ms,
+    /// triangles), as each finishes.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Skip an input whose output exists and is newer than it (a rerun resumes).
+    #[arg(long)]
+    pub skip_existing: bool,
 }
 
 #[derive(Args, Debug)]
@@ -237,22 +269,6 @@ pub struct RenderArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
-    /// Inputs rendered at once in a batch [default: one per core, the fastest for
-    /// small meshes on a 2-core machine]; the cores are split between them.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256), value_name = "N")]
-    pub jobs: Option<u32>,
-    /// Render only the K-th of N shards of the inputs (K in 0..N), chosen by a hash
-    /// of each input's path (FNV-1a of the path as given, or relative to the
-    /// directory argument it was found in): the same inputs whatever their order.
-    #[arg(long, value_parser = parse_shard, value_name = "K/N")]
-    pub shard: Option<(u64, u64)>,
-    /// Write one JSON line per input here (path, output, status, message, ms,
-    /// triangles), as each finishes.
-    #[arg(long, value_name = "FILE")]
-    pub report: Option<PathBuf>,
-    /// Skip an input whose output exists and is newer than it (a rerun resumes).
-    #[arg(long)]
-    pub skip_existing: bool,
     /// Refuse a mesh file with more triangles than this, before reading it whole
     /// where its header or a streamed count shows it (0: no limit).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_TRIANGLES)]
@@ -403,9 +419,7 @@ pub struct CompareArgs {
     pub amplify: u32,
 }
 
-/// The default of --max-triangles: 20 million triangles (a 1 GB binary STL), which
-/// renders in a few GiB.
-pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
+pub use polyshade::io::DEFAULT_MAX_TRIANGLES;
 
 /// `K/N` with N >= 1 and K < N.
 pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {

@@ -13,11 +13,11 @@
 //! outcome of each is a line of the `--report` (JSON Lines) as it finishes, the
 //! exit status is 1 when any failed, with a summary line on standard error.
 
-use super::args::RenderArgs;
+use super::args::{BatchArgs, RenderArgs};
 use super::inputs::input_kind;
 use super::output::{write_atomic, Format};
 use super::render::{finish, prepare, render_kept};
-use super::{usage, warn};
+use super::usage;
 use anyhow::{anyhow, Context, Result};
 use polyshade::render::Renderer;
 use std::collections::HashMap;
@@ -33,7 +33,7 @@ pub const MESH_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
 
 /// True when the command line asks for a batch: several inputs, a directory, `-`,
 /// a template in `-o`, or one of the batch options.
-pub fn is_batch(args: &RenderArgs) -> bool {
+pub fn is_batch(args: &RenderArgs, batch: &BatchArgs) -> bool {
     let first_is_batch = args
         .input
         .as_deref()
@@ -46,10 +46,10 @@ pub fn is_batch(args: &RenderArgs) -> bool {
     !args.more_inputs.is_empty()
         || first_is_batch
         || template
-        || args.jobs.is_some()
-        || args.shard.is_some()
-        || args.report.is_some()
-        || args.skip_existing
+        || batch.jobs.is_some()
+        || batch.shard.is_some()
+        || batch.report.is_some()
+        || batch.skip_existing
 }
 
 /// One input of a batch.
@@ -106,7 +106,7 @@ fn walk(root: &Path, dir: &Path, items: &mut Vec<Item>, errors: &mut Vec<String>
     let entries = match std::fs::read_dir(dir) {
         Ok(e) => e,
         Err(e) => {
-            errors.push(format!("{}: {e}", dir.display()));
+            errors.push(format!("{}: cannot read the directory: {e}", dir.display()));
             return;
         }
     };
@@ -129,7 +129,17 @@ pub fn collect(inputs: &[PathBuf], stdin: &mut dyn BufRead) -> Result<(Vec<Item>
     let mut errors = Vec::new();
     let add = |p: PathBuf, items: &mut Vec<Item>, errors: &mut Vec<String>| {
         if std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_dir()) || p.is_dir() {
+            let (before, errors_before) = (items.len(), errors.len());
             walk(&p, &p, items, errors);
+            // a directory given to render with nothing to render in it is a mistake
+            // (a mesh's name on a directory, the wrong folder), not an empty success
+            if items.len() == before && errors.len() == errors_before {
+                errors.push(format!(
+                    "{}: is a directory with no mesh files (.{}) in it",
+                    p.display(),
+                    MESH_EXTENSIONS.join(", .")
+                ));
+            }
         } else {
             let key = slash(&p);
             push_item(items, p, key);
@@ -316,11 +326,12 @@ fn run_item(
     item: Item,
     output: PathBuf,
     args: &RenderArgs,
+    skip_existing: bool,
     renderer: &mut Renderer,
     threads: usize,
 ) -> Outcome {
     let start = Instant::now();
-    let (status, message, triangles) = if args.skip_existing && up_to_date(&item.path, &output) {
+    let (status, message, triangles) = if skip_existing && up_to_date(&item.path, &output) {
         (
             Status::Skipped,
             "the output is newer than the input".to_string(),
@@ -374,7 +385,7 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-pub fn run(args: RenderArgs) -> Result<ExitCode> {
+pub fn run(args: RenderArgs, batch: BatchArgs) -> Result<ExitCode> {
     if args.list_materials || args.list_shapes {
         return Err(usage!("--list-materials and --list-shapes take no inputs"));
     }
@@ -399,8 +410,10 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         ));
     }
     let (all, walk_errors) = collect(&inputs, &mut std::io::stdin().lock())?;
+    // an unreadable or empty directory argument fails the run (exit 1), after the
+    // inputs that were found are rendered
     for e in &walk_errors {
-        warn(&format!("cannot read the directory {e}"));
+        let _ = writeln!(std::io::stderr(), "polyshade: error: {e}");
     }
     if all.len() > 1 && !template.varies() {
         return Err(usage!(
@@ -421,7 +434,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
             ));
         }
     }
-    let items: Vec<Item> = match args.shard {
+    let items: Vec<Item> = match batch.shard {
         Some((k, n)) => all
             .iter()
             .filter(|i| fnv1a(&i.key) % n == k)
@@ -429,7 +442,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
             .collect(),
         None => all.clone(),
     };
-    let mut report = match &args.report {
+    let mut report = match &batch.report {
         Some(p) => Some(
             std::fs::File::create(p)
                 .map(std::io::BufWriter::new)
@@ -438,7 +451,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         None => None,
     };
     let cores = default_jobs();
-    let jobs = args
+    let jobs = batch
         .jobs
         .map_or(cores, |j| j as usize)
         .clamp(1, items.len().max(1));
@@ -469,7 +482,14 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(item) = items.get(i) else { break };
                     let output = template.expand(item);
-                    let outcome = run_item(item.clone(), output, args, &mut renderer, threads);
+                    let outcome = run_item(
+                        item.clone(),
+                        output,
+                        &args,
+                        batch.skip_existing,
+                        &mut renderer,
+                        threads,
+                    );
                     if tx.send(outcome).is_err() {
                         break;
                     }
@@ -515,7 +535,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         bar.finish_and_clear();
     }
     let [ok, skipped, failed] = counts;
-    let shard = args.shard.map_or(String::new(), |(k, n)| {
+    let shard = batch.shard.map_or(String::new(), |(k, n)| {
         format!(" (shard {k}/{n} of {})", all.len())
     });
     let summary = format!(
@@ -523,11 +543,16 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         items.len(),
         started.elapsed().as_secs_f64()
     );
+    let summary = match walk_errors.len() {
+        0 => summary,
+        1 => format!("{summary}; 1 directory argument unreadable or without meshes"),
+        n => format!("{summary}; {n} directory arguments unreadable or without meshes"),
+    };
     let _ = writeln!(std::io::stderr(), "{summary}");
     if let Some(e) = report_error {
         return Err(e);
     }
-    Ok(if failed > 0 {
+    Ok(if failed > 0 || !walk_errors.is_empty() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -1,6 +1,6 @@
 //! `polyshade render`: resolve the input into a scene, render it, write the image.
 
-use super::args::RenderArgs;
+use super::args::{RenderArgs, RenderCommand};
 use super::checks::{energy_warnings, TypedMaterial};
 use super::inputs::{
     case_scene, input_kind, mesh_scene_with, scene_file_scene, shape_scene, Input,
@@ -24,9 +24,13 @@ const DEFAULT_AA: u32 = 2;
 
 /// `polyshade render`: many inputs (or a directory, `-`, a template, a batch option)
 /// go to [`super::batch`], one input is rendered here.
-pub fn run(args: RenderArgs) -> Result<ExitCode> {
-    if super::batch::is_batch(&args) {
-        return super::batch::run(args);
+pub fn run(command: RenderCommand) -> Result<ExitCode> {
+    let RenderCommand {
+        render: args,
+        batch,
+    } = command;
+    if super::batch::is_batch(&args, &batch) {
+        return super::batch::run(args, batch);
     }
     render_command(args).map(|()| ExitCode::SUCCESS)
 }

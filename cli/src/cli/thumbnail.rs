@@ -54,7 +54,7 @@ fn render_args(t: &ThumbnailArgs) -> Result<RenderArgs> {
         .map_err(|e| usage!("{e}"))?
         .command
     {
-        super::args::Command::Render(a) => Ok(*a),
+        super::args::Command::Render(a) => Ok(a.render),
         _ => Err(usage!("internal: not a render command")),
     }
 }

@@ -73,16 +73,32 @@ fn on_display(display: &str, program: &str, args: &[&str]) -> std::process::Outp
         .stderr(Stdio::piped())
         .spawn()
         .unwrap_or_else(|e| panic!("{program}: {e}"));
+    // the pipes are drained while the child runs: a capture is larger than a pipe's
+    // buffer, and a child blocked writing would never finish
+    let drain = |mut pipe: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            let _ = pipe.read_to_end(&mut bytes);
+            bytes
+        })
+    };
+    let stdout = drain(Box::new(child.stdout.take().unwrap()));
+    let stderr = drain(Box::new(child.stderr.take().unwrap()));
     let start = Instant::now();
-    loop {
-        if let Some(_status) = child.try_wait().unwrap() {
-            return child.wait_with_output().unwrap();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
         }
         if start.elapsed() > PATIENCE {
             let _ = child.kill();
             panic!("{program} {args:?} did not finish");
         }
         std::thread::sleep(Duration::from_millis(20));
+    };
+    std::process::Output {
+        status,
+        stdout: stdout.join().unwrap(),
+        stderr: stderr.join().unwrap(),
     }
 }
 
@@ -110,7 +126,8 @@ fn capture(display: &str, window: &str) -> (u32, u32, Vec<u8>) {
     let word = |i: usize| u32::from_be_bytes(d[i * 4..i * 4 + 4].try_into().unwrap());
     let (header, format, width, height) = (word(0) as usize, word(2), word(4), word(5));
     let (byte_order, bpp, bytes_per_line) = (word(7), word(11), word(12) as usize);
-    let masks = [word(15), word(16), word(17)];
+    // red, green and blue masks: CARD32s 14 to 16 (after the visual class)
+    let masks = [word(14), word(15), word(16)];
     let ncolors = word(19) as usize;
     assert_eq!((format, bpp), (2, 32), "a 24-bit ZPixmap from Xvfb");
     let at = header + ncolors * 12;
