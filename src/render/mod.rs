@@ -1,39 +1,49 @@
-//! The reference pipeline: the readable, scalar implementation of the whole frame that
-//! later fast paths are checked against byte for byte.
+//! The pipeline's orchestrator: [`Renderer`], [`RenderOptions`], the stage order and
+//! the threads.
 //!
-//! Per object, as OpenGL 1.x does it: vertices go to clip space through
-//! projection * view * model and to eye space through view * model; normals through
-//! the inverse transpose of the modelview's upper 3x3 (renormalized under
-//! GL_NORMALIZE). Gouraud and GL-flat shading light every vertex here; Phong carries
-//! the eye-space position and normal to the fragments. Triangles are clipped in
-//! homogeneous space ([`clip`]), mapped to the viewport, culled by window-space
-//! winding and rasterized with GL's rules ([`raster`]).
+//! Per object, as OpenGL 1.x does it: the vertex stage takes vertices to clip space
+//! through projection * view * model and to eye space through view * model, normals
+//! through the inverse transpose of the modelview's upper 3x3 (renormalized under
+//! GL_NORMALIZE); Gouraud shading lights every vertex there, Phong carries the
+//! eye-space position and normal to the fragments. The primitive stage gives the
+//! flat modes their polygon colors, clips in homogeneous space, maps to the
+//! viewport, culls by window-space winding and bins the triangles into bands of
+//! rows; the raster stage draws the bands in parallel, each its triangles in
+//! submission order, so the image is the same for every thread count.
 //!
-//! Arithmetic is f32 throughout, as in Mesa, in an order a SIMD path can reproduce
+//! What each stage computes is written once, plainly, in [`reference`] (the oracle);
+//! the data the stages hand each other is in [`buffers`]; the SIMD kernels and the
+//! choice between them and the reference are in the crate's own kernel modules.
+//! Arithmetic is f32 throughout, as in Mesa, in an order the SIMD kernels reproduce
 //! exactly (multiply-adds fused only where the lanes' `mul_add` is written, on every
-//! path alike).
+//! path alike), so the bytes are the same on every path.
 //!
-//! The kernel modules (`fast`, `small`, `packet`, `vertex_fast`, `clip`, `surface`)
-//! are the crate's own: the public API is [`Renderer`], [`RenderOptions`],
-//! [`render_with`] and the scalar [`raster`] rules, the same on every architecture.
+//! The public API is [`Renderer`], [`RenderOptions`], [`render_with`] and the scalar
+//! [`raster`] rules, the same on every architecture.
 
-pub(crate) mod clip;
+mod buffers;
 mod clock;
 pub(crate) mod fast;
 mod packet;
-pub mod raster;
+pub(crate) mod reference;
 pub(crate) mod small;
-pub(crate) mod surface;
 mod vertex_fast;
 
+pub(crate) use reference::{clip, surface};
+pub use reference::{raster, to_rgba8};
+
 use crate::image::Image;
-use crate::lighting::{shade, Lighting, Material, Shade};
+use crate::lighting::{shade, Lighting, Material};
 use crate::mesh::{vertex_normals, NormalWeighting};
-use crate::scene::{Cull, Object, Scene, Shading, MAX_IMAGE_SIDE};
-use clip::{clip_triangle, ClipVertex, MAX_VARYINGS};
+use crate::scene::{Object, Scene, Shading, MAX_IMAGE_SIDE};
+use buffers::*;
+use clip::{clip_triangle, ClipVertex};
 use clock::Clock;
-use glam::{DMat3, Mat3, Vec3, Vec4, Vec4Swizzles};
+use glam::{DMat3, Mat3, Vec3, Vec4};
 use raster::{facing, setup, WindowVertex};
+use reference::band::*;
+use reference::primitive::*;
+use reference::vertex::*;
 use std::borrow::Cow;
 use surface::SurfaceShader;
 
@@ -100,107 +110,6 @@ pub fn check_size(width: u64, height: u64) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// The color buffer in image order (rows top to bottom, RGBA8: it becomes the
-/// [`Image`] without a copy) and the depth buffer in GL order (rows bottom to top).
-struct Frame {
-    width: u32,
-    height: u32,
-    color: Vec<u8>,
-    /// The whole frame's depth, for scenes of several objects (the depth an object
-    /// leaves is the next one's test); a one-object scene's bands use
-    /// `band_depths` instead, and leave this untouched.
-    depth: Vec<u32>,
-    /// Depth buffers of one band each, taken by a band being drawn and given back
-    /// after (as many as bands are drawn at once): a band's depth stays in the
-    /// core's cache, where the frame's would be written out to memory and read back
-    /// (about 7% of the grid's frame on two threads).
-    band_depths: std::sync::Mutex<Vec<Vec<u32>>>,
-    /// The clear color (RGBA8 in memory order) while the buffers are not cleared
-    /// yet: the first object's raster stage clears each band just before drawing
-    /// into it ([`clear_band`]), while its rows are in cache, where a pass of its
-    /// own wrote the whole frame out to memory and the bands read it back.
-    pending: Option<u32>,
-}
-
-impl Frame {
-    /// A frame of `width` x `height`, to be cleared to `clear` (pending).
-    fn new(width: u32, height: u32, clear: Vec4) -> Frame {
-        let n = width as usize * height as usize;
-        Frame {
-            width,
-            height,
-            color: vec![0; n * 4],
-            depth: vec![0; n],
-            band_depths: Default::default(),
-            pending: Some(u32::from_ne_bytes(to_rgba8(clear))),
-        }
-    }
-
-    /// Starts a new frame in the same buffers (reallocated only if they grow): the
-    /// clear is pending.
-    fn reset(&mut self, width: u32, height: u32, clear: Vec4) {
-        let n = width as usize * height as usize;
-        self.width = width;
-        self.height = height;
-        self.color.resize(n * 4, 0);
-        self.depth.resize(n, 0);
-        self.pending = Some(u32::from_ne_bytes(to_rgba8(clear)));
-    }
-
-    /// Does a pending clear now, in parallel (in the caller's pool).
-    fn clear_now(&mut self) {
-        use rayon::prelude::*;
-        let Some(rgba) = self.pending.take() else {
-            return;
-        };
-        const PIXELS: usize = 1 << 16;
-        self.color
-            .par_chunks_mut(PIXELS * 4)
-            .zip(self.depth.par_chunks_mut(PIXELS))
-            .for_each(|(color, depth)| clear_band(rgba, color, depth));
-    }
-
-    fn into_image(self) -> Image {
-        Image {
-            width: self.width,
-            height: self.height,
-            data: self.color,
-        }
-    }
-}
-
-/// Clears a band's color (to `rgba`, RGBA8 in memory order) and depth (to the far
-/// plane).
-fn clear_band(rgba: u32, color: &mut [u8], depth: &mut [u32]) {
-    clear_color(rgba, color);
-    depth.fill(raster::DEPTH_CLEAR); // every byte 0xff: a memset
-}
-
-/// Clears color rows to `rgba` (RGBA8 in memory order).
-fn clear_color(rgba: u32, color: &mut [u8]) {
-    match rgba.to_ne_bytes() {
-        // one byte repeated (black, white): a memset, whose string stores do not
-        // read the lines they overwrite
-        [r, g, b, a] if [g, b, a] == [r; 3] => color.fill(r),
-        bytes => {
-            for px in color.chunks_exact_mut(4) {
-                px.copy_from_slice(&bytes);
-            }
-        }
-    }
-}
-
-/// A color in [0, 1] to 8-bit unorm, rounding to nearest, halves to even (as
-/// llvmpipe stores it, and as the SIMD paths round).
-/// NaN becomes 0.
-pub fn to_rgba8(c: Vec4) -> [u8; 4] {
-    #[allow(clippy::manual_clamp)] // max/min: NaN becomes 0 rather than NaN
-    // + 1.5 * 2^23 and back rounds [0, 255] to an integer, ties to even, like
-    // `round_ties_even` (and the SIMD paths' vroundps) without a libm call
-    let q = |v: f32| ((v.max(0.0).min(1.0) * 255.0 + 12582912.0) - 12582912.0) as u8;
-    [q(c.x), q(c.y), q(c.z), q(c.w)]
-}
-
 /// How to render: the pixels do not depend on any of this.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RenderOptions {
@@ -254,14 +163,6 @@ pub struct Renderer {
     scratch: Scratch,
     pool: Option<(usize, rayon::ThreadPool)>,
     times: StageTimes,
-}
-
-/// The arrays the stages fill, kept between frames.
-#[derive(Default)]
-struct Scratch {
-    vertices: Vec<VertexOut>,
-    varyings: Vec<f32>,
-    chunks: Vec<Chunk>,
 }
 
 /// Where the last frame's time went, stage by stage (summed over objects), for
@@ -552,320 +453,6 @@ pub fn downsample(img: &Image, factor: u32) -> Image {
     }
 }
 
-/// How the varyings of a clip vertex are laid out for each shading mode.
-pub(crate) const PRIMARY: usize = 0; // primary rgba, then secondary rgb
-pub(crate) const BACK: usize = 7; // back primary rgba + back secondary rgb
-pub(crate) const POS_EYE: usize = 0; // xyz
-pub(crate) const NORMAL_EYE: usize = 3; // xyz
-const TANGENT_EYE: usize = 6; // xyz, Phong with optics' texture-coordinate tangents only
-                              // Phong with vertex colors under GL_COLOR_MATERIAL: the rgba color after the
-                              // geometry's varyings (`PreparedObject::color_at`)
-
-pub(crate) fn put_shade(v: &mut [f32], at: usize, s: &Shade) {
-    v[at..at + 4].copy_from_slice(&s.primary.to_array());
-    v[at + 4..at + 7].copy_from_slice(&s.secondary.to_array());
-}
-
-pub(crate) fn get_shade(v: &[f32], at: usize) -> Shade {
-    Shade {
-        primary: Vec4::from_slice(&v[at..at + 4]),
-        secondary: Vec3::from_slice(&v[at + 4..at + 7]),
-    }
-}
-
-/// Rows per band of the parallel raster stage.
-const BAND_ROWS: u32 = 32;
-
-/// Triangles per chunk of the parallel primitive stage.
-const CHUNK_TRIANGLES: usize = 16384;
-
-/// Where a prepared triangle's three vertices' varyings are.
-#[derive(Clone, Copy)]
-enum Corners {
-    /// An unclipped triangle: its vertices in the object's vertex array.
-    Vertices([u32; 3]),
-    /// A triangle cut by clipping: `3 * n_varyings` floats at this offset of
-    /// [`Chunk::varyings`].
-    Clipped(u32),
-}
-
-/// A clipped, snapped, visible triangle with what its fragments need.
-#[derive(Clone, Copy)]
-struct Prepared {
-    setup: raster::Setup,
-    corners: Corners,
-    /// The polygon's color for the flat modes, quantized.
-    flat_rgba: [u8; 4],
-    /// Back-facing under two-sided lighting: back material, negated normal.
-    back_lit: bool,
-}
-
-/// The visible triangles of a run of consecutive input triangles.
-///
-/// A bin entry names an unclipped triangle by its index among the chunk's input
-/// triangles (the raster stage sets it up again from its three vertices: cheaper
-/// than writing and reading back an 88-byte [`Prepared`] for each of a dense mesh's
-/// million triangles), or, with [`CLIPPED`] set, a triangle cut by clipping by its
-/// index in [`Chunk::clipped`].
-#[derive(Default)]
-struct Chunk {
-    /// The index of the chunk's first triangle in the mesh.
-    first: usize,
-    /// The pieces of clipped triangles.
-    clipped: Vec<Prepared>,
-    /// The varyings of clipped triangles' new vertices.
-    varyings: Vec<f32>,
-    /// The flat modes: the color of each input triangle (of the face it shows).
-    flat: Vec<[u8; 4]>,
-    /// For each band of rows, the chunk's triangles that touch it, in order.
-    bins: Vec<Vec<u32>>,
-    stats: Stats,
-}
-
-/// The bin entry flag of a clipped triangle (see [`Chunk`]).
-const CLIPPED: u32 = 1 << 31;
-
-/// The bin entry flag of an unclipped triangle small enough for the raster stage's
-/// packets of eight ([`packet`]); the index is the entry without it. (A chunk's
-/// triangle indices are far below it.)
-const SMALL: u32 = 1 << 30;
-const _: () = assert!(CHUNK_TRIANGLES < SMALL as usize);
-
-impl Chunk {
-    /// The triangle a bin entry names, set up as the primitive stage set it up (the
-    /// same function of the same vertices); `None` never happens for an entry the
-    /// primitive stage wrote, but costs nothing to handle.
-    #[inline(always)]
-    fn triangle(
-        &self,
-        entry: u32,
-        object: &Object,
-        verts: &Vertices,
-        two_side: bool,
-    ) -> Option<Prepared> {
-        if entry & CLIPPED != 0 {
-            return self.clipped.get((entry & !CLIPPED) as usize).copied();
-        }
-        let k = (entry & !SMALL) as usize;
-        let ids = *object.mesh.triangles.get(self.first + k)?;
-        let setup = setup_corners(ids.map(|i| &verts.v[i as usize]), verts.height)?;
-        Some(Prepared {
-            setup,
-            corners: Corners::Vertices(ids),
-            flat_rgba: self.flat.get(k).copied().unwrap_or([0; 4]),
-            // `setup` swaps corners 1 and 2 of a clockwise (back-facing) triangle
-            back_lit: two_side && setup.order[1] == 2,
-        })
-    }
-}
-
-/// An object after the vertex and primitive stages: chunks in submission order.
-struct PreparedObject {
-    chunks: Vec<Chunk>,
-    verts: Vertices,
-    n_varyings: usize,
-    /// Two-sided lighting (back faces lit with the back material).
-    two_side: bool,
-    /// The object's optics (beyond OpenGL), `None` for plain GL lighting.
-    surface: Option<SurfaceShader>,
-    /// Phong with vertex colors: where the interpolated rgba color is in a
-    /// vertex's varyings.
-    color_at: Option<usize>,
-}
-
-/// One vertex after the vertex stage: what the primitive stage needs of every
-/// vertex, in 28 bytes (the stage is bound by memory traffic on big meshes). Its
-/// varyings are in [`Vertices::varyings`]; its clip position is computed again for
-/// the few triangles that need clipping ([`clip_position`]).
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C)] // the SIMD vertex stage writes it field by field (`vertex_fast`)
-pub(crate) struct VertexOut {
-    /// The viewport-mapped, snapped position (meaningful where `inside`): the fields
-    /// of a [`WindowVertex`], x and y narrowed (the guard band bounds them by 2^30).
-    fx: i32,
-    fy: i32,
-    z: f32,
-    inv_w: f32,
-    /// The exact float window position (x, and y down), which the depth plane is
-    /// set up from: [`WindowVertex`]'s `x` and `y`.
-    x: f32,
-    y: f32,
-    /// Position and normal finite.
-    finite: bool,
-    /// Inside every clip plane: a triangle of three such vertices is not clipped.
-    inside: bool,
-}
-
-// The record layout the SIMD kernels rely on: `vertex_fast` stores it field by
-// field and `packet` loads seven words of it whole and transposes them.
-const _: () = {
-    assert!(std::mem::size_of::<VertexOut>() == 28);
-    assert!(std::mem::offset_of!(VertexOut, fx) == 0);
-    assert!(std::mem::offset_of!(VertexOut, fy) == 4);
-    assert!(std::mem::offset_of!(VertexOut, z) == 8);
-    assert!(std::mem::offset_of!(VertexOut, inv_w) == 12);
-    assert!(std::mem::offset_of!(VertexOut, x) == 16);
-    assert!(std::mem::offset_of!(VertexOut, y) == 20);
-    assert!(std::mem::offset_of!(VertexOut, finite) == 24);
-    assert!(std::mem::offset_of!(VertexOut, inside) == 25);
-};
-
-impl VertexOut {
-    #[cfg(test)]
-    fn window(&self) -> WindowVertex {
-        WindowVertex {
-            fx: self.fx as i64,
-            fy: self.fy as i64,
-            x: self.x,
-            y: self.y,
-            z: self.z,
-            inv_w: self.inv_w,
-        }
-    }
-}
-
-/// Twice the signed window-space area of three vertices (`raster::facing`'s, on
-/// their 32-bit corners): positive counter-clockwise.
-#[inline(always)]
-fn signed_area2([a, b, c]: [&VertexOut; 3]) -> i64 {
-    (b.fx as i64 - a.fx as i64) * (c.fy as i64 - a.fy as i64)
-        - (c.fx as i64 - a.fx as i64) * (b.fy as i64 - a.fy as i64)
-}
-
-/// Whether `cull` drops a triangle of this facing.
-#[inline(always)]
-fn culled(cull: Cull, front_facing: bool) -> bool {
-    match cull {
-        Cull::None => false,
-        Cull::Back => !front_facing,
-        Cull::Front => front_facing,
-    }
-}
-
-/// `raster::setup` of three unclipped vertices of a frame `height` rows high, on
-/// their 32-bit corners: the same Setup without widening them to a
-/// [`WindowVertex`] and narrowing them back.
-#[inline(always)]
-fn setup_corners([a, b, c]: [&VertexOut; 3], height: u32) -> Option<raster::Setup> {
-    let area = signed_area2([a, b, c]);
-    let depth = raster::DepthPlane::new(
-        [a.x, b.x, c.x],
-        [a.y, b.y, c.y],
-        [a.z, b.z, c.z],
-        area < 0,
-        height as i32 - 1,
-    );
-    // clockwise: corners 1 and 2 swapped, as `raster::setup` does
-    let (b, c, order) = match area.cmp(&0) {
-        std::cmp::Ordering::Equal => return None,
-        std::cmp::Ordering::Greater => (b, c, [0, 1, 2]),
-        std::cmp::Ordering::Less => (c, b, [0, 2, 1]),
-    };
-    Some(raster::Setup {
-        fx: [a.fx, b.fx, c.fx],
-        fy: [a.fy, b.fy, c.fy],
-        area2: area.abs(),
-        depth,
-        inv_w: [a.inv_w, b.inv_w, c.inv_w],
-        order,
-    })
-}
-
-/// A vertex's clip-space position (the vertex stage's and the clipper's, the same
-/// bits).
-#[inline]
-fn clip_position(mvp: &glam::Mat4, p: Vec3) -> Vec4 {
-    *mvp * p.extend(1.0)
-}
-
-/// A vertex's eye-space position ([`eye_and_normal`]'s).
-#[inline]
-fn eye_position(t: &Transforms, p: Vec3) -> Vec3 {
-    let pe = t.mv * p.extend(1.0);
-    pe.xyz() / pe.w
-}
-
-/// A vertex's eye-space position and normal (the vertex stage's and the flat
-/// colors', the same bits; `vertex_fast` computes them in the same order).
-#[inline]
-fn eye_and_normal(t: &Transforms, normalize: bool, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
-    (eye_position(t, p), eye_normal(t, normalize, n))
-}
-
-/// A normal in eye space ([`eye_and_normal`]'s), normalized under GL_NORMALIZE.
-#[inline]
-fn eye_normal(t: &Transforms, normalize: bool, n: Vec3) -> Vec3 {
-    let normal_eye = t.normal_matrix * n;
-    match normalize {
-        true => normal_eye.normalize_or_zero(),
-        false => normal_eye,
-    }
-}
-
-/// The per-vertex data of one object: the vertices, and their varyings in one flat
-/// array (`stride` floats a vertex). Both arrays are reused
-/// from frame to frame and written in place by the parallel vertex stage.
-struct Vertices {
-    v: Vec<VertexOut>,
-    varyings: Vec<f32>,
-    stride: usize,
-    /// The frame's height (the depth planes count rows down from its top).
-    height: u32,
-    /// Eye-space texture-coordinate tangents (optics only; else empty).
-    tangents: Vec<Vec3>,
-}
-
-impl Vertices {
-    fn varyings(&self, i: usize) -> &[f32] {
-        &self.varyings[i * self.stride..(i + 1) * self.stride]
-    }
-
-    /// Vertex `i`, at `pos_clip`, as the clipper takes it.
-    fn clip_vertex(&self, i: usize, pos_clip: Vec4) -> ClipVertex {
-        let mut varyings = [0.0; MAX_VARYINGS];
-        varyings[..self.stride].copy_from_slice(self.varyings(i));
-        ClipVertex { pos_clip, varyings }
-    }
-
-    fn tangent(&self, i: usize) -> Vec3 {
-        self.tangents.get(i).copied().unwrap_or(Vec3::ZERO)
-    }
-}
-
-/// Vertices per work item of the parallel vertex stage.
-const VERTEX_GROUP: usize = 4096;
-
-struct Transforms {
-    mv: glam::Mat4,
-    mvp: glam::Mat4,
-    normal_matrix: Mat3,
-    guard: f32,
-    half_w: f32,
-    half_h: f32,
-    width: u32,
-    height: u32,
-}
-
-/// Splits the vertex and varying arrays into matching groups of `VERTEX_GROUP`
-/// vertices: (index of the first vertex, its vertices, their varyings).
-fn vertex_groups<'a>(
-    mut v: &'a mut [VertexOut],
-    mut vary: &'a mut [f32],
-    stride: usize,
-) -> Vec<(usize, &'a mut [VertexOut], &'a mut [f32])> {
-    let mut groups = Vec::with_capacity(v.len().div_ceil(VERTEX_GROUP));
-    let mut start = 0;
-    while !v.is_empty() {
-        let n = v.len().min(VERTEX_GROUP);
-        let (a, rest_v) = std::mem::take(&mut v).split_at_mut(n);
-        let (b, rest_vary) = std::mem::take(&mut vary).split_at_mut(n * stride);
-        groups.push((start, a, b));
-        (v, vary) = (rest_v, rest_vary);
-        start += n;
-    }
-    groups
-}
-
 /// The SIMD vertex stage's kernel for a plain GL object (`None` without FMA): its
 /// output is what the shading mode needs in `stride` varyings.
 fn vertex_kernel<'a>(
@@ -1014,50 +601,6 @@ fn vertex_stage(
         stride,
         height: t.height,
         tangents,
-    }
-}
-
-/// Gouraud's per-vertex lighting, into the vertices' varyings, one vertex at a time:
-/// the scalar reference, and the SIMD kernel's leftovers (fewer than a register).
-fn light_vertices(
-    object: &Object,
-    lighting: &Lighting,
-    two_side: bool,
-    (eye, colors): (&[(Vec3, Vec3)], Option<&[Vec4]>),
-    vary: &mut [f32],
-    stride: usize,
-) {
-    for (k, &(p, n)) in eye.iter().enumerate() {
-        let vary = &mut vary[k * stride..(k + 1) * stride];
-        let front = shade(&colored(&object.material, colors, k), lighting, p, n);
-        put_shade(vary, PRIMARY, &front);
-        if two_side {
-            let back = shade(&colored(&object.back_material, colors, k), lighting, p, -n);
-            put_shade(vary, BACK, &back);
-        }
-    }
-}
-
-/// `material` with vertex `i`'s color for its ambient and diffuse
-/// ([`Material::with_color`]) where there are vertex colors, else itself.
-#[inline]
-fn colored(material: &Material, colors: Option<&[Vec4]>, i: usize) -> Material {
-    match colors.and_then(|c| c.get(i)) {
-        Some(&c) => material.with_color(c),
-        None => *material,
-    }
-}
-
-/// The vertex color a flat-shaded polygon is lit with, where there are vertex
-/// colors: GL_FLAT's provoking (last) vertex's, as GL takes it; the centroid
-/// mode's polygon is lit at its centroid, so it takes the color there, the mean
-/// of its three corners' (one color for a face whose corners share it, as STL
-/// facet colors do).
-fn flat_vertex_color(object: &Object, idx: &[usize; 3]) -> Option<Vec4> {
-    let c = object.vertex_colors()?;
-    match object.shading {
-        Shading::FlatProvoking => Some(c[idx[2]]),
-        _ => Some((c[idx[0]] + c[idx[1]] + c[idx[2]]) / 3.0),
     }
 }
 
@@ -1385,34 +928,8 @@ fn prepare_chunk(
     }
 }
 
-/// Bins unclipped triangle `k` of the chunk into the bands of its rows of pixel
-/// centers `[y0, y1)`, marked [`SMALL`] where it fits a packet, with the flat color
-/// of the face it shows (`back`: the back color).
-#[inline(always)]
-fn bin_unclipped(
-    out: &mut Chunk,
-    k: usize,
-    flat: Option<([u8; 4], [u8; 4])>,
-    back: bool,
-    small: bool,
-    (y0, y1): (u32, u32),
-) {
-    if let Some((f, b)) = flat {
-        out.flat.resize(k, [0; 4]);
-        out.flat.push(if back { b } else { f });
-    }
-    let entry = if small { k as u32 | SMALL } else { k as u32 };
-    for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-        out.bins[band as usize].push(entry);
-    }
-}
-
-/// The viewport transform and snapping, in the arithmetic llvmpipe uses: x and y are
-/// multiplied by 1/w, then scaled and translated with a fused multiply-add. Its
-/// framebuffer has y down, so y is mapped as `-y_ndc * h/2 + h/2` and snapped there;
-/// the snapped value is then turned into GL's y-up fixed point exactly, and the
-/// float one kept for the depth plane.
-/// Non-finite or far out of range positions give `inv_w = 0` (the caller drops them).
+/// [`reference::vertex::window_vertex`], with FMA instructions where the CPU has
+/// them.
 #[inline]
 pub(crate) fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
     #[cfg(target_arch = "x86_64")]
@@ -1420,7 +937,7 @@ pub(crate) fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u3
         // SAFETY: the CPU has FMA (checked just above).
         return unsafe { window_vertex_fma(pos_clip, half_w, half_h, height) };
     }
-    window_vertex_body(pos_clip, half_w, half_h, height)
+    reference::vertex::window_vertex(pos_clip, half_w, half_h, height)
 }
 
 /// [`window_vertex`] where `mul_add` is the FMA instruction instead of a call to the
@@ -1429,60 +946,7 @@ pub(crate) fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u3
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "fma")]
 unsafe fn window_vertex_fma(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
-    window_vertex_body(pos_clip, half_w, half_h, height)
-}
-
-#[inline(always)]
-fn window_vertex_body(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
-    let inv_w = 1.0 / pos_clip.w;
-    let map = |c: f32, scale: f32, translate: f32| (c * inv_w).mul_add(scale, translate);
-    let x = map(pos_clip.x, half_w, half_w);
-    let y_down = map(-pos_clip.y, half_h, half_h);
-    let z = map(pos_clip.z, 0.5, 0.5);
-    // the guard band keeps |x|, |y| below 2^21 pixels (2^29 in fixed point);
-    // anything beyond 2^22 is garbage
-    let limit = (1u64 << 22) as f32;
-    if !(x.abs() < limit && y_down.abs() < limit && inv_w.is_finite()) {
-        return WindowVertex {
-            z,
-            ..WindowVertex::default()
-        };
-    }
-    WindowVertex {
-        fx: raster::snap(x),
-        fy: ((height as i64) << raster::SUBPIXEL_BITS) - raster::snap(y_down),
-        x,
-        y: y_down,
-        z,
-        inv_w,
-    }
-}
-
-/// Where and with which normal a flat-shaded polygon is lit: its provoking vertex
-/// (GL_FLAT), or its centroid with the face normal; `None` for smooth shading.
-fn flat_input(
-    object: &Object,
-    idx: &[usize; 3],
-    normals: &[Vec3],
-    t: &Transforms,
-) -> Option<(Vec3, Vec3)> {
-    let mesh = &object.mesh;
-    let eye = |i: usize| {
-        let n = normals.get(i).copied().unwrap_or(Vec3::ZERO);
-        eye_and_normal(t, object.normalize, mesh.positions[i], n)
-    };
-    match object.shading {
-        Shading::FlatProvoking => Some(eye(idx[2])), // GL's provoking vertex: the last
-        Shading::Flat => {
-            let p = idx.map(|i| mesh.positions[i]);
-            let n = crate::mesh::face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::ZERO);
-            let n_eye = eye_normal(t, object.normalize, n);
-            let eye = idx.map(|i| eye_position(t, mesh.positions[i]));
-            let centroid = (eye[0] + eye[1] + eye[2]) / 3.0;
-            Some((centroid, n_eye))
-        }
-        Shading::Gouraud | Shading::Phong => None,
-    }
+    reference::vertex::window_vertex(pos_clip, half_w, half_h, height)
 }
 
 /// The flat colors (front, back) of a run of triangles a register at a time: GL_FLAT
@@ -1537,53 +1001,6 @@ fn flat_colors_simd(
         };
         out.push((to_rgba8(front.color()), to_rgba8(back.color())));
     }
-}
-
-/// One color per polygon for the flat modes, RGBA8: (front, back).
-#[allow(clippy::too_many_arguments)]
-fn flat_colors(
-    object: &Object,
-    idx: &[usize; 3],
-    verts: &Vertices,
-    normals: &[Vec3],
-    t: &Transforms,
-    lighting: &Lighting,
-    two_side: bool,
-    surface: Option<&SurfaceShader>,
-) -> Option<([u8; 4], [u8; 4])> {
-    let (pos_eye, normal_eye) = flat_input(object, idx, normals, t)?;
-    let color = flat_vertex_color(object, idx);
-    let (material, back_material) = match color {
-        Some(c) => (
-            object.material.with_color(c),
-            object.back_material.with_color(c),
-        ),
-        None => (object.material, object.back_material),
-    };
-    // Optics (beyond OpenGL): lit once per polygon, environment included; the
-    // tangent is the provoking vertex's or the mean of the three.
-    if let Some(s) = surface {
-        let tangent = match (object.shading, verts.tangents.is_empty()) {
-            (_, true) => Vec3::ZERO,
-            (Shading::FlatProvoking, false) => verts.tangent(idx[2]),
-            _ => idx.iter().map(|&i| verts.tangent(i)).sum::<Vec3>(),
-        };
-        let lit = |m: &Material, n: Vec3| s.shade(m, lighting, pos_eye, n, normal_eye, tangent);
-        let front = lit(&material, normal_eye);
-        let back = if two_side {
-            lit(&back_material, -normal_eye)
-        } else {
-            front
-        };
-        return Some((to_rgba8(front.color()), to_rgba8(back.color())));
-    }
-    let front = shade(&material, lighting, pos_eye, normal_eye);
-    let back = if two_side {
-        shade(&back_material, lighting, pos_eye, -normal_eye)
-    } else {
-        front
-    };
-    Some((to_rgba8(front.color()), to_rgba8(back.color())))
 }
 
 /// The raster and fragment stages: bands of rows in parallel, each drawing its
@@ -1676,20 +1093,6 @@ fn draw_prepared(
             .map(band)
             .sum()
     }
-}
-
-/// What every band of an object's draw needs (see [`draw_prepared`]).
-struct BandContext<'a> {
-    prepared: &'a PreparedObject,
-    object: &'a Object,
-    lighting: &'a Lighting,
-    width: usize,
-    phong_width: Option<fast::Width>,
-    batched_gouraud: bool,
-    flat: bool,
-    small_simd: bool,
-    /// Tiny triangles sixteen at a time ([`packet::MAX_LANES`], AVX-512).
-    wide_packets: bool,
 }
 
 /// [`draw_band`] compiled for AVX2 and FMA: the band loop with its scans and
@@ -1883,23 +1286,6 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
     shaded
 }
 
-/// The varyings of a prepared triangle's three corners (original vertex order).
-#[inline]
-fn corner_varyings<'a>(
-    prepared: &'a PreparedObject,
-    chunk: &'a Chunk,
-    tri: &Prepared,
-) -> [&'a [f32]; 3] {
-    let n = prepared.n_varyings;
-    match tri.corners {
-        Corners::Vertices(ids) => ids.map(|i| prepared.verts.varyings(i as usize)),
-        Corners::Clipped(at) => {
-            let at = at as usize;
-            [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
-        }
-    }
-}
-
 /// Asks the cache for `p`'s first line (a hint: no effect on results).
 #[inline(always)]
 fn prefetch<T: ?Sized>(p: &T) {
@@ -1975,69 +1361,6 @@ fn prefetch_ahead(
     }
 }
 
-/// The fragment stage: the color of one covered pixel.
-fn fragment_color(
-    object: &Object,
-    lighting: &Lighting,
-    (surface, color_at): (Option<&SurfaceShader>, Option<usize>),
-    tri: &Prepared,
-    vary: &[&[f32]; 3],
-    wt: &[f32; 3],
-) -> Vec4 {
-    match object.shading {
-        Shading::Flat | Shading::FlatProvoking => {
-            Vec4::from_array(tri.flat_rgba.map(|v| v as f32 / 255.0))
-        }
-        Shading::Gouraud => {
-            let at = if tri.back_lit { BACK } else { PRIMARY };
-            let s0 = get_shade(vary[0], at);
-            let s1 = get_shade(vary[1], at);
-            let s2 = get_shade(vary[2], at);
-            Shade::weighted(&s0, wt[0], &s1, wt[1], &s2, wt[2]).color()
-        }
-        Shading::Phong => {
-            let interp = |at: usize| {
-                let c = [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
-                raster::interpolate(&c, wt)
-            };
-            let pos_eye = interp(POS_EYE);
-            let normal = interp(NORMAL_EYE);
-            // GL_COLOR_MATERIAL: the vertex color interpolated (perspective-correct,
-            // as every varying) drives both materials at this fragment
-            let color = color_at.map(|at| {
-                let c = [0, 1, 2].map(|v| Vec4::from_slice(&vary[v][at..at + 4]));
-                let alpha = c[2].w.mul_add(wt[2], c[1].w.mul_add(wt[1], c[0].w * wt[0]));
-                raster::interpolate(&c.map(|c| c.xyz()), wt).extend(alpha)
-            });
-            let material = match (color, tri.back_lit) {
-                (Some(c), false) => object.material.with_color(c),
-                (Some(c), true) => object.back_material.with_color(c),
-                (None, false) => object.material,
-                (None, true) => object.back_material,
-            };
-            // the geometry's varyings end where the color's begin
-            let geometry = color_at.unwrap_or(vary[0].len());
-            // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
-            // refraction, anisotropic highlights. Objects without optics skip this.
-            if let Some(s) = surface {
-                let normal = normal.normalize_or_zero();
-                let tangent = if geometry > TANGENT_EYE {
-                    interp(TANGENT_EYE)
-                } else {
-                    Vec3::ZERO
-                };
-                let lit = if tri.back_lit { -normal } else { normal };
-                return s
-                    .shade(&material, lighting, pos_eye, lit, normal, tangent)
-                    .color();
-            }
-            // ---- end of optics
-            crate::lighting::shade_fragment(&material, lighting, pos_eye, normal, tri.back_lit)
-                .color()
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2060,37 +1383,6 @@ mod tests {
     }
 
     #[test]
-    fn setup_corners_is_raster_setup() {
-        let mut rng = crate::test_rng::XorShift64(0x51ed_270b);
-        let mut next = move || rng.next();
-        for trial in 0..20000 {
-            // small, huge and degenerate triangles (a shared coordinate now and then)
-            let range = [1 << 10, 1 << 30][trial % 2];
-            let mut coord = || (next() % range) as i32 - (range / 2) as i32;
-            let mut v: [VertexOut; 3] = std::array::from_fn(|k| VertexOut {
-                fx: coord(),
-                fy: coord(),
-                z: k as f32 * 0.25,
-                inv_w: 1.0 + k as f32,
-                x: coord() as f32 / 256.0,
-                y: coord() as f32 / 256.0,
-                finite: true,
-                inside: true,
-            });
-            if trial % 7 == 0 {
-                v[2].fx = v[0].fx;
-                v[2].fy = v[1].fy;
-            }
-            if trial % 11 == 0 {
-                v[1] = v[0];
-            }
-            let want = raster::setup(&v.map(|v| v.window()), 600);
-            let got = setup_corners([&v[0], &v[1], &v[2]], 600);
-            assert_eq!(format!("{got:?}"), format!("{want:?}"), "trial {trial}");
-        }
-    }
-
-    #[test]
     fn the_fma_viewport_map_gives_the_library_bits() {
         let mut rng = crate::test_rng::XorShift32(0x2545_f491);
         let mut next = move || {
@@ -2103,7 +1395,7 @@ mod tests {
             let (hw, hh) = (w as f32 * 0.5, h as f32 * 0.5);
             assert_eq!(
                 window_vertex(p, hw, hh, h),
-                window_vertex_body(p, hw, hh, h),
+                reference::vertex::window_vertex(p, hw, hh, h),
                 "{p}"
             );
         }

@@ -1,0 +1,92 @@
+//! The fragment stage's reference: the varyings of a triangle's corners and the
+//! color of one covered pixel (flat, Gouraud or Phong, optics included).
+
+use super::raster;
+use super::surface::SurfaceShader;
+use crate::lighting::{Lighting, Shade};
+use crate::render::buffers::{
+    get_shade, Chunk, Corners, Prepared, PreparedObject, BACK, NORMAL_EYE, POS_EYE, PRIMARY,
+    TANGENT_EYE,
+};
+use crate::scene::{Object, Shading};
+use glam::{Vec3, Vec4, Vec4Swizzles};
+
+/// The varyings of a prepared triangle's three corners (original vertex order).
+#[inline]
+pub(crate) fn corner_varyings<'a>(
+    prepared: &'a PreparedObject,
+    chunk: &'a Chunk,
+    tri: &Prepared,
+) -> [&'a [f32]; 3] {
+    let n = prepared.n_varyings;
+    match tri.corners {
+        Corners::Vertices(ids) => ids.map(|i| prepared.verts.varyings(i as usize)),
+        Corners::Clipped(at) => {
+            let at = at as usize;
+            [0, 1, 2].map(|v| &chunk.varyings[at + v * n..at + (v + 1) * n])
+        }
+    }
+}
+
+/// The fragment stage: the color of one covered pixel.
+pub(crate) fn fragment_color(
+    object: &Object,
+    lighting: &Lighting,
+    (surface, color_at): (Option<&SurfaceShader>, Option<usize>),
+    tri: &Prepared,
+    vary: &[&[f32]; 3],
+    wt: &[f32; 3],
+) -> Vec4 {
+    match object.shading {
+        Shading::Flat | Shading::FlatProvoking => {
+            Vec4::from_array(tri.flat_rgba.map(|v| v as f32 / 255.0))
+        }
+        Shading::Gouraud => {
+            let at = if tri.back_lit { BACK } else { PRIMARY };
+            let s0 = get_shade(vary[0], at);
+            let s1 = get_shade(vary[1], at);
+            let s2 = get_shade(vary[2], at);
+            Shade::weighted(&s0, wt[0], &s1, wt[1], &s2, wt[2]).color()
+        }
+        Shading::Phong => {
+            let interp = |at: usize| {
+                let c = [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
+                raster::interpolate(&c, wt)
+            };
+            let pos_eye = interp(POS_EYE);
+            let normal = interp(NORMAL_EYE);
+            // GL_COLOR_MATERIAL: the vertex color interpolated (perspective-correct,
+            // as every varying) drives both materials at this fragment
+            let color = color_at.map(|at| {
+                let c = [0, 1, 2].map(|v| Vec4::from_slice(&vary[v][at..at + 4]));
+                let alpha = c[2].w.mul_add(wt[2], c[1].w.mul_add(wt[1], c[0].w * wt[0]));
+                raster::interpolate(&c.map(|c| c.xyz()), wt).extend(alpha)
+            });
+            let material = match (color, tri.back_lit) {
+                (Some(c), false) => object.material.with_color(c),
+                (Some(c), true) => object.back_material.with_color(c),
+                (None, false) => object.material,
+                (None, true) => object.back_material,
+            };
+            // the geometry's varyings end where the color's begin
+            let geometry = color_at.unwrap_or(vary[0].len());
+            // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
+            // refraction, anisotropic highlights. Objects without optics skip this.
+            if let Some(s) = surface {
+                let normal = normal.normalize_or_zero();
+                let tangent = if geometry > TANGENT_EYE {
+                    interp(TANGENT_EYE)
+                } else {
+                    Vec3::ZERO
+                };
+                let lit = if tri.back_lit { -normal } else { normal };
+                return s
+                    .shade(&material, lighting, pos_eye, lit, normal, tangent)
+                    .color();
+            }
+            // ---- end of optics
+            crate::lighting::shade_fragment(&material, lighting, pos_eye, normal, tri.back_lit)
+                .color()
+        }
+    }
+}
