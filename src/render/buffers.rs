@@ -1,7 +1,7 @@
 //! What the stages hand each other: the frame's buffers, the vertex stage's records
 //! and varyings, the primitive stage's chunks of prepared triangles and their bins
 //! of bands, and the layout of the varyings. Data and its accessors only; the
-//! stages themselves are in [`super::reference`] and the kernel modules.
+//! stages themselves are in [`super::reference`] and [`super::simd`].
 
 use super::clip::{ClipVertex, MAX_VARYINGS};
 use super::raster;
@@ -9,10 +9,10 @@ use super::raster;
 use super::raster::WindowVertex;
 use super::reference::primitive::setup_corners;
 use super::surface::SurfaceShader;
+use super::to_rgba8;
 use super::Stats;
-use super::{fast, to_rgba8};
 use crate::image::Image;
-use crate::lighting::{Lighting, Shade};
+use crate::lighting::Shade;
 use crate::scene::Object;
 use glam::{Mat3, Vec3, Vec4};
 
@@ -245,7 +245,7 @@ pub(crate) struct PreparedObject {
 /// varyings are in [`Vertices::varyings`]; its clip position is computed again for
 /// the few triangles that need clipping ([`clip_position`]).
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C)] // the SIMD vertex stage writes it field by field (`vertex_fast`)
+#[repr(C)] // the SIMD vertex stage writes it field by field (`simd::vertex`)
 pub(crate) struct VertexOut {
     /// The viewport-mapped, snapped position (meaningful where `inside`): the fields
     /// of a [`WindowVertex`], x and y narrowed (the guard band bounds them by 2^30).
@@ -263,8 +263,8 @@ pub(crate) struct VertexOut {
     pub(crate) inside: bool,
 }
 
-// The record layout the SIMD kernels rely on: `vertex_fast` stores it field by
-// field and `packet` loads seven words of it whole and transposes them.
+// The record layout the SIMD kernels rely on: `simd::vertex` stores it field by
+// field and `simd::packet` loads seven words of it whole and transposes them.
 const _: () = {
     assert!(std::mem::size_of::<VertexOut>() == 28);
     assert!(std::mem::offset_of!(VertexOut, fx) == 0);
@@ -353,18 +353,4 @@ pub(crate) fn vertex_groups<'a>(
         start += n;
     }
     groups
-}
-
-/// What every band of an object's draw needs (see [`draw_prepared`]).
-pub(crate) struct BandContext<'a> {
-    pub(crate) prepared: &'a PreparedObject,
-    pub(crate) object: &'a Object,
-    pub(crate) lighting: &'a Lighting,
-    pub(crate) width: usize,
-    pub(crate) phong_width: Option<fast::Width>,
-    pub(crate) batched_gouraud: bool,
-    pub(crate) flat: bool,
-    pub(crate) small_simd: bool,
-    /// Tiny triangles sixteen at a time ([`packet::MAX_LANES`], AVX-512).
-    pub(crate) wide_packets: bool,
 }

@@ -13,7 +13,9 @@
 //!
 //! What each stage computes is written once, plainly, in [`reference`] (the oracle);
 //! the data the stages hand each other is in [`buffers`]; the SIMD kernels and the
-//! choice between them and the reference are in the crate's own kernel modules.
+//! choice between them and the reference are in [`simd`], the only module with
+//! `cfg(target_arch)`, intrinsics and `unsafe`; the threads and the stage clock of
+//! each target are in `target`.
 //! Arithmetic is f32 throughout, as in Mesa, in an order the SIMD kernels reproduce
 //! exactly (multiply-adds fused only where the lanes' `mul_add` is written, on every
 //! path alike), so the bytes are the same on every path.
@@ -22,30 +24,26 @@
 //! [`raster`] rules, the same on every architecture.
 
 mod buffers;
-mod clock;
-pub(crate) mod fast;
-mod packet;
 pub(crate) mod reference;
-pub(crate) mod small;
-mod vertex_fast;
+pub(crate) mod simd;
+mod target;
 
 pub(crate) use reference::{clip, surface};
 pub use reference::{raster, to_rgba8};
+pub(crate) use simd::window_vertex;
 
 use crate::image::Image;
-use crate::lighting::{shade, Lighting, Material};
+use crate::lighting::{Lighting, Material};
 use crate::mesh::{vertex_normals, NormalWeighting};
 use crate::scene::{Object, Scene, Shading, MAX_IMAGE_SIDE};
 use buffers::*;
-use clip::{clip_triangle, ClipVertex};
-use clock::Clock;
-use glam::{DMat3, Mat3, Vec3, Vec4};
-use raster::{facing, setup, WindowVertex};
-use reference::band::*;
-use reference::primitive::*;
+use glam::{DMat3, Mat3, Vec3};
+use raster::WindowVertex;
 use reference::vertex::*;
+use simd::fast;
 use std::borrow::Cow;
 use surface::SurfaceShader;
+use target::Clock;
 
 /// The most pixels an image may have (at any supersampling factor): 2^28, e.g.
 /// 16384 x 16384; the frame needs 8 bytes per pixel.
@@ -198,9 +196,8 @@ impl Renderer {
     /// that every parallel stage inside uses exactly that many threads, one included
     /// (outside a pool, rayon's iterators would use the global pool).
     fn install<R: Send>(&mut self, threads: usize, f: impl FnOnce() -> R + Send) -> R {
-        // wasm32 without threads: no pool can be built (rayon's global pool runs its
-        // work on the calling thread there)
-        if cfg!(all(target_arch = "wasm32", not(target_feature = "atomics"))) {
+        // no pool can be built without threads (wasm32)
+        if !target::THREADS {
             return f();
         }
         if self.pool.as_ref().is_none_or(|(n, _)| *n != threads) {
@@ -453,33 +450,6 @@ pub fn downsample(img: &Image, factor: u32) -> Image {
     }
 }
 
-/// The SIMD vertex stage's kernel for a plain GL object (`None` without FMA): its
-/// output is what the shading mode needs in `stride` varyings.
-fn vertex_kernel<'a>(
-    object: &'a Object,
-    t: &'a Transforms,
-    lighting: &'a Lighting,
-    two_side: bool,
-    width: fast::Width,
-    stride: usize,
-) -> Option<vertex_fast::Kernel<'a>> {
-    let output = match object.shading {
-        Shading::Gouraud => vertex_fast::Output::Lit { two_side },
-        Shading::Phong => vertex_fast::Output::EyeAndNormal,
-        Shading::Flat | Shading::FlatProvoking => vertex_fast::Output::Window,
-    };
-    vertex_fast::Kernel::new(
-        width,
-        t,
-        object.normalize,
-        output,
-        &object.material,
-        &object.back_material,
-        lighting,
-        stride,
-    )
-}
-
 #[allow(clippy::too_many_arguments)]
 fn vertex_stage(
     object: &Object,
@@ -545,7 +515,7 @@ fn vertex_stage(
         let finite = p.is_finite() && n.is_finite() && pos_clip.is_finite();
         let inside = finite && clip::inside(pos_clip, t.guard);
         let window = if inside {
-            window_vertex(pos_clip, t.half_w, t.half_h, t.height)
+            simd::window_vertex(pos_clip, t.half_w, t.half_h, t.height)
         } else {
             WindowVertex::default()
         };
@@ -566,7 +536,7 @@ fn vertex_stage(
     // the same bits as `one`, which does the group's last few vertices.
     let kernel = width
         .filter(|_| surface.is_none())
-        .and_then(|width| vertex_kernel(object, t, lighting, two_side, width, stride));
+        .and_then(|width| simd::vertex::kernel(object, t, lighting, two_side, width, stride));
     vertex_groups(&mut all, &mut varyings, stride)
         .into_par_iter()
         .for_each(|(start, verts, vary)| {
@@ -679,7 +649,7 @@ fn prepare_object(
     // GL_FLAT's polygon colors on the vertex stage's lanes (plain GL objects)
     let flat_kernel = width
         .filter(|_| surface.is_none() && object.shading == Shading::FlatProvoking)
-        .and_then(|width| vertex_kernel(object, &t, lighting, two_side, width, n_varyings));
+        .and_then(|width| simd::vertex::kernel(object, &t, lighting, two_side, width, n_varyings));
     let n_chunks = mesh.triangles.len().div_ceil(CHUNK_TRIANGLES);
     chunks.truncate(n_chunks);
     chunks.resize_with(n_chunks, Chunk::default);
@@ -689,7 +659,7 @@ fn prepare_object(
         .enumerate()
         .for_each(|(c, (chunk, tris))| {
             chunk.first = c * CHUNK_TRIANGLES;
-            prepare_chunk(
+            simd::primitive::prepare_chunk(
                 chunk,
                 tris,
                 object,
@@ -712,294 +682,6 @@ fn prepare_object(
         two_side,
         surface,
         color_at,
-    }
-}
-
-/// The primitive stage for a run of triangles: flat colors, clipping, viewport,
-/// facing, culling, setup and binning.
-#[allow(clippy::too_many_arguments)]
-fn prepare_chunk(
-    out: &mut Chunk,
-    tris: &[[u32; 3]],
-    object: &Object,
-    verts: &Vertices,
-    normals: &[Vec3],
-    t: &Transforms,
-    lighting: &Lighting,
-    two_side: bool,
-    n_varyings: usize,
-    surface: Option<&SurfaceShader>,
-    simd: bool,
-    flat_kernel: Option<&vertex_fast::Kernel>,
-) {
-    let h = t.height;
-    // reuse the chunk's arrays from the last frame
-    out.clipped.clear();
-    out.varyings.clear();
-    out.flat.clear();
-    let n_bands = h.div_ceil(BAND_ROWS) as usize;
-    out.bins.truncate(n_bands);
-    out.bins.resize_with(n_bands, Vec::new);
-    for bin in &mut out.bins {
-        bin.clear();
-    }
-    out.stats = Stats::default();
-    let mut poly = Vec::with_capacity(12);
-    // The flat colors a register at a time (`flat_colors_simd`), a block of
-    // triangles ahead (small enough that their vertices are still in cache for the
-    // loop below).
-    const FLAT_BLOCK: usize = 256;
-    let flat_simd = cfg!(target_arch = "x86_64")
-        && simd
-        && surface.is_none()
-        && matches!(object.shading, Shading::Flat | Shading::FlatProvoking);
-    let mut flat_block = Vec::with_capacity(if flat_simd { FLAT_BLOCK } else { 0 });
-    // triangle k's flat colors (front, back): from the block, or one at a time
-    let flat_of = |flat_block: &[([u8; 4], [u8; 4])], k: usize, idx: &[usize; 3]| match flat_simd {
-        true => Some(flat_block[k % FLAT_BLOCK]),
-        false => flat_colors(object, idx, verts, normals, t, lighting, two_side, surface),
-    };
-    // the unclipped triangles' tests eight at a time (`packet::classify`)
-    #[cfg(target_arch = "x86_64")]
-    let classify = simd;
-    #[cfg(target_arch = "x86_64")]
-    let mut classes = packet::Classes {
-        kind: [packet::SCALAR; packet::LANES],
-        y0: [0; packet::LANES],
-        y1: [0; packet::LANES],
-    };
-    for (k, tri) in tris.iter().enumerate() {
-        #[cfg(target_arch = "x86_64")]
-        if flat_simd && k % FLAT_BLOCK == 0 {
-            let block = &tris[k..(k + FLAT_BLOCK).min(tris.len())];
-            flat_colors_simd(
-                block,
-                object,
-                normals,
-                t,
-                lighting,
-                two_side,
-                flat_kernel,
-                &mut flat_block,
-            );
-        }
-        #[cfg(target_arch = "x86_64")]
-        if classify && k % packet::LANES == 0 {
-            let group = &tris[k..(k + packet::LANES).min(tris.len())];
-            // SAFETY: `simd` means a detected `fast::Width` (AVX2).
-            classes = unsafe { packet::classify(group, &verts.v, t.width, h, object.cull) };
-        }
-        out.stats.triangles += 1;
-        // the vertices of the triangle 16 on, which the vertex stage wrote out to
-        // memory (a mesh without shared vertices, like the faceted sphere, reads
-        // each once and otherwise waits on it)
-        if let Some(ahead) = tris.get(k + 16) {
-            for &i in ahead {
-                if let Some(v) = verts.v.get(i as usize) {
-                    prefetch(v);
-                }
-            }
-        }
-        // the kind `packet::classify` found (`SCALAR`: the tests below)
-        #[cfg(target_arch = "x86_64")]
-        let kind = match classify {
-            true => classes.kind[k % packet::LANES],
-            false => packet::SCALAR,
-        };
-        #[cfg(target_arch = "x86_64")]
-        match kind {
-            packet::DROPPED => {
-                out.stats.dropped_nonfinite += 1;
-                continue;
-            }
-            packet::CULLED => {
-                out.stats.culled += 1;
-                continue;
-            }
-            packet::EMPTY => continue,
-            _ => {}
-        }
-        let idx = tri.map(|i| i as usize);
-        #[cfg(target_arch = "x86_64")]
-        let tested = kind != packet::SCALAR;
-        #[cfg(not(target_arch = "x86_64"))]
-        let tested = false;
-        if !tested && !idx.iter().all(|&i| verts.v[i].finite) {
-            out.stats.dropped_nonfinite += 1;
-            continue;
-        }
-        let flat = flat_of(&flat_block, k, &idx);
-        #[cfg(target_arch = "x86_64")]
-        if tested {
-            // binned (every other kind went above)
-            let lane = k % packet::LANES;
-            let back = two_side && kind & packet::FRONT == 0;
-            let rows = (classes.y0[lane] as u32, classes.y1[lane] as u32);
-            bin_unclipped(out, k, flat, back, kind & packet::FITS != 0, rows);
-            continue;
-        }
-        let corner = idx.map(|i| &verts.v[i]);
-        if corner.iter().all(|v| v.inside) {
-            // What `emit` does with an unclipped triangle, on its integer corners
-            // (no setup: the raster stage makes it): the same tests in the same
-            // order, so the same triangles are binned.
-            let [a, b, c] = corner;
-            if !(a.inv_w > 0.0 && b.inv_w > 0.0 && c.inv_w > 0.0) {
-                continue;
-            }
-            let area = signed_area2(corner);
-            if area == 0 {
-                continue;
-            }
-            let front_facing = area > 0;
-            if culled(object.cull, front_facing) {
-                out.stats.culled += 1;
-                continue;
-            }
-            // raster::row_span and raster::spans_a_column
-            let (y0, y1) = raster::centers([a.fy, b.fy, c.fy], 0, h as i64);
-            let (x0, x1) = raster::centers([a.fx, b.fx, c.fx], 0, t.width as i64);
-            if y0 >= y1 || x0 >= x1 {
-                continue;
-            }
-            #[cfg(target_arch = "x86_64")]
-            let small = packet::fits([a.fx, b.fx, c.fx], [a.fy, b.fy, c.fy]);
-            #[cfg(not(target_arch = "x86_64"))]
-            let small = false;
-            let back = two_side && !front_facing;
-            bin_unclipped(out, k, flat, back, small, (y0 as u32, y1 as u32));
-            continue;
-        }
-        let emit = |clipped: Option<[&ClipVertex; 3]>, win: [WindowVertex; 3], out: &mut Chunk| {
-            if !win.iter().all(|v| v.inv_w > 0.0) {
-                return;
-            }
-            let Some(front_facing) = facing(&win) else {
-                return;
-            };
-            if culled(object.cull, front_facing) {
-                out.stats.culled += 1;
-                return;
-            }
-            let Some(s) = setup(&win, h) else { return };
-            let Some((y0, y1)) = raster::row_span(&s, h) else {
-                return;
-            };
-            if !raster::spans_a_column(&s, t.width) {
-                return;
-            }
-            let back_lit = two_side && !front_facing;
-            let flat_rgba = flat
-                .map(|(f, b)| if back_lit { b } else { f })
-                .unwrap_or([0; 4]);
-            let entry = match clipped {
-                None => k as u32,
-                Some(_) => CLIPPED | out.clipped.len() as u32,
-            };
-            for band in (y0 / BAND_ROWS)..=((y1 - 1) / BAND_ROWS) {
-                out.bins[band as usize].push(entry);
-            }
-            let Some(clipped) = clipped else {
-                if flat.is_some() {
-                    out.flat.resize(k, [0; 4]);
-                    out.flat.push(flat_rgba);
-                }
-                return;
-            };
-            let at = out.varyings.len() as u32;
-            for v in clipped {
-                out.varyings.extend_from_slice(&v.varyings[..n_varyings]);
-            }
-            out.clipped.push(Prepared {
-                setup: s,
-                corners: Corners::Clipped(at),
-                flat_rgba,
-                back_lit,
-            });
-        };
-        let input =
-            idx.map(|i| verts.clip_vertex(i, clip_position(&t.mvp, object.mesh.positions[i])));
-        clip_triangle(&input, t.guard, n_varyings, &mut poly);
-        for k in 1..poly.len().saturating_sub(1) {
-            let sub = [&poly[0], &poly[k], &poly[k + 1]];
-            let win = sub.map(|v| window_vertex(v.pos_clip, t.half_w, t.half_h, h));
-            emit(Some(sub), win, out);
-        }
-    }
-}
-
-/// [`reference::vertex::window_vertex`], with FMA instructions where the CPU has
-/// them.
-#[inline]
-pub(crate) fn window_vertex(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has FMA (checked just above).
-        return unsafe { window_vertex_fma(pos_clip, half_w, half_h, height) };
-    }
-    reference::vertex::window_vertex(pos_clip, half_w, half_h, height)
-}
-
-/// [`window_vertex`] where `mul_add` is the FMA instruction instead of a call to the
-/// library's `fmaf` (4% of the flat bench case): the same result, as a fused
-/// multiply-add rounds once either way.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "fma")]
-unsafe fn window_vertex_fma(pos_clip: Vec4, half_w: f32, half_h: f32, height: u32) -> WindowVertex {
-    reference::vertex::window_vertex(pos_clip, half_w, half_h, height)
-}
-
-/// The flat colors (front, back) of a run of triangles a register at a time: GL_FLAT
-/// on `kernel`'s lanes (the vertex stage's, 16 with AVX-512), the centroid mode
-/// eight at a time with AVX2; the same bits as [`flat_colors`] one at a time.
-#[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
-fn flat_colors_simd(
-    tris: &[[u32; 3]],
-    object: &Object,
-    normals: &[Vec3],
-    t: &Transforms,
-    lighting: &Lighting,
-    two_side: bool,
-    kernel: Option<&vertex_fast::Kernel>,
-    out: &mut Vec<([u8; 4], [u8; 4])>,
-) {
-    let input = |tri: &[u32; 3]| {
-        let idx = tri.map(|i| i as usize);
-        flat_input(object, &idx, normals, t).unwrap_or_default()
-    };
-    out.clear();
-    // GL_FLAT: the vertex stage's lanes (16 with AVX-512), transform included
-    let done = match (object.shading, kernel) {
-        (Shading::FlatProvoking, Some(k)) => {
-            k.provoking_colors(tris, &object.mesh.positions, normals, two_side, out)
-        }
-        _ => 0,
-    };
-    let mut groups = tris[done..].chunks_exact(8);
-    for g in &mut groups {
-        let inputs: [(Vec3, Vec3); 8] = std::array::from_fn(|k| input(&g[k]));
-        let pos: [Vec3; 8] = std::array::from_fn(|k| inputs[k].0);
-        let n: [Vec3; 8] = std::array::from_fn(|k| inputs[k].1);
-        // SAFETY: only called when a `fast::Width` was detected (AVX2).
-        let front = unsafe { fast::shade_8_rgba(&object.material, lighting, &pos, &n) };
-        let back = if two_side {
-            let neg: [Vec3; 8] = std::array::from_fn(|k| -n[k]);
-            // SAFETY: as above.
-            unsafe { fast::shade_8_rgba(&object.back_material, lighting, &pos, &neg) }
-        } else {
-            front
-        };
-        out.extend(front.into_iter().zip(back));
-    }
-    for (p, n) in groups.remainder().iter().map(input) {
-        let front = shade(&object.material, lighting, p, n);
-        let back = if two_side {
-            shade(&object.back_material, lighting, p, -n)
-        } else {
-            front
-        };
-        out.push((to_rgba8(front.color()), to_rgba8(back.color())));
     }
 }
 
@@ -1030,7 +712,7 @@ fn draw_prepared(
     let width = frame.width as usize;
     let band_px = BAND_ROWS as usize * width;
     let n_bands = (frame.height.div_ceil(BAND_ROWS)) as usize;
-    let ctx = BandContext {
+    let ctx = simd::band::BandContext {
         prepared,
         object,
         lighting,
@@ -1044,12 +726,7 @@ fn draw_prepared(
     // the first object clears each band before drawing into it
     let clear = frame.pending.take();
     let draw = |b: usize, color: &mut [u8], depth: &mut [u32]| -> u64 {
-        #[cfg(target_arch = "x86_64")]
-        if small_simd {
-            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2 and FMA).
-            return unsafe { draw_band_avx2(&ctx, b, color, depth) };
-        }
-        draw_band(&ctx, b, color, depth)
+        simd::band::draw(&ctx, b, color, depth)
     };
     let band_depths = &frame.band_depths;
     let band = |(b, (color, depth)): (usize, (&mut [u8], Option<&mut [u32]>))| -> u64 {
@@ -1095,272 +772,6 @@ fn draw_prepared(
     }
 }
 
-/// [`draw_band`] compiled for AVX2 and FMA: the band loop with its scans and
-/// closures inlined and the SIMD kernels inlined into it. No result changes: Rust
-/// never fuses a multiply and an add by itself, and `mul_add` is one rounding
-/// either way.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA (every [`fast::Width`] has them).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn draw_band_avx2(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -> u64 {
-    draw_band(ctx, b, color, depth)
-}
-
-/// Draws band `b` of the frame: GL rows [32 b, 32 b + rows), depth in GL order,
-/// color in image order (so the band's color rows run from GL row y0 + rows - 1
-/// down to y0). Returns the number of fragments shaded.
-#[inline(always)]
-fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -> u64 {
-    let BandContext {
-        prepared,
-        object,
-        lighting,
-        width,
-        phong_width,
-        batched_gouraud,
-        flat,
-        small_simd,
-        wide_packets,
-    } = *ctx;
-    let y0 = b as u32 * BAND_ROWS;
-    let rows = (depth.len() / width) as u32;
-    let rect = [0, y0, width as u32, y0 + rows];
-    let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
-    let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
-    let mut shaded = 0;
-    // Phong fragments of this band's triangles, shaded a batch at a time
-    let mut phong = phong_width.map(fast::Fragments::new);
-    #[cfg(target_arch = "x86_64")]
-    let packets = small_simd
-        && (flat || batched_gouraud)
-        && packet::takes(prepared.verts.v.len(), prepared.verts.varyings.len());
-    #[cfg(target_arch = "x86_64")]
-    let mut packet = packet::Packet::new(wide_packets);
-    #[cfg(target_arch = "x86_64")]
-    let packet_colors = match flat {
-        true => packet::Colors::Flat,
-        false => packet::Colors::Gouraud {
-            varyings: &prepared.verts.varyings,
-            stride: prepared.verts.stride,
-            front: PRIMARY,
-            back: prepared.two_side.then_some(BACK),
-        },
-    };
-    #[cfg(target_arch = "x86_64")]
-    let draw_packet = |packet: &mut packet::Packet, depth: &mut [u32], color: &mut [u8]| {
-        let mut target = small::Band {
-            depth,
-            color,
-            width: width as u32,
-            y0,
-            rows,
-            top: prepared.verts.height as i32 - 1,
-        };
-        // SAFETY: `packets` implies `small_simd`, so a detected `fast::Width` (AVX2).
-        unsafe { packet.draw(&prepared.verts.v, packet_colors, &mut target) }
-    };
-    for (chunk, (i, &entry)) in prepared
-        .chunks
-        .iter()
-        .flat_map(|c| c.bins[b].iter().enumerate().map(move |t| (c, t)))
-    {
-        #[cfg(target_arch = "x86_64")]
-        if packets {
-            // the tiny triangles eight at a time; any other drawn after the packet
-            if entry & (SMALL | CLIPPED) == SMALL {
-                let k = (entry & !SMALL) as usize;
-                if let Some(&ids) = object.mesh.triangles.get(chunk.first + k) {
-                    packet.push(ids, chunk.flat.get(k).copied().unwrap_or([0; 4]));
-                    if packet.is_full() {
-                        shaded += draw_packet(&mut packet, depth, color);
-                    }
-                }
-                continue;
-            }
-            shaded += draw_packet(&mut packet, depth, color);
-        }
-        prefetch_ahead(prepared, object, chunk, &chunk.bins[b], i);
-        let Some(tri) = chunk.triangle(entry, object, &prepared.verts, prepared.two_side) else {
-            continue;
-        };
-        let tri = &tri;
-        #[cfg(target_arch = "x86_64")]
-        if small_simd && (flat || batched_gouraud) {
-            let paint = if flat {
-                small::Paint::Flat(tri.flat_rgba)
-            } else {
-                small::Paint::Gouraud {
-                    vary: corner_varyings(prepared, chunk, tri),
-                    at: if tri.back_lit { BACK } else { PRIMARY },
-                }
-            };
-            let mut target = small::Band {
-                depth: &mut *depth,
-                color: &mut *color,
-                width: width as u32,
-                y0,
-                rows,
-                top: prepared.verts.height as i32 - 1,
-            };
-            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2), and
-            // `wide_packets` one with AVX-512F.
-            let drawn = unsafe {
-                small::draw(&tri.setup, &mut target, paint)
-                    .or_else(|| small::draw_wide(&tri.setup, &mut target, paint))
-                    .or_else(|| small::draw_runs(&tri.setup, &mut target, paint, wide_packets))
-            };
-            if let Some(n) = drawn {
-                shaded += n;
-                continue;
-            }
-        }
-        if flat {
-            // one color: write it in the depth test, no weights needed
-            raster::scan_tested(
-                &tri.setup,
-                rect,
-                |x, y, z| {
-                    let d = &mut depth[depth_at(x, y)];
-                    if z < *d {
-                        *d = z;
-                        let c = color_at(x, y) * 4;
-                        color[c..c + 4].copy_from_slice(&tri.flat_rgba);
-                        shaded += 1;
-                    }
-                    false
-                },
-                |_| {},
-            );
-            continue;
-        }
-        let vary = corner_varyings(prepared, chunk, tri);
-        if let Some(batch) = phong.as_mut() {
-            batch.set_back_lit(tri.back_lit, object, lighting, color);
-            let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
-            let t = fast::PhongTriangle {
-                setup: &tri.setup,
-                inv_area: raster::inv_area(&tri.setup),
-                pos: corners(POS_EYE),
-                normal: corners(NORMAL_EYE),
-            };
-            let mut band = fast::PhongBand {
-                depth: &mut *depth,
-                width,
-                y0,
-                rows,
-            };
-            shaded += batch.push_triangle(&t, rect, &mut band, object, lighting, color);
-            continue;
-        }
-        let mut test = |x: u32, y: u32, z: u32| {
-            let d = &mut depth[depth_at(x, y)];
-            let pass = z < *d;
-            if pass {
-                *d = z;
-            }
-            pass
-        };
-        raster::scan_tested(&tri.setup, rect, &mut test, |f| {
-            let rgba = to_rgba8(fragment_color(
-                object,
-                lighting,
-                (prepared.surface.as_ref(), prepared.color_at),
-                tri,
-                &vary,
-                &f.weights,
-            ));
-            let c = color_at(f.x, f.y) * 4;
-            color[c..c + 4].copy_from_slice(&rgba);
-            shaded += 1;
-        });
-    }
-    #[cfg(target_arch = "x86_64")]
-    if packets {
-        shaded += draw_packet(&mut packet, depth, color);
-    }
-    if let Some(batch) = phong.as_mut() {
-        batch.flush(object, lighting, color);
-    }
-    shaded
-}
-
-/// Asks the cache for `p`'s first line (a hint: no effect on results).
-#[inline(always)]
-fn prefetch<T: ?Sized>(p: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch is a hint: it reads nothing into the program, cannot
-    // fault, and `p` is a valid reference anyway.
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>((p as *const T).cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
-
-/// Asks the cache for what the band loop will read soon: the corners of the
-/// triangle 8 places on in the band's bin, and the vertices and corner varyings of
-/// the one 4 places on (whose corners were asked for 4 triangles ago). Small
-/// triangles scattered over a big mesh (the bunny) otherwise wait on memory for
-/// every one.
-#[inline(always)]
-fn prefetch_ahead(
-    prepared: &PreparedObject,
-    object: &Object,
-    chunk: &Chunk,
-    bin: &[u32],
-    i: usize,
-) {
-    let triangles = &object.mesh.triangles;
-    let corners = |entry: u32| match entry & CLIPPED {
-        0 => triangles.get(chunk.first + (entry & !SMALL) as usize),
-        _ => None,
-    };
-    match bin.get(i + 8) {
-        Some(&e) if e & CLIPPED != 0 => {
-            if let Some(p) = chunk.clipped.get((e & !CLIPPED) as usize) {
-                prefetch(p);
-            }
-        }
-        Some(&e) => {
-            if let Some(c) = corners(e) {
-                prefetch(c);
-            }
-        }
-        None => {}
-    }
-    let Some(&e) = bin.get(i + 4) else { return };
-    match corners(e) {
-        Some(ids) => {
-            for &id in ids {
-                if let Some(v) = prepared.verts.v.get(id as usize) {
-                    prefetch(v);
-                }
-                if let Some(v) = prepared
-                    .verts
-                    .varyings
-                    .get(id as usize * prepared.n_varyings)
-                {
-                    prefetch(v);
-                }
-            }
-        }
-        None => {
-            if let Some(Corners::Clipped(at)) = chunk
-                .clipped
-                .get((e & !CLIPPED) as usize)
-                .map(|p| p.corners)
-            {
-                if let Some(v) = chunk.varyings.get(at as usize) {
-                    prefetch(v);
-                }
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1380,24 +791,5 @@ mod tests {
         // wholly transparent: the plain mean of the colors
         let img = Image::filled(3, 3, [9, 9, 9, 0]);
         assert_eq!(downsample(&img, 3).pixel(0, 0), [9, 9, 9, 0]);
-    }
-
-    #[test]
-    fn the_fma_viewport_map_gives_the_library_bits() {
-        let mut rng = crate::test_rng::XorShift32(0x2545_f491);
-        let mut next = move || {
-            let s = rng.next();
-            f32::from_bits(s % 0x4f00_0000) * if s & 1 == 0 { 1.0 } else { -1.0 }
-        };
-        for _ in 0..100_000 {
-            let p = Vec4::new(next(), next(), next(), next().abs() + 1e-3);
-            let (w, h) = (1 + (next().to_bits() % 4096), 1 + (next().to_bits() % 4096));
-            let (hw, hh) = (w as f32 * 0.5, h as f32 * 0.5);
-            assert_eq!(
-                window_vertex(p, hw, hh, h),
-                reference::vertex::window_vertex(p, hw, hh, h),
-                "{p}"
-            );
-        }
     }
 }

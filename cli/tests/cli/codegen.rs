@@ -5,8 +5,8 @@
 //! that the compiler does not inline is compiled without them, and every intrinsic
 //! in it turns into a call of an out-of-line copy. The pixels stay the same, so no
 //! other test sees it; the vertex stage once ran ten times slower that way (an
-//! `array::from_fn` closure in `vertex_fast::block`). This disassembles the
-//! `polyshade` binary that this test run built and fails on any call of an
+//! `array::from_fn` closure in `render::simd::vertex::block`). This disassembles
+//! the `polyshade` binary that this test run built and fails on any call of an
 //! intrinsic (the CPU-feature probes of std excepted).
 
 use std::process::Command;

@@ -1,8 +1,11 @@
-//! The fragment stage's reference: the varyings of a triangle's corners and the
-//! color of one covered pixel (flat, Gouraud or Phong, optics included).
+//! The fragment stage's reference: the varyings of a triangle's corners, the
+//! color of one covered pixel (flat, Gouraud or Phong, optics included), and a
+//! triangle drawn into a band with them ([`draw_flat`], [`draw_shaded`]): what the
+//! band loop falls back to where no SIMD kernel takes a triangle.
 
 use super::raster;
 use super::surface::SurfaceShader;
+use super::to_rgba8;
 use crate::lighting::{Lighting, Shade};
 use crate::render::buffers::{
     get_shade, Chunk, Corners, Prepared, PreparedObject, BACK, NORMAL_EYE, POS_EYE, PRIMARY,
@@ -89,4 +92,75 @@ pub(crate) fn fragment_color(
                 .color()
         }
     }
+}
+
+/// Draws a flat-shaded triangle into a band (`width` pixels wide, GL rows
+/// [`y0`, `y0 + rows`), depth in GL order, color in image order): one color, written
+/// in the depth test, no weights needed. Returns the number of fragments shaded.
+#[inline(always)]
+pub(crate) fn draw_flat(
+    setup: &raster::Setup,
+    rgba: [u8; 4],
+    (width, y0, rows): (usize, u32, u32),
+    depth: &mut [u32],
+    color: &mut [u8],
+) -> u64 {
+    let rect = [0, y0, width as u32, y0 + rows];
+    let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
+    let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
+    let mut shaded = 0;
+    raster::scan_tested(
+        setup,
+        rect,
+        |x, y, z| {
+            let d = &mut depth[depth_at(x, y)];
+            if z < *d {
+                *d = z;
+                let c = color_at(x, y) * 4;
+                color[c..c + 4].copy_from_slice(&rgba);
+                shaded += 1;
+            }
+            false
+        },
+        |_| {},
+    );
+    shaded
+}
+
+/// Draws a Gouraud or Phong triangle into a band (as [`draw_flat`]): the depth test,
+/// then [`fragment_color`] of each fragment that passes. Returns the number of
+/// fragments shaded.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn draw_shaded(
+    object: &Object,
+    lighting: &Lighting,
+    optics: (Option<&SurfaceShader>, Option<usize>),
+    tri: &Prepared,
+    vary: &[&[f32]; 3],
+    (width, y0, rows): (usize, u32, u32),
+    depth: &mut [u32],
+    color: &mut [u8],
+) -> u64 {
+    let rect = [0, y0, width as u32, y0 + rows];
+    let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
+    let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
+    let mut shaded = 0;
+    let mut test = |x: u32, y: u32, z: u32| {
+        let d = &mut depth[depth_at(x, y)];
+        let pass = z < *d;
+        if pass {
+            *d = z;
+        }
+        pass
+    };
+    raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+        let rgba = to_rgba8(fragment_color(
+            object, lighting, optics, tri, vary, &f.weights,
+        ));
+        let c = color_at(f.x, f.y) * 4;
+        color[c..c + 4].copy_from_slice(&rgba);
+        shaded += 1;
+    });
+    shaded
 }

@@ -22,7 +22,7 @@ pub(crate) fn eye_position(t: &Transforms, p: Vec3) -> Vec3 {
 }
 
 /// A vertex's eye-space position and normal (the vertex stage's and the flat
-/// colors', the same bits; `vertex_fast` computes them in the same order).
+/// colors', the same bits; `simd::vertex` computes them in the same order).
 #[inline]
 pub(crate) fn eye_and_normal(t: &Transforms, normalize: bool, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     (eye_position(t, p), eye_normal(t, normalize, n))

@@ -8,10 +8,10 @@
 //! position and normal are interpolated when they are pushed, in the scalar
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
-use super::raster::{Run, Setup};
 use crate::lighting::{
     shade_lanes, Cosines, Lighting, Material, MaterialTerms, SpecularExponent, Sums,
 };
+use crate::render::raster::{Run, Setup};
 use crate::scene::Object;
 use glam::Vec3;
 
@@ -170,7 +170,7 @@ pub const MIN_SIMD_RUN: u32 = 2;
 /// What [`Fragments::push_triangle`] needs of a Phong triangle.
 pub struct PhongTriangle<'a> {
     pub setup: &'a Setup,
-    /// [`super::raster::inv_area`] of the setup.
+    /// [`crate::render::raster::inv_area`] of the setup.
     pub inv_area: f32,
     /// The eye-space positions and normals of vertices 0, 1 and 2 (the triangle's
     /// own order, which the fragments' weights follow).
@@ -278,7 +278,7 @@ impl Fragments {
         }
     }
 
-    /// The fragments of `t` inside `rect` ([`super::raster::scan_runs`]'s, with the
+    /// The fragments of `t` inside `rect` ([`crate::render::raster::scan_runs`]'s, with the
     /// depth test against `band`), a register of pixels at a time where a row's run
     /// is long enough (its edge values in i32, or exactly in f64 where they outgrow
     /// it: [`simd_run`]), else one pixel at a time.
@@ -317,7 +317,7 @@ impl Fragments {
     }
 
     /// The fragments of row run `run` of `t` one pixel at a time
-    /// ([`super::raster::scan_run`], with the depth test against `depth_row`, the
+    /// ([`crate::render::raster::scan_run`], with the depth test against `depth_row`, the
     /// row's depth buffer indexed by x); `color_row` is the color buffer index (in
     /// pixels) of the row's x = 0. Returns how many passed.
     #[allow(clippy::too_many_arguments)]
@@ -341,11 +341,11 @@ impl Fragments {
             pass
         };
         let mut passed = 0;
-        super::raster::scan_run(t.setup, t.inv_area, run, test, |f| {
+        crate::render::raster::scan_run(t.setup, t.inv_area, run, test, |f| {
             // interpolated as `fragment_color` does (normalized in the batch)
             let w = &f.weights;
-            let pos_eye = super::raster::interpolate(p, w);
-            let normal = super::raster::interpolate(n, w);
+            let pos_eye = crate::render::raster::interpolate(p, w);
+            let normal = crate::render::raster::interpolate(n, w);
             self.push(
                 color_row + f.x as usize,
                 pos_eye,
@@ -844,7 +844,7 @@ unsafe fn wide_edges_avx2(
 }
 
 /// [`Fragments::push_triangle`] with AVX-512F, sixteen pixels at a time: coverage,
-/// depth, the depth test and the perspective weights as [`super::raster::scan_run`]
+/// depth, the depth test and the perspective weights as [`crate::render::raster::scan_run`]
 /// computes them (the same IEEE operations lane by lane; edge values in i32, or in
 /// f64 for big triangles, as [`simd_run`] says), the position and normal interpolated as `fragment_color`
 /// does, and the passing lanes packed onto the batch in pixel order. The
@@ -932,7 +932,7 @@ unsafe fn push_triangle_avx512(
         count as u64
     }
     let mut waiting: Option<Waiting> = None;
-    super::raster::scan_runs(s, rect, |run| {
+    crate::render::raster::scan_runs(s, rect, |run| {
         let row = (run.y - band.y0) as usize * band.width;
         let color_row = band.color_row(run.y);
         let depth_row = &mut band.depth[row..row + band.width];
@@ -986,8 +986,8 @@ unsafe fn push_triangle_avx512(
             }
             // raster::pixel_depth, stored plus DEPTH_BASE
             let x = (run.lo as usize + x0) as i64;
-            let depth = super::small::plane_depth_16(s, x, run.y as i64);
-            let depth = super::small::quantize_depth_16(depth);
+            let depth = super::depth::plane_depth_16(s, x, run.y as i64);
+            let depth = super::depth::quantize_depth_16(depth);
             // the depth test, LESS, and the depth write where it passes
             // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`
             // (`simd_run`); lanes past the run are masked off, and masked lanes are
@@ -1130,7 +1130,7 @@ unsafe fn push_triangle_avx2(
         count as u64
     }
     let mut waiting: Option<Waiting> = None;
-    super::raster::scan_runs(s, rect, |run| {
+    crate::render::raster::scan_runs(s, rect, |run| {
         let row = (run.y - band.y0) as usize * band.width;
         let color_row = band.color_row(run.y);
         let depth_row = &mut band.depth[row..row + band.width];
@@ -1186,8 +1186,8 @@ unsafe fn push_triangle_avx2(
             }
             // raster::pixel_depth, stored plus DEPTH_BASE
             let x = (run.lo as usize + x0) as i64;
-            let depth = super::small::plane_depth_8(s, x, run.y as i64);
-            let depth = super::small::quantize_depth(depth);
+            let depth = super::depth::plane_depth_8(s, x, run.y as i64);
+            let depth = super::depth::quantize_depth(depth);
             // SAFETY (of the pointer): as in push_triangle_avx512; masked lanes are
             // not accessed.
             let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
@@ -1625,7 +1625,7 @@ mod tests {
                             false => &object.material,
                         };
                         let s = shade_fragment(material, lighting, p, n, back_lit);
-                        let want = super::super::to_rgba8(s.color());
+                        let want = crate::render::to_rgba8(s.color());
                         assert_eq!(
                             color[4 * k..4 * k + 4],
                             want,

@@ -10,8 +10,8 @@
 //! result:
 //!
 //! 1. load the eight triangles' corners, set up their depth planes from the float
-//!    positions ([`super::raster::plane`]), orient them (a clockwise triangle's
-//!    corners 1 and 2 swapped, as [`super::raster::setup`]), and find each one's box
+//!    positions ([`crate::render::raster::plane`]), orient them (a clockwise triangle's
+//!    corners 1 and 2 swapped, as [`crate::render::raster::setup`]), and find each one's box
 //!    of pixel centers inside the band;
 //! 2. at every position of the packet's largest box (at most [`MAX_W`] x [`MAX_H`]),
 //!    evaluate the eight triangles' edge functions, coverage and quantized depth in
@@ -22,17 +22,17 @@
 //!    they were noted, so that a later triangle's color overwrites an earlier one's
 //!    at a shared pixel as it would have.
 //!
-//! The primitive stage marks the triangles this path takes ([`super::SMALL`]): not
+//! The primitive stage marks the triangles this path takes ([`crate::render::buffers::SMALL`]): not
 //! clipped, and a box of pixel centers at most [`MAX_W`] x [`MAX_H`] in the frame
 //! (so at most that in any band).
 
 #![cfg(target_arch = "x86_64")]
 
-use super::raster::ONE;
 use super::small::Band;
-use super::VertexOut;
 use crate::lanes::avx2::F32x8;
 use crate::lanes::V3;
+use crate::render::buffers::VertexOut;
+use crate::render::raster::ONE;
 use std::arch::x86_64::*;
 
 /// Triangles in an AVX2 packet, one per lane of a register, and in a group of
@@ -477,7 +477,7 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
     let area = _mm256_abs_epi32(area);
     // the depth plane from the corners in their own order (`raster::setup`'s)
-    let plane = super::raster::plane(xf, yf, z.map(F32x8), _mm256_castsi256_ps(swap));
+    let plane = crate::render::raster::plane(xf, yf, z.map(F32x8), _mm256_castsi256_ps(swap));
     let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
     swap_12(&mut x, swap);
     swap_12(&mut y, swap);
@@ -540,10 +540,10 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
             *word = _mm256_or_si256(*word, _mm256_and_si256(covered, bit));
             let column = _mm256_add_epi32(x_start, _mm256_set1_epi32(dx));
             let column = F32x8(_mm256_cvtepi32_ps(column));
-            let zw = super::raster::plane_depth(plane, column, row).0;
+            let zw = crate::render::raster::plane_depth(plane, column, row).0;
             _mm256_storeu_si256(
                 depth_at[p].as_mut_ptr().cast(),
-                super::small::quantize_depth(zw),
+                super::depth::quantize_depth(zw),
             );
             if GOURAUD {
                 for k in 0..3 {
@@ -721,7 +721,7 @@ mod avx512 {
                 let zw = crate::render::raster::plane_depth(plane, column, row).0;
                 _mm512_storeu_si512(
                     depth_at[p].as_mut_ptr().cast(),
-                    super::super::small::quantize_depth_16(zw),
+                    super::super::depth::quantize_depth_16(zw),
                 );
                 if GOURAUD {
                     for k in 0..3 {
@@ -878,7 +878,7 @@ unsafe fn max3(v: &[__m256i; 3]) -> __m256i {
     _mm256_max_epi32(_mm256_max_epi32(v[0], v[1]), v[2])
 }
 
-/// [`super::raster::centers`] in eight lanes: the pixel centers `[first, end)` that
+/// [`crate::render::raster::centers`] in eight lanes: the pixel centers `[first, end)` that
 /// three corners' coordinates span, inside `[lo, hi)`. The first center is at or
 /// after the minimum, the last at or before the maximum; the arithmetic shift is
 /// the floor division by `ONE`.
@@ -978,8 +978,8 @@ pub fn takes(vertices: usize, varyings: usize) -> bool {
 /// few pixels in it does not fit.
 #[inline(always)]
 pub fn fits(x: [i32; 3], y: [i32; 3]) -> bool {
-    let (x0, x1) = super::raster::centers(x, i64::MIN, i64::MAX);
-    let (y0, y1) = super::raster::centers(y, i64::MIN, i64::MAX);
+    let (x0, x1) = crate::render::raster::centers(x, i64::MIN, i64::MAX);
+    let (y0, y1) = crate::render::raster::centers(y, i64::MIN, i64::MAX);
     x1 - x0 <= MAX_W && y1 - y0 <= MAX_H
 }
 
@@ -1210,8 +1210,8 @@ pub unsafe fn classify(
 mod tests {
     use super::*;
     use crate::render::raster::{centers, quantize_depth, WindowVertex, DEPTH_CLEAR};
-    use crate::render::setup_corners;
-    use crate::render::small::Paint;
+    use crate::render::reference::primitive::setup_corners;
+    use crate::render::simd::small::Paint;
 
     /// The scalar reference for one triangle: `small`'s (`raster::scan_tested` with
     /// the band loop's depth test and the scalar colors).
@@ -1240,7 +1240,7 @@ mod tests {
                 },
             },
         };
-        crate::render::small::tests::reference(&s, band, paint)
+        crate::render::simd::small::tests::reference(&s, band, paint)
     }
 
     /// Runs of up to eight (AVX2) random tiny triangles, overlapping each other (so that
@@ -1259,7 +1259,7 @@ mod tests {
     #[test]
     fn wide_packets_give_the_scalar_bytes_needs_avx512() {
         if crate::lanes::isa_or_skip(
-            crate::render::fast::Width::detect(None).is_some_and(|w| w.is_avx512()),
+            crate::render::simd::fast::Width::detect(None).is_some_and(|w| w.is_avx512()),
             "AVX-512",
             "wide_packets_give_the_scalar_bytes",
         ) {
@@ -1383,7 +1383,7 @@ mod tests {
     /// cull mode, and short groups.
     #[test]
     fn classify_is_the_per_triangle_tests() {
-        use crate::render::{culled, signed_area2};
+        use crate::render::reference::primitive::{culled, signed_area2};
         use crate::scene::Cull;
         if !crate::lanes::avx2::available() {
             return;

@@ -5,7 +5,7 @@
 //! in [`draw`] and [`draw_wide`], and of bigger ones row run by row run in
 //! [`draw_runs`].
 //!
-//! It computes what [`super::raster::scan_tested`] and the scalar fragment code
+//! It computes what [`crate::render::raster::scan_tested`] and the scalar fragment code
 //! compute, in the same arithmetic, so the bytes are the same (tests say so):
 //!
 //! - the edge functions are exact integers; here they are 32-bit, which holds them
@@ -13,8 +13,8 @@
 //!   in [`draw_runs`] 32-bit or f64 (exact below 2^53) run by run;
 //! - the screen-space weights `e * (1 / area2)` are the same multiplies, and the
 //!   depth the same two fused multiply-adds on the triangle's depth plane
-//!   ([`super::raster::plane_depth`], on eight or sixteen lanes);
-//! - depth is quantized as [`super::raster::quantize_depth`] does, rounded to the
+//!   ([`crate::render::raster::plane_depth`], on eight or sixteen lanes);
+//! - depth is quantized as [`crate::render::raster::quantize_depth`] does, rounded to the
 //!   nearest integer with halves to even (the conversion's default rounding);
 //! - Gouraud colors go through [`super::fast::gouraud_rgba`] (the scalar
 //!   `Shade::weighted(..).color()` and `to_rgba8`, eight lanes at a time).
@@ -26,7 +26,8 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::raster::{Setup, DEPTH_MAX, ONE};
+use super::depth::{plane_depth_16, plane_depth_8, quantize_depth, quantize_depth_16};
+use crate::render::raster::{Setup, ONE};
 use std::arch::x86_64::*;
 
 /// The widest bounding box (in pixel centers) this path takes: eight registers a
@@ -59,7 +60,7 @@ pub struct Band<'a> {
     pub y0: u32,
     pub rows: u32,
     /// The frame's top GL row (its height - 1), from which the depth planes count
-    /// their rows down ([`super::raster::DepthPlane`]).
+    /// their rows down ([`crate::render::raster::DepthPlane`]).
     pub top: i32,
 }
 
@@ -91,8 +92,9 @@ fn small_box(s: &Setup, band: &Band) -> Result<Box, Option<u64>> {
         return Err(None);
     }
     // the pixel centers of the box, inside the band (as `raster::scan_runs`)
-    let (x_start, x_end) = super::raster::centers(x, 0, band.width as i64);
-    let (y_start, y_end) = super::raster::centers(y, band.y0 as i64, (band.y0 + band.rows) as i64);
+    let (x_start, x_end) = crate::render::raster::centers(x, 0, band.width as i64);
+    let (y_start, y_end) =
+        crate::render::raster::centers(y, band.y0 as i64, (band.y0 + band.rows) as i64);
     if x_start >= x_end || y_start >= y_end {
         return Err(Some(0));
     }
@@ -157,7 +159,7 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
     let (mut e, mut biased) = edge_lanes(&bx, lane);
     let step_y = bx.step_y;
     let in_box = _mm256_cmpgt_epi32(_mm256_set1_epi32((x_end - x_start) as i32), lane);
-    let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
+    let inv_area = _mm256_set1_ps(crate::render::raster::inv_area(s));
     let mut shaded = 0;
     for j in y_start..y_end {
         // covered where all three biased edge values are >= 0: no sign bit in their or
@@ -191,7 +193,7 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let (mut e, mut biased) = edge_lanes(&bx, lane);
-    let inv_area = _mm256_set1_ps(super::raster::inv_area(s));
+    let inv_area = _mm256_set1_ps(crate::render::raster::inv_area(s));
     let registers = (x_end - x_start + 7) / 8;
     let step_8 = bx.step_x.map(|v| _mm256_set1_epi32(8 * v));
     let mut shaded = 0;
@@ -227,13 +229,13 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
 
 /// The triangles [`draw`] and [`draw_wide`] decline (a box over [`MAX_WIDTH`]
 /// pixels wide, or over [`MAX_SPAN`] units a side): each row's run of the pixels
-/// its edges may cover ([`super::raster::scan_runs`]) eight pixels a register.
+/// its edges may cover ([`crate::render::raster::scan_runs`]) eight pixels a register.
 /// A run's edge values are taken in 32 bits where they fit; past that, exactly in
 /// f64 (integers below 2^52, so every sum is exact) and converted to f32 as the
 /// scalar path's `e as f32` is, with the coverage tested on the converted values
 /// (covered is `e >= -bias`, 0 or 1: the conversion keeps every value's sign and
 /// the small integers exact, so the test gives the same answer). A run with
-/// larger values goes a pixel at a time ([`super::raster::scan_run`], with the
+/// larger values goes a pixel at a time ([`crate::render::raster::scan_run`], with the
 /// band loop's depth test and colors). `None` (nothing touched) for a band
 /// narrower than a register, or buffers shorter than its rows.
 ///
@@ -257,7 +259,7 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
         _mm256_setr_pd(0.0, 1.0, 2.0, 3.0),
         _mm256_setr_pd(4.0, 5.0, 6.0, 7.0),
     ];
-    let inv_area_1 = super::raster::inv_area(s);
+    let inv_area_1 = crate::render::raster::inv_area(s);
     let inv_area = _mm256_set1_ps(inv_area_1);
     let rect = [0, band.y0, band.width, band.y0 + band.rows];
     let ink = match paint {
@@ -265,7 +267,7 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
         Paint::Gouraud { vary, at } => gouraud_corners(&vary, at).map(Ink::Gouraud),
     };
     let mut shaded = 0;
-    super::raster::scan_runs(s, rect, |run| {
+    crate::render::raster::scan_runs(s, rect, |run| {
         if let (Some(ink), true) = (ink.as_ref(), avx512 && width >= 16) {
             // (every register of sixteen starts at most 16 pixels before lo, a shift
             // back from the row's end, and ends at most 16 past hi)
@@ -352,7 +354,7 @@ enum Ink {
 /// One row run of a big triangle sixteen pixels a register, for [`draw_runs`]: the
 /// same operations as its eight-pixel registers (and so the scalar reference's
 /// bits) on twice the lanes, Gouraud's corners splatted once for the run. `wide` is
-/// [`super::raster::Run::wide_edges`] over the run and 16 pixels either side: the
+/// [`crate::render::raster::Run::wide_edges`] over the run and 16 pixels either side: the
 /// edge values in i32 (`false`; the lanes outside the run are masked off, so
 /// their wrapped values do not matter) or exactly in f64
 /// ([`super::fast::wide_edges_avx512`]). Returns how many pixels passed the depth
@@ -367,7 +369,7 @@ unsafe fn run_16(
     band: &mut Band,
     ink: &Ink,
     inv_area_1: f32,
-    run: &super::raster::Run,
+    run: &crate::render::raster::Run,
     wide: bool,
 ) -> u64 {
     use crate::lanes::avx512::F32x16;
@@ -449,20 +451,20 @@ unsafe fn run_16(
     shaded
 }
 
-/// The pixels of `run` one at a time: [`super::raster::scan_run`] with the band
+/// The pixels of `run` one at a time: [`crate::render::raster::scan_run`] with the band
 /// loop's depth test and colors (the scalar reference's own code).
 fn run_pixels(
     s: &Setup,
     band: &mut Band,
     paint: Paint,
     inv_area: f32,
-    run: &super::raster::Run,
+    run: &crate::render::raster::Run,
 ) -> u64 {
     let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
     let depth = &mut *band.depth;
     let color = &mut *band.color;
     let mut shaded = 0;
-    super::raster::scan_run(
+    crate::render::raster::scan_run(
         s,
         inv_area,
         run,
@@ -490,8 +492,10 @@ pub(crate) fn scalar_rgba(paint: Paint, w: &[f32; 3]) -> [u8; 4] {
     match paint {
         Paint::Flat(c) => c,
         Paint::Gouraud { vary, at } => {
-            let [a, b, c] = vary.map(|v| super::get_shade(v, at));
-            super::to_rgba8(crate::lighting::Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color())
+            let [a, b, c] = vary.map(|v| crate::render::buffers::get_shade(v, at));
+            crate::render::to_rgba8(
+                crate::lighting::Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color(),
+            )
         }
     }
 }
@@ -581,69 +585,8 @@ unsafe fn register_weighted(
     bits.count_ones() as u64
 }
 
-/// The depth plane of `s` ([`super::raster::DepthPlane::at`]) at the eight pixels
-/// from column `x` of GL row `j`: the same two fused multiply-adds per lane.
-///
-/// # Safety
-/// Only for functions compiled for AVX2 and FMA.
-#[inline(always)]
-pub(crate) unsafe fn plane_depth_8(s: &Setup, x: i64, j: i64) -> __m256 {
-    use crate::lanes::{avx2::F32x8, Real};
-    let d = &s.depth;
-    // the columns are integers far below 2^24: exact in f32, as the scalar `x as f32`
-    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let xs = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x as i32), lane));
-    let y = F32x8::splat((d.top - j as i32) as f32);
-    let plane = [d.dzdx, d.dzdy, d.a0].map(F32x8::splat);
-    super::raster::plane_depth(plane, F32x8(xs), y).0
-}
-
-/// [`plane_depth_8`] at sixteen pixels (AVX-512F).
-///
-/// # Safety
-/// Only for functions compiled for AVX-512F.
-#[inline(always)]
-pub(crate) unsafe fn plane_depth_16(s: &Setup, x: i64, j: i64) -> __m512 {
-    use crate::lanes::{avx512::F32x16, Real};
-    let d = &s.depth;
-    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    let xs = _mm512_cvtepi32_ps(_mm512_add_epi32(_mm512_set1_epi32(x as i32), lane));
-    let y = F32x16::splat((d.top - j as i32) as f32);
-    let plane = [d.dzdx, d.dzdy, d.a0].map(F32x16::splat);
-    super::raster::plane_depth(plane, F32x16(xs), y).0
-}
-
-/// [`super::raster::quantize_depth`] in eight lanes: `round(clamp(z, 0, 1) * (2^24 -
-/// 1))`, halves to even: the conversion rounds in the current mode, which Rust
-/// leaves at nearest-even.
-#[inline(always)]
-///
-/// # Safety
-/// the CPU must support AVX2 (register operations only).
-pub(crate) unsafe fn quantize_depth(z: __m256) -> __m256i {
-    // clamp as f32::clamp: max then min (a NaN becomes 0 here, as the scalar
-    // code's conversion to u32 makes it 0)
-    let c = _mm256_min_ps(_mm256_max_ps(z, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
-    let v = _mm256_mul_ps(c, _mm256_set1_ps(DEPTH_MAX as f32));
-    let q = _mm256_cvtps_epi32(v);
-    // stored plus DEPTH_BASE
-    _mm256_add_epi32(q, _mm256_set1_epi32(super::raster::DEPTH_BASE as i32))
-}
-
-/// [`quantize_depth`] in sixteen lanes (AVX-512F).
-///
-/// # Safety
-/// Only for functions compiled for AVX-512F.
-#[inline(always)]
-pub(crate) unsafe fn quantize_depth_16(z: __m512) -> __m512i {
-    let c = _mm512_min_ps(_mm512_max_ps(z, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
-    let v = _mm512_mul_ps(c, _mm512_set1_ps(DEPTH_MAX as f32));
-    let q = _mm512_cvt_roundps_epi32::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(v);
-    _mm512_add_epi32(q, _mm512_set1_epi32(super::raster::DEPTH_BASE as i32))
-}
-
 /// The perspective-correct weights of the original vertices 0, 1, 2 from the
-/// screen-space weights `b` (setup order), as [`super::raster::perspective_weights`].
+/// screen-space weights `b` (setup order), as [`crate::render::raster::perspective_weights`].
 #[inline(always)]
 ///
 /// # Safety
@@ -665,7 +608,7 @@ unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::render::raster::{quantize_depth, setup, WindowVertex};
+    use crate::render::raster::{quantize_depth, setup, WindowVertex, DEPTH_MAX};
 
     /// The scalar reference: `raster::scan_tested` (each row run through
     /// `raster::scan_run`) with the band loop's depth test and the scalar colors,
@@ -759,8 +702,8 @@ pub(crate) mod tests {
                 .collect();
             assert_eq!(got8, want, "eight lanes, depths {z:?}");
             if wide {
-                // SAFETY: AVX-512F checked.
                 assert_eq!(
+                    // SAFETY: AVX-512F checked.
                     unsafe { sixteen(z) }.to_vec(),
                     want,
                     "sixteen lanes, depths {z:?}"
@@ -887,8 +830,8 @@ pub(crate) mod tests {
             );
             for avx512 in [false, avx512_here] {
                 let (mut d2, mut c2) = (depth0.clone(), color0.clone());
-                // SAFETY: AVX2 and FMA checked above, AVX-512F where `avx512`.
                 let mut target = test_band(&mut d2, &mut c2, [width, y0, rows]);
+                // SAFETY: AVX2 and FMA checked above, AVX-512F where `avx512`.
                 let got = unsafe { draw_runs(&s, &mut target, paint, avx512) };
                 assert_eq!(got, Some(want), "trial {trial}, AVX-512 {avx512}: count");
                 assert!(d1 == d2, "trial {trial}, AVX-512 {avx512}: depth");

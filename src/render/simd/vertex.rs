@@ -2,7 +2,7 @@
 //! transform, the divide by w, the normal matrix and GL_NORMALIZE, the clip test,
 //! the viewport map and snapping, and for Gouraud the lighting
 //! ([`crate::lighting::shade_lanes`] on the same lanes), in the same IEEE operations
-//! as the scalar reference (the per-vertex closure in [`super::vertex_stage`]), so
+//! as the scalar reference (the per-vertex closure in [`crate::render::vertex_stage`]), so
 //! the bits are the same (the tests below compare them on edge cases).
 //!
 //! The scalar reference is bound by its divides and square root (four divides and a
@@ -20,9 +20,10 @@
 //! same operations), and lit.
 
 use super::fast::Width;
-use super::{Transforms, VertexOut};
 use crate::lanes::{Lanes, Real, V3};
 use crate::lighting::{Lighting, Material};
+use crate::render::buffers::{Transforms, VertexOut};
+use crate::scene::{Object, Shading};
 use glam::Vec3;
 
 // The stores below write `VertexOut` field by field: its layout is asserted beside
@@ -30,19 +31,19 @@ use glam::Vec3;
 
 /// What the SIMD vertex stage writes into the varyings besides the records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Output {
+pub(crate) enum Output {
     /// Nothing (the flat modes: the records only).
     Window,
-    /// The eye-space position and normal at [`super::POS_EYE`] and
-    /// [`super::NORMAL_EYE`] (Phong).
+    /// The eye-space position and normal at [`crate::render::buffers::POS_EYE`] and
+    /// [`crate::render::buffers::NORMAL_EYE`] (Phong).
     EyeAndNormal,
-    /// Gouraud: the lit colors at [`super::PRIMARY`], and at [`super::BACK`] under
+    /// Gouraud: the lit colors at [`crate::render::buffers::PRIMARY`], and at [`crate::render::buffers::BACK`] under
     /// two-sided lighting.
     Lit { two_side: bool },
 }
 
 /// The SIMD vertex stage of one object, for the vertices of a group.
-pub(super) struct Kernel<'a> {
+pub(crate) struct Kernel<'a> {
     width: Width,
     t: &'a Transforms,
     normalize: bool,
@@ -69,9 +70,9 @@ impl<'a> Kernel<'a> {
     ) -> Option<Kernel<'a>> {
         let needs = match output {
             Output::Window => 0,
-            Output::EyeAndNormal => super::NORMAL_EYE + 3,
-            Output::Lit { two_side: false } => super::PRIMARY + 7,
-            Output::Lit { two_side: true } => super::BACK + 7,
+            Output::EyeAndNormal => crate::render::buffers::NORMAL_EYE + 3,
+            Output::Lit { two_side: false } => crate::render::buffers::PRIMARY + 7,
+            Output::Lit { two_side: true } => crate::render::buffers::BACK + 7,
         };
         assert!(stride >= needs, "{stride} varyings cannot hold {output:?}");
         #[cfg(target_arch = "x86_64")]
@@ -124,7 +125,7 @@ impl<'a> Kernel<'a> {
     }
 
     /// GL_FLAT's polygon colors (front, back) of the first triangles of `tris`, a
-    /// register of them at a time, pushed onto `out`: `super::flat_colors` for
+    /// register of them at a time, pushed onto `out`: `crate::render::reference::primitive::flat_colors` for
     /// `Shading::FlatProvoking` (without optics), the same bits. Returns how many it
     /// did, the most lanes' multiple; the caller does the rest.
     pub fn provoking_colors(
@@ -201,7 +202,7 @@ trait VertexLanes: Lanes {
     /// # Safety
     /// `p` points at `N` readable `Vec3`.
     unsafe fn load_vec3(p: *const Vec3) -> V3<Self>;
-    /// [`super::raster::snap`] as i32 bits: `self * 256` (exact) rounded to the
+    /// [`crate::render::raster::snap`] as i32 bits: `self * 256` (exact) rounded to the
     /// nearest integer, halves to even, for |self| < 2^22.
     fn snap(self) -> Self;
     /// `a - b` of the i32 bits, wrapping.
@@ -253,6 +254,8 @@ unsafe fn copied_provoking_vertices<R: VertexLanes>(
 
 #[cfg(target_arch = "x86_64")]
 impl VertexLanes for crate::lanes::avx2::F32x8 {
+    /// # Safety
+    /// As [`VertexLanes::load_vec3`]: AVX2 and FMA, and 8 readable `Vec3` at `p`.
     #[inline(always)]
     unsafe fn load_vec3(p: *const Vec3) -> V3<Self> {
         use crate::lanes::avx2::F32x8;
@@ -302,6 +305,9 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
             )))
         }
     }
+    /// # Safety
+    /// As [`VertexLanes::store_records`]: AVX2 and FMA, and `8 * M` floats writable
+    /// at `dst`.
     #[inline(always)]
     unsafe fn store_records<const M: usize>(fields: [Self; M], dst: *mut f32) {
         // four fields at a time by 4x4 transposes (16-byte stores), then two, then one
@@ -324,9 +330,10 @@ impl VertexLanes for crate::lanes::avx2::F32x8 {
 
 #[cfg(target_arch = "x86_64")]
 impl VertexLanes for crate::lanes::avx512::F32x16 {
+    /// # Safety
+    /// As [`VertexLanes::load_vec3`]: AVX-512F and FMA, and 16 readable `Vec3` at
+    /// `p`.
     #[inline(always)]
-    // SAFETY (for callers): the trait's contract, in `VertexLanes`' docs: AVX-512F
-    // and FMA, and the pointers' reach it states.
     unsafe fn load_vec3(p: *const Vec3) -> V3<Self> {
         use crate::lanes::avx512::F32x16;
         use std::arch::x86_64::*;
@@ -344,9 +351,11 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
     /// each component where the index is inside its array), instead of copied
     /// vertex by vertex into a block and gathered from there: on the faceted
     /// bench sphere (GL_FLAT) that copy was most of `provoking_avx512`.
+    ///
+    /// # Safety
+    /// As [`VertexLanes::provoking_vertices`]: AVX-512F and FMA, and at least 16
+    /// triangles in `tris`.
     #[inline(always)]
-    // SAFETY (for callers): the trait's contract, in `VertexLanes`' docs: AVX-512F
-    // and FMA, and the pointers' reach it states.
     unsafe fn provoking_vertices(
         tris: &[[u32; 3]],
         positions: &[Vec3],
@@ -400,6 +409,9 @@ impl VertexLanes for crate::lanes::avx512::F32x16 {
             )))
         }
     }
+    /// # Safety
+    /// As [`VertexLanes::store_records`]: AVX-512F and FMA, and `16 * M` floats
+    /// writable at `dst`.
     #[inline(always)]
     unsafe fn store_records<const M: usize>(fields: [Self; M], dst: *mut f32) {
         use std::arch::x86_64::*;
@@ -643,7 +655,7 @@ unsafe fn block<R: VertexLanes>(
         all(&[within(x_win), within(y_down), inv_w.is_finite()]),
     );
     let fixed_height = R::splat(f32::from_bits(
-        ((t.height as i64) << super::raster::SUBPIXEL_BITS) as i32 as u32,
+        ((t.height as i64) << crate::render::raster::SUBPIXEL_BITS) as i32 as u32,
     ));
     let fx = R::select(snapped, x_win.snap(), zero);
     let fy = R::select(snapped, R::sub_i32(fixed_height, y_down.snap()), zero);
@@ -666,7 +678,14 @@ unsafe fn block<R: VertexLanes>(
         // the records only: no eye position or normal to compute
         Output::Window => {}
         Output::EyeAndNormal => {
-            debug_assert_eq!((super::POS_EYE, super::NORMAL_EYE, k.stride), (0, 3, 6));
+            debug_assert_eq!(
+                (
+                    crate::render::buffers::POS_EYE,
+                    crate::render::buffers::NORMAL_EYE,
+                    k.stride
+                ),
+                (0, 3, 6)
+            );
             let (pos_eye, normal_eye) = eye_space(k, pos, normal);
             let fields = [
                 pos_eye.x,
@@ -679,7 +698,13 @@ unsafe fn block<R: VertexLanes>(
             R::store_records(fields, vary);
         }
         Output::Lit { two_side } => {
-            debug_assert_eq!((super::PRIMARY, super::BACK), (0, 7));
+            debug_assert_eq!(
+                (
+                    crate::render::buffers::PRIMARY,
+                    crate::render::buffers::BACK
+                ),
+                (0, 7)
+            );
             let (pos_eye, normal_eye) = eye_space(k, pos, normal);
             let front = lit::<R>(k, k.material, pos_eye, normal_eye);
             if two_side {
@@ -697,7 +722,7 @@ unsafe fn block<R: VertexLanes>(
     }
 }
 
-/// [`super::eye_and_normal`] on a register of vertices: the eye-space position and
+/// [`crate::render::reference::vertex::eye_and_normal`] on a register of vertices: the eye-space position and
 /// normal (normalized under GL_NORMALIZE).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -718,7 +743,7 @@ fn eye_space<R: Real>(k: &Kernel, pos: V3<R>, normal: V3<R>) -> (V3<R>, V3<R>) {
 }
 
 /// GL_FLAT's colors (front, back) of `R::N` triangles, RGBA8 in memory order: each
-/// lit at its provoking (last) vertex, as `super::flat_colors` lights it, pushed
+/// lit at its provoking (last) vertex, as `crate::render::reference::primitive::flat_colors` lights it, pushed
 /// onto `out`. A vertex index outside the arrays (never, after `Mesh::validate`)
 /// reads a zero position and normal.
 ///
@@ -803,12 +828,40 @@ fn lit<R: VertexLanes>(k: &Kernel, m: &Material, pos_eye: V3<R>, normal: V3<R>) 
     ]
 }
 
+/// The SIMD vertex stage's kernel for a plain GL object (`None` without FMA): its
+/// output is what the shading mode needs in `stride` varyings.
+pub(crate) fn kernel<'a>(
+    object: &'a Object,
+    t: &'a Transforms,
+    lighting: &'a Lighting,
+    two_side: bool,
+    width: Width,
+    stride: usize,
+) -> Option<Kernel<'a>> {
+    let output = match object.shading {
+        Shading::Gouraud => Output::Lit { two_side },
+        Shading::Phong => Output::EyeAndNormal,
+        Shading::Flat | Shading::FlatProvoking => Output::Window,
+    };
+    Kernel::new(
+        width,
+        t,
+        object.normalize,
+        output,
+        &object.material,
+        &object.back_material,
+        lighting,
+        stride,
+    )
+}
+
 #[cfg(test)]
 mod tests {
-    use super::super::{vertex_stage, Transforms, Vertices};
     use crate::lighting::{Light, LightModel, Lighting, Material, Specular};
     use crate::mesh::Mesh;
-    use crate::render::fast::Width;
+    use crate::render::buffers::{Transforms, Vertices};
+    use crate::render::simd::fast::Width;
+    use crate::render::vertex_stage;
     use crate::scene::{look_at, ortho, perspective, Object, Shading};
     use glam::{DMat3, DMat4, DVec3, Vec3, Vec4};
     use std::sync::Arc;
