@@ -13,7 +13,14 @@ cd "$(dirname "$0")/.."
 FRAMES="${1:-10}"
 ROUNDS="${ROUNDS:-1}"
 BIN=target/release/polyshade
-SHARED=../shared
+# The bench cases and Mesa's tools are the workplace's shared folder (not in the
+# repository: the 1080p cases' meshes are large); from a clone elsewhere, point
+# SHARED at it (SHARED=/work/shared scripts/bench.sh).
+SHARED="${SHARED:-../shared}"
+if [ ! -d "$SHARED/bench/cases" ]; then
+  echo "bench.sh: no bench cases in $SHARED/bench/cases (set SHARED to the shared folder)" >&2
+  exit 2
+fi
 BENCH="$SHARED/bench/cases"
 GLREF="$SHARED/conformance/tools/glref.py"
 [ -x "$BIN" ] || cargo build --release

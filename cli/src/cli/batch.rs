@@ -381,7 +381,16 @@ fn report_line(o: &Outcome) -> String {
 
 /// The default of --jobs: one per core (measured fastest for small meshes on the
 /// 2-core machine: see BENCHMARKS.md).
+/// `--jobs`' default: two inputs per core, each on one thread. Small meshes spend a
+/// good part of their time outside the parallel stages (loading, normals, PNG
+/// encoding, the file write), which a second job per core fills: 1,000 small meshes
+/// took 3.4 to 4.0 s at 4 jobs against 5.2 to 5.7 s at 2 on 2 cores (BENCHMARKS.md).
 pub fn default_jobs() -> usize {
+    2 * cores()
+}
+
+/// The cores this process may use.
+fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
@@ -450,10 +459,10 @@ pub fn run(args: RenderArgs, batch: BatchArgs) -> Result<ExitCode> {
         ),
         None => None,
     };
-    let cores = default_jobs();
+    let cores = cores();
     let jobs = batch
         .jobs
-        .map_or(cores, |j| j as usize)
+        .map_or(default_jobs(), |j| j as usize)
         .clamp(1, items.len().max(1));
     let threads = args.threads.map_or((cores / jobs).max(1), |t| t as usize);
     let progress = std::io::stderr().is_terminal().then(|| {
@@ -485,7 +494,7 @@ pub fn run(args: RenderArgs, batch: BatchArgs) -> Result<ExitCode> {
                     let outcome = run_item(
                         item.clone(),
                         output,
-                        &args,
+                        args,
                         batch.skip_existing,
                         &mut renderer,
                         threads,

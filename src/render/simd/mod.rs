@@ -20,6 +20,14 @@
 //! On a target without x86 SIMD (wasm32) no `Width` is ever detected, and the loops
 //! run the reference for every triangle.
 
+// Off x86_64 every kernel is compiled (the generic bodies are portable) but none is
+// ever chosen, so their code and the choices' inputs are unused there: allowed here
+// once, for this module, rather than a cfg on each item.
+#![cfg_attr(
+    not(target_arch = "x86_64"),
+    allow(dead_code, unused_imports, unused_variables, unused_mut)
+)]
+
 pub(crate) mod band;
 mod depth;
 pub(crate) mod fast;
