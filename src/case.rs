@@ -643,6 +643,16 @@ mod tests {
         assert!(e.starts_with("c.json: line 2 column"), "{e}");
     }
 
+    /// serde_json's default parser read this double an ulp off (the playground's
+    /// state did not survive a JSON round trip); cases and states are parsed to the
+    /// nearest double, as Python and JavaScript parse them.
+    #[test]
+    fn json_numbers_parse_to_the_nearest_double() {
+        let x: f64 = serde_json::from_str("0.22648000717163086").unwrap();
+        assert_eq!(x, 0.22648000717163086);
+        assert_eq!(x, f64::from(0.22648f32));
+    }
+
     #[test]
     fn case_obj_reads_the_strict_subset() {
         let m = parse_case_obj(
