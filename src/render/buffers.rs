@@ -5,7 +5,6 @@
 
 use super::clip::{ClipVertex, MAX_VARYINGS};
 use super::raster;
-#[cfg(test)]
 use super::raster::WindowVertex;
 use super::reference::primitive::setup_corners;
 use super::surface::SurfaceShader;
@@ -278,6 +277,22 @@ const _: () = {
 };
 
 impl VertexOut {
+    /// The record of a vertex at `window`, its x and y narrowed (the guard band
+    /// bounds them by 2^30).
+    #[inline(always)]
+    pub(crate) fn new(window: WindowVertex, finite: bool, inside: bool) -> VertexOut {
+        VertexOut {
+            fx: window.fx as i32,
+            fy: window.fy as i32,
+            z: window.z,
+            inv_w: window.inv_w,
+            x: window.x,
+            y: window.y,
+            finite,
+            inside,
+        }
+    }
+
     #[cfg(test)]
     pub(crate) fn window(&self) -> WindowVertex {
         WindowVertex {

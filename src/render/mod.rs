@@ -519,16 +519,7 @@ fn vertex_stage(
         } else {
             WindowVertex::default()
         };
-        *out = VertexOut {
-            fx: window.fx as i32,
-            fy: window.fy as i32,
-            z: window.z,
-            inv_w: window.inv_w,
-            x: window.x,
-            y: window.y,
-            finite,
-            inside,
-        };
+        *out = VertexOut::new(window, finite, inside);
         (pos_eye, normal_eye)
     };
     let gouraud = object.shading == Shading::Gouraud && surface.is_none();

@@ -94,29 +94,55 @@ pub(crate) fn fragment_color(
     }
 }
 
-/// Draws a flat-shaded triangle into a band (`width` pixels wide, GL rows
-/// [`y0`, `y0 + rows`), depth in GL order, color in image order): one color, written
-/// in the depth test, no weights needed. Returns the number of fragments shaded.
+/// Where a band's pixels are: `width` pixels wide, GL rows [`y0`, `y0 + rows`),
+/// depth in GL row order, color in image row order (the band's color rows run from
+/// GL row `y0 + rows - 1` down to `y0`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BandRows {
+    pub(crate) width: usize,
+    pub(crate) y0: u32,
+    pub(crate) rows: u32,
+}
+
+impl BandRows {
+    /// The band as a pixel rectangle `[x0, y0, x1, y1)` in GL rows.
+    #[inline(always)]
+    pub(crate) fn rect(self) -> [u32; 4] {
+        [0, self.y0, self.width as u32, self.y0 + self.rows]
+    }
+
+    /// The index of pixel (`x`, GL row `y`) in the band's depth.
+    #[inline(always)]
+    pub(crate) fn depth_index(self, x: u32, y: u32) -> usize {
+        (y - self.y0) as usize * self.width + x as usize
+    }
+
+    /// The index (in pixels) of pixel (`x`, GL row `y`) in the band's color.
+    #[inline(always)]
+    pub(crate) fn color_index(self, x: u32, y: u32) -> usize {
+        (self.y0 + self.rows - 1 - y) as usize * self.width + x as usize
+    }
+}
+
+/// Draws a flat-shaded triangle into a band: one color, written in the depth test,
+/// no weights needed. Returns the number of fragments shaded.
 #[inline(always)]
 pub(crate) fn draw_flat(
     setup: &raster::Setup,
     rgba: [u8; 4],
-    (width, y0, rows): (usize, u32, u32),
+    band: BandRows,
     depth: &mut [u32],
     color: &mut [u8],
 ) -> u64 {
-    let rect = [0, y0, width as u32, y0 + rows];
-    let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
-    let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
     let mut shaded = 0;
     raster::scan_tested(
         setup,
-        rect,
+        band.rect(),
         |x, y, z| {
-            let d = &mut depth[depth_at(x, y)];
+            let d = &mut depth[band.depth_index(x, y)];
             if z < *d {
                 *d = z;
-                let c = color_at(x, y) * 4;
+                let c = band.color_index(x, y) * 4;
                 color[c..c + 4].copy_from_slice(&rgba);
                 shaded += 1;
             }
@@ -138,27 +164,24 @@ pub(crate) fn draw_shaded(
     optics: (Option<&SurfaceShader>, Option<usize>),
     tri: &Prepared,
     vary: &[&[f32]; 3],
-    (width, y0, rows): (usize, u32, u32),
+    band: BandRows,
     depth: &mut [u32],
     color: &mut [u8],
 ) -> u64 {
-    let rect = [0, y0, width as u32, y0 + rows];
-    let depth_at = |x: u32, y: u32| (y - y0) as usize * width + x as usize;
-    let color_at = |x: u32, y: u32| (y0 + rows - 1 - y) as usize * width + x as usize;
     let mut shaded = 0;
     let mut test = |x: u32, y: u32, z: u32| {
-        let d = &mut depth[depth_at(x, y)];
+        let d = &mut depth[band.depth_index(x, y)];
         let pass = z < *d;
         if pass {
             *d = z;
         }
         pass
     };
-    raster::scan_tested(&tri.setup, rect, &mut test, |f| {
+    raster::scan_tested(&tri.setup, band.rect(), &mut test, |f| {
         let rgba = to_rgba8(fragment_color(
             object, lighting, optics, tri, vary, &f.weights,
         ));
-        let c = color_at(f.x, f.y) * 4;
+        let c = band.color_index(f.x, f.y) * 4;
         color[c..c + 4].copy_from_slice(&rgba);
         shaded += 1;
     });

@@ -11,7 +11,7 @@ use super::{packet, small};
 use crate::lighting::Lighting;
 use crate::render::buffers::*;
 use crate::render::raster;
-use crate::render::reference::band::{corner_varyings, draw_flat, draw_shaded};
+use crate::render::reference::band::{corner_varyings, draw_flat, draw_shaded, BandRows};
 use crate::scene::Object;
 use glam::Vec3;
 
@@ -72,7 +72,8 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
     } = *ctx;
     let y0 = b as u32 * BAND_ROWS;
     let rows = (depth.len() / width) as u32;
-    let rect = [0, y0, width as u32, y0 + rows];
+    let rows_at = BandRows { width, y0, rows };
+    let rect = rows_at.rect();
     let mut shaded = 0;
     // Phong fragments of this band's triangles, shaded a batch at a time
     let mut phong = phong_width.map(fast::Fragments::new);
@@ -161,7 +162,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             }
         }
         if flat {
-            shaded += draw_flat(&tri.setup, tri.flat_rgba, (width, y0, rows), depth, color);
+            shaded += draw_flat(&tri.setup, tri.flat_rgba, rows_at, depth, color);
             continue;
         }
         let vary = corner_varyings(prepared, chunk, tri);
@@ -189,7 +190,7 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
             (prepared.surface.as_ref(), prepared.color_at),
             tri,
             &vary,
-            (width, y0, rows),
+            rows_at,
             depth,
             color,
         );

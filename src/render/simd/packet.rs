@@ -1292,16 +1292,7 @@ mod tests {
                     // few distinct depths: equal depths test the order too
                     let z = (rng.unit() * 4.0).floor() / 4.0 + 0.1;
                     let w = WindowVertex::new(p[0], p[1], z, 0.5 + rng.unit(), height);
-                    VertexOut {
-                        fx: w.fx as i32,
-                        fy: w.fy as i32,
-                        z: w.z,
-                        inv_w: w.inv_w,
-                        x: w.x,
-                        y: w.y,
-                        finite: true,
-                        inside: true,
-                    }
+                    VertexOut::new(w, true, true)
                 })
                 .collect();
             let varyings: Vec<f32> = (0..12 * stride).map(|_| rng.unit() * 1.2 - 0.1).collect();

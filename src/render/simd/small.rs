@@ -460,7 +460,11 @@ fn run_pixels(
     inv_area: f32,
     run: &crate::render::raster::Run,
 ) -> u64 {
-    let (width, y0, rows) = (band.width as usize, band.y0, band.rows);
+    let rows_at = crate::render::reference::band::BandRows {
+        width: band.width as usize,
+        y0: band.y0,
+        rows: band.rows,
+    };
     let depth = &mut *band.depth;
     let color = &mut *band.color;
     let mut shaded = 0;
@@ -469,7 +473,7 @@ fn run_pixels(
         inv_area,
         run,
         |x, y, z| {
-            let d = &mut depth[(y - y0) as usize * width + x as usize];
+            let d = &mut depth[rows_at.depth_index(x, y)];
             let pass = z < *d;
             if pass {
                 *d = z;
@@ -478,7 +482,7 @@ fn run_pixels(
         },
         |f| {
             let rgba = scalar_rgba(paint, &f.weights);
-            let at = ((y0 + rows - 1 - f.y) as usize * width + f.x as usize) * 4;
+            let at = rows_at.color_index(f.x, f.y) * 4;
             color[at..at + 4].copy_from_slice(&rgba);
             shaded += 1;
         },
