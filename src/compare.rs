@@ -19,6 +19,9 @@ pub struct Metrics {
     pub mean_diff: f64,
     /// Fraction of interior pixels whose every channel is within 1 level.
     pub within1: f64,
+    /// Fraction of interior pixels whose every channel is equal (no bar; what a
+    /// pixel-for-pixel match reaches).
+    pub exact: f64,
 }
 
 /// The pass bars (compare.py's defaults by [`Bars::default`]).
@@ -52,14 +55,15 @@ impl std::fmt::Display for Metrics {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "coverage_mismatch {} ({:.4}%) interior {} max_diff {} p999_diff {} mean_diff {:.4} within1 {:.4}%",
+            "coverage_mismatch {} ({:.4}%) interior {} max_diff {} p999_diff {} mean_diff {:.4} within1 {:.4}% exact {:.4}%",
             self.coverage_mismatch,
             self.coverage_mismatch_fraction * 100.0,
             self.interior,
             self.max_diff,
             self.p999_diff,
             self.mean_diff,
-            self.within1 * 100.0
+            self.within1 * 100.0,
+            self.exact * 100.0
         )
     }
 }
@@ -128,8 +132,8 @@ pub fn compare(expected: &Image, got: &Image) -> Result<Comparison, SizeMismatch
     }
     let count = interior_diffs.len();
     let mismatches = mismatch.iter().filter(|&&m| m).count() as u64;
-    let (max_diff, p999, mean, within1) = if count == 0 {
-        (0, 0, 0.0, 1.0)
+    let (max_diff, p999, mean, within1, exact) = if count == 0 {
+        (0, 0, 0.0, 1.0, 1.0)
     } else {
         let mut sorted = interior_diffs.clone();
         sorted.sort_unstable();
@@ -137,11 +141,13 @@ pub fn compare(expected: &Image, got: &Image) -> Result<Comparison, SizeMismatch
         let rank = ((count - 1) as f64 * 0.999).ceil() as usize;
         let sum: u64 = sorted.iter().map(|&d| d as u64).sum();
         let ok = sorted.iter().filter(|&&d| d <= 1).count();
+        let equal = sorted.iter().filter(|&&d| d == 0).count();
         (
             sorted[count - 1],
             sorted[rank.min(count - 1)],
             sum as f64 / count as f64,
             ok as f64 / count as f64,
+            equal as f64 / count as f64,
         )
     };
     Ok(Comparison {
@@ -155,6 +161,7 @@ pub fn compare(expected: &Image, got: &Image) -> Result<Comparison, SizeMismatch
             p999_diff: p999,
             mean_diff: mean,
             within1,
+            exact,
         },
         diff,
         mismatch,
@@ -213,6 +220,7 @@ mod tests {
         assert_eq!(m.interior, 9);
         assert_eq!(m.max_diff, 0);
         assert_eq!(m.within1, 1.0);
+        assert_eq!(m.exact, 1.0);
         assert!(m.passes(&Bars::default()));
     }
 
@@ -227,6 +235,7 @@ mod tests {
         // (1, 1) lost its interior status because (0, 0) is not covered in b
         assert_eq!(m.interior, 8);
         assert_eq!(m.max_diff, 5);
+        assert_eq!(m.exact, 7.0 / 8.0);
         assert!(!m.passes(&Bars::default()));
     }
 

@@ -31,6 +31,7 @@ pub fn compare_command(args: CompareArgs) -> Result<ExitCode> {
     let _ = writeln!(text, "p999_diff: {}", m.p999_diff);
     let _ = writeln!(text, "mean_diff: {:.6}", m.mean_diff);
     let _ = writeln!(text, "within1: {:.6}", m.within1);
+    let _ = writeln!(text, "exact: {:.6}", m.exact);
     print_out(&text)?;
     if let Some(d) = &args.diff {
         let png = cmp.diff_image(&expected, args.amplify).to_png()?;
