@@ -79,7 +79,7 @@ fn tiny_triangles(c: &mut Criterion) {
                             }
                             pass
                         },
-                        |f| n += f.weights[0].to_bits() & 1,
+                        |f| n += f.depth & 1,
                     );
                 }
                 n

@@ -73,19 +73,25 @@ fn generated_bench_cases_match_mesa() {
     );
 }
 
-/// Renders every case of `suite`; `strict` also requires zero coverage mismatch and
-/// a max diff of at most 1 (what the bundled suites reach).
+/// Renders every case of `suite`; `strict` also requires zero coverage mismatch, a
+/// max diff of at most 1 and at least 99.9% of each case's interior pixels equal to
+/// Mesa's in every channel (what the bundled suites reach: depth and varyings as
+/// llvmpipe computes them leave only the lighting's own last-bit differences).
 fn run_suite(suite: &Path, strict: bool) {
     let files = case_files(suite);
     assert!(!files.is_empty(), "no cases in {}", suite.display());
     let bars = Bars::default();
     let mut failures = Vec::new();
     let mut worst = 0;
+    let (mut worst_exact, mut differ, mut interior) = (1.0f64, 0.0, 0u64);
     for f in &files {
         let name = f.file_stem().unwrap().to_string_lossy().to_string();
         match check_case(f, &bars) {
             Ok(m) => {
                 worst = worst.max(m.max_diff);
+                worst_exact = worst_exact.min(m.exact);
+                differ += (1.0 - m.exact) * m.interior as f64;
+                interior += m.interior;
                 if std::env::var_os("POLYSHADE_CONFORMANCE_DIR").is_none()
                     && m.coverage_mismatch > 0
                 {
@@ -102,13 +108,24 @@ fn run_suite(suite: &Path, strict: bool) {
             }
         }
     }
-    println!("{} cases, worst max_diff {worst}", files.len());
+    println!(
+        "{} cases, worst max_diff {worst}, {} of {interior} interior pixels differ from Mesa's, \
+         worst exact {:.4}%",
+        files.len(),
+        differ.round(),
+        worst_exact * 100.0
+    );
     if strict {
         // The bundled suites are held to what a literal implementation of the case
         // format reaches: every case within one level.
         assert!(
             worst <= 1,
             "worst max_diff {worst} > 1 on the bundled suite"
+        );
+        assert!(
+            worst_exact >= 0.999,
+            "a case has {:.4}% of its interior pixels equal to Mesa's, below 99.9%",
+            worst_exact * 100.0
         );
     }
     assert!(

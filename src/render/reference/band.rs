@@ -6,13 +6,13 @@
 use super::raster;
 use super::surface::SurfaceShader;
 use super::to_rgba8;
-use crate::lighting::{Lighting, Shade};
+use crate::lighting::Lighting;
 use crate::render::buffers::{
     get_shade, Chunk, Corners, Prepared, PreparedObject, BACK, NORMAL_EYE, POS_EYE, PRIMARY,
     TANGENT_EYE,
 };
 use crate::scene::{Object, Shading};
-use glam::{Vec3, Vec4, Vec4Swizzles};
+use glam::{Vec3, Vec4};
 
 /// The varyings of a prepared triangle's three corners (original vertex order).
 #[inline]
@@ -31,40 +31,27 @@ pub(crate) fn corner_varyings<'a>(
     }
 }
 
-/// The fragment stage: the color of one covered pixel.
+/// The fragment stage: the color of one covered pixel, from the varyings `v` there
+/// (laid out as a vertex's, interpolated as [`raster::Varyings`]; Gouraud reads
+/// only the set of the face it shows).
 pub(crate) fn fragment_color(
     object: &Object,
     lighting: &Lighting,
     (surface, color_at): (Option<&SurfaceShader>, Option<usize>),
     tri: &Prepared,
-    vary: &[&[f32]; 3],
-    wt: &[f32; 3],
+    v: &[f32],
 ) -> Vec4 {
     match object.shading {
         Shading::Flat | Shading::FlatProvoking => {
             Vec4::from_array(tri.flat_rgba.map(|v| v as f32 / 255.0))
         }
-        Shading::Gouraud => {
-            let at = if tri.back_lit { BACK } else { PRIMARY };
-            let s0 = get_shade(vary[0], at);
-            let s1 = get_shade(vary[1], at);
-            let s2 = get_shade(vary[2], at);
-            Shade::weighted(&s0, wt[0], &s1, wt[1], &s2, wt[2]).color()
-        }
+        Shading::Gouraud => get_shade(v, gouraud_set(tri)).color(),
         Shading::Phong => {
-            let interp = |at: usize| {
-                let c = [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
-                raster::interpolate(&c, wt)
-            };
-            let pos_eye = interp(POS_EYE);
-            let normal = interp(NORMAL_EYE);
+            let pos_eye = Vec3::from_slice(&v[POS_EYE..POS_EYE + 3]);
+            let normal = Vec3::from_slice(&v[NORMAL_EYE..NORMAL_EYE + 3]);
             // GL_COLOR_MATERIAL: the vertex color interpolated (perspective-correct,
             // as every varying) drives both materials at this fragment
-            let color = color_at.map(|at| {
-                let c = [0, 1, 2].map(|v| Vec4::from_slice(&vary[v][at..at + 4]));
-                let alpha = c[2].w.mul_add(wt[2], c[1].w.mul_add(wt[1], c[0].w * wt[0]));
-                raster::interpolate(&c.map(|c| c.xyz()), wt).extend(alpha)
-            });
+            let color = color_at.map(|at| Vec4::from_slice(&v[at..at + 4]));
             let material = match (color, tri.back_lit) {
                 (Some(c), false) => object.material.with_color(c),
                 (Some(c), true) => object.back_material.with_color(c),
@@ -72,13 +59,13 @@ pub(crate) fn fragment_color(
                 (None, true) => object.back_material,
             };
             // the geometry's varyings end where the color's begin
-            let geometry = color_at.unwrap_or(vary[0].len());
+            let geometry = color_at.unwrap_or(v.len());
             // ---- Optics (beyond OpenGL; see surface.rs): environment reflection and
             // refraction, anisotropic highlights. Objects without optics skip this.
             if let Some(s) = surface {
                 let normal = normal.normalize_or_zero();
                 let tangent = if geometry > TANGENT_EYE {
-                    interp(TANGENT_EYE)
+                    Vec3::from_slice(&v[TANGENT_EYE..TANGENT_EYE + 3])
                 } else {
                     Vec3::ZERO
                 };
@@ -91,6 +78,31 @@ pub(crate) fn fragment_color(
             crate::lighting::shade_fragment(&material, lighting, pos_eye, normal, tri.back_lit)
                 .color()
         }
+    }
+}
+
+/// The varyings where a Gouraud triangle's colors are: the back face's under
+/// two-sided lighting, else the front's.
+#[inline(always)]
+pub(crate) fn gouraud_set(tri: &Prepared) -> usize {
+    if tri.back_lit {
+        BACK
+    } else {
+        PRIMARY
+    }
+}
+
+/// The planes of what [`fragment_color`] reads of a triangle's varyings: Gouraud's
+/// seven colors of the face it shows, or all of Phong's.
+#[inline(always)]
+pub(crate) fn varying_planes(
+    object: &Object,
+    tri: &Prepared,
+    vary: &[&[f32]; 3],
+) -> raster::Varyings {
+    match object.shading {
+        Shading::Gouraud => raster::Varyings::new(&tri.setup, vary, gouraud_set(tri), 7),
+        _ => raster::Varyings::new(&tri.setup, vary, 0, vary[0].len()),
     }
 }
 
@@ -125,7 +137,7 @@ impl BandRows {
 }
 
 /// Draws a flat-shaded triangle into a band: one color, written in the depth test,
-/// no weights needed. Returns the number of fragments shaded.
+/// no varyings needed. Returns the number of fragments shaded.
 #[inline(always)]
 pub(crate) fn draw_flat(
     setup: &raster::Setup,
@@ -177,10 +189,12 @@ pub(crate) fn draw_shaded(
         }
         pass
     };
+    let planes = varying_planes(object, tri, vary);
+    let mut v = [0.0; raster::MAX_PLANES];
+    let v = &mut v[..vary[0].len().min(raster::MAX_PLANES)];
     raster::scan_tested(&tri.setup, band.rect(), &mut test, |f| {
-        let rgba = to_rgba8(fragment_color(
-            object, lighting, optics, tri, vary, &f.weights,
-        ));
+        planes.at(f.x, f.y, tri.setup.depth.top, v);
+        let rgba = to_rgba8(fragment_color(object, lighting, optics, tri, v));
         let c = band.color_index(f.x, f.y) * 4;
         color[c..c + 4].copy_from_slice(&rgba);
         shaded += 1;

@@ -5,7 +5,8 @@
 //! - [`vertex`]: the transforms of a vertex and Gouraud's per-vertex lighting;
 //! - [`primitive`]: flat colors, facing, culling, triangle setup and binning;
 //! - [`band`]: the fragment stage (the color of a covered pixel);
-//! - [`raster`]: snapping, edge functions and the fill rule, depth, weights;
+//! - [`raster`]: snapping, edge functions and the fill rule, and the planes of
+//!   depth and of the varyings;
 //! - [`clip`]: homogeneous clipping of a triangle's varyings;
 //! - [`surface`]: the optics beyond OpenGL (environment, anisotropic highlights).
 

@@ -34,13 +34,8 @@ pub(crate) fn culled(cull: Cull, front_facing: bool) -> bool {
 #[inline(always)]
 pub(crate) fn setup_corners([a, b, c]: [&VertexOut; 3], height: u32) -> Option<raster::Setup> {
     let area = signed_area2([a, b, c]);
-    let depth = raster::DepthPlane::new(
-        [a.x, b.x, c.x],
-        [a.y, b.y, c.y],
-        [a.z, b.z, c.z],
-        area < 0,
-        height as i32 - 1,
-    );
+    let basis = raster::Basis::new([a.x, b.x, c.x], [a.y, b.y, c.y], area < 0);
+    let depth = raster::DepthPlane::from_basis(&basis, [a.z, b.z, c.z], height as i32 - 1);
     // clockwise: corners 1 and 2 swapped, as `raster::setup` does
     let (b, c, order) = match area.cmp(&0) {
         std::cmp::Ordering::Equal => return None,
@@ -54,6 +49,7 @@ pub(crate) fn setup_corners([a, b, c]: [&VertexOut; 3], height: u32) -> Option<r
         depth,
         inv_w: [a.inv_w, b.inv_w, c.inv_w],
         order,
+        basis,
     })
 }
 

@@ -14,7 +14,10 @@
 //!   halves to even, test LESS. At a silhouette fold, where a front and a back face
 //!   share an edge and overlap on screen, this keeps llvmpipe's face at the pixel
 //!   centers within 1/512 pixel of the edge that both cover.
-//! - Attributes: perspective-correct barycentric weights at the pixel center.
+//! - Attributes: perspective-correct, as llvmpipe interpolates them: the plane of
+//!   each varying times the corners' 1/w through the same float positions, and the
+//!   plane of 1/w, both at the pixel, their ratio a multiply by the reciprocal
+//!   ([`Varyings`], [`varying_plane`], [`pixel_w`]).
 //!
 //! This module does no file I/O and keeps no state beyond its arguments.
 
@@ -125,6 +128,25 @@ impl DepthPlane {
         }
     }
 
+    /// The depth plane of a triangle whose [`Basis`] is `basis`, from its vertices'
+    /// depths `z` (original order).
+    #[inline(always)]
+    pub fn from_basis(basis: &Basis<f32>, z: [f32; 3], top: i32) -> DepthPlane {
+        let [dzdx, dzdy, a0] = basis.plane(z);
+        DepthPlane {
+            dzdx,
+            dzdy,
+            a0,
+            top,
+        }
+    }
+
+    /// llvmpipe's row of GL row `j`, and column `x`, as the planes take them.
+    #[inline(always)]
+    pub fn pixel(&self, x: u32, j: u32) -> (f32, f32) {
+        (x as f32, (self.top - j as i32) as f32)
+    }
+
     /// The depth at the pixel of column `x`, GL row `j`, before quantizing.
     #[inline(always)]
     pub fn at(&self, x: u32, j: u32) -> f32 {
@@ -141,23 +163,214 @@ impl DepthPlane {
 /// operation rounded on its own, no fused multiply-add.
 #[inline(always)]
 pub fn plane<R: crate::lanes::Real>(x: [R; 3], y: [R; 3], z: [R; 3], swap: R::Mask) -> [R; 3] {
-    let order = |v: [R; 3]| {
+    Basis::new(x, y, swap).plane(z)
+}
+
+/// What every plane of a triangle shares in llvmpipe's setup (lp_state_setup.c):
+/// its vertex order (v0, v1, v2, or v1, v0, v2 where the snapped area is
+/// negative), the edge deltas over the area and the first vertex's position
+/// relative to pixel centers, from the exact float window positions (y down).
+#[derive(Clone, Copy)]
+pub struct Basis<R: crate::lanes::Real> {
+    dy20_ooa: R,
+    dy01_ooa: R,
+    dx01_ooa: R,
+    dx20_ooa: R,
+    x0c: R,
+    y0c: R,
+    swap: R::Mask,
+}
+
+impl<R: crate::lanes::Real> Basis<R> {
+    /// The basis of the triangle at float window positions `x`, `y` (y down).
+    #[inline(always)]
+    pub fn new(x: [R; 3], y: [R; 3], swap: R::Mask) -> Basis<R> {
+        let order = |v: [R; 3]| {
+            [
+                R::select(swap, v[1], v[0]),
+                R::select(swap, v[0], v[1]),
+                v[2],
+            ]
+        };
+        let ([x0, x1, x2], [y0, y1, y2]) = (order(x), order(y));
+        let (dx01, dy01) = (x0 - x1, y0 - y1);
+        let (dx20, dy20) = (x2 - x0, y2 - y0);
+        let ooa = R::splat(1.0) / (dx01 * dy20 - dy01 * dx20);
+        let half = R::splat(0.5);
+        Basis {
+            dy20_ooa: dy20 * ooa,
+            dy01_ooa: dy01 * ooa,
+            dx01_ooa: dx01 * ooa,
+            dx20_ooa: dx20 * ooa,
+            x0c: x0 - half,
+            y0c: y0 - half,
+            swap,
+        }
+    }
+
+    /// Its numbers other than the order, for lanes kept in memory between stages
+    /// ([`Basis::from_values`] takes them back).
+    #[inline(always)]
+    pub fn values(&self) -> [R; 6] {
         [
-            R::select(swap, v[1], v[0]),
-            R::select(swap, v[0], v[1]),
-            v[2],
+            self.dy20_ooa,
+            self.dy01_ooa,
+            self.dx01_ooa,
+            self.dx20_ooa,
+            self.x0c,
+            self.y0c,
         ]
-    };
-    let ([x0, x1, x2], [y0, y1, y2], [z0, z1, z2]) = (order(x), order(y), order(z));
-    let (dx01, dy01, dz01) = (x0 - x1, y0 - y1, z0 - z1);
-    let (dx20, dy20, dz20) = (x2 - x0, y2 - y0, z2 - z0);
-    let ooa = R::splat(1.0) / (dx01 * dy20 - dy01 * dx20);
-    let dzdx = dz01 * (dy20 * ooa) - dz20 * (dy01 * ooa);
-    let dzdy = dz20 * (dx01 * ooa) - dz01 * (dx20 * ooa);
-    let half = R::splat(0.5);
-    let (x0c, y0c) = (x0 - half, y0 - half);
-    let a0 = z0 - (dzdx * x0c + dzdy * y0c);
-    [dzdx, dzdy, a0]
+    }
+
+    /// The basis of [`Basis::values`] `v` and order `swap`.
+    #[inline(always)]
+    pub fn from_values(v: [R; 6], swap: R::Mask) -> Basis<R> {
+        let [dy20_ooa, dy01_ooa, dx01_ooa, dx20_ooa, x0c, y0c] = v;
+        Basis {
+            dy20_ooa,
+            dy01_ooa,
+            dx01_ooa,
+            dx20_ooa,
+            x0c,
+            y0c,
+            swap,
+        }
+    }
+
+    /// The plane `[dadx, dady, a0]` of the values `a` at the three vertices (in
+    /// their original order).
+    #[inline(always)]
+    pub fn plane(&self, a: [R; 3]) -> [R; 3] {
+        let a0 = R::select(self.swap, a[1], a[0]);
+        let a1 = R::select(self.swap, a[0], a[1]);
+        let (da01, da20) = (a0 - a1, a[2] - a0);
+        let dadx = da01 * self.dy20_ooa - da20 * self.dy01_ooa;
+        let dady = da20 * self.dx01_ooa - da01 * self.dx20_ooa;
+        [dadx, dady, a0 - (dadx * self.x0c + dady * self.y0c)]
+    }
+}
+
+impl Basis<f32> {
+    /// The same basis on every lane of `R`.
+    #[inline(always)]
+    pub fn splat<R: crate::lanes::Real>(&self) -> Basis<R> {
+        let (one, zero) = (R::splat(1.0), R::splat(0.0));
+        Basis {
+            dy20_ooa: R::splat(self.dy20_ooa),
+            dy01_ooa: R::splat(self.dy01_ooa),
+            dx01_ooa: R::splat(self.dx01_ooa),
+            dx20_ooa: R::splat(self.dx20_ooa),
+            x0c: R::splat(self.x0c),
+            y0c: R::splat(self.y0c),
+            swap: if self.swap {
+                one.gt(zero)
+            } else {
+                zero.gt(one)
+            },
+        }
+    }
+}
+
+impl std::fmt::Debug for Basis<f32> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Basis")
+            .field("dy20_ooa", &self.dy20_ooa)
+            .field("dy01_ooa", &self.dy01_ooa)
+            .field("dx01_ooa", &self.dx01_ooa)
+            .field("dx20_ooa", &self.dx20_ooa)
+            .field("x0c", &self.x0c)
+            .field("y0c", &self.y0c)
+            .field("swap", &self.swap)
+            .finish()
+    }
+}
+
+/// The plane of a varying, perspective-correct as llvmpipe sets it up: the plane of
+/// its values `a` at the three vertices (original order) times their 1/w `inv_w`
+/// (lp_state_setup.c's `apply_perspective_corr`, then [`Basis::plane`]).
+#[inline(always)]
+pub fn varying_plane<R: crate::lanes::Real>(basis: &Basis<R>, inv_w: [R; 3], a: [R; 3]) -> [R; 3] {
+    basis.plane([a[0] * inv_w[0], a[1] * inv_w[1], a[2] * inv_w[2]])
+}
+
+/// What the varyings' planes are multiplied by at a pixel (lp_bld_interp.c): the
+/// reciprocal of the 1/w plane `w_plane` ([`Basis::plane`] of the corners' 1/w) at
+/// column `x`, llvmpipe row `y`.
+#[inline(always)]
+pub fn pixel_w<R: crate::lanes::Real>(w_plane: [R; 3], x: R, y: R) -> R {
+    R::splat(1.0) / plane_depth(w_plane, x, y)
+}
+
+/// A varying's value at a pixel: its plane ([`varying_plane`]) at column `x`,
+/// llvmpipe row `y`, times that pixel's [`pixel_w`] `w`.
+#[inline(always)]
+pub fn varying_at<R: crate::lanes::Real>(p: [R; 3], x: R, y: R, w: R) -> R {
+    plane_depth(p, x, y) * w
+}
+
+/// A triangle's varyings as llvmpipe interpolates them, for one pixel at a time:
+/// the 1/w plane and the planes of `n` consecutive varyings.
+#[derive(Clone, Copy, Debug)]
+pub struct Varyings {
+    w: [f32; 3],
+    planes: [[f32; 3]; MAX_PLANES],
+    from: usize,
+    n: usize,
+}
+
+/// The most varyings a [`Varyings`] holds (a vertex's, see `clip::MAX_VARYINGS`).
+pub const MAX_PLANES: usize = 16;
+
+impl Varyings {
+    /// The planes of varyings `from..from + n` (at most [`MAX_PLANES`]) of the
+    /// three corners `vary` (original order) of triangle `s`.
+    #[inline(always)]
+    pub fn new(s: &Setup, vary: &[&[f32]; 3], from: usize, n: usize) -> Varyings {
+        let inv_w = s.original_inv_w();
+        let n = n.min(MAX_PLANES);
+        let mut planes = [[0.0; 3]; MAX_PLANES];
+        for (i, p) in planes.iter_mut().enumerate().take(n) {
+            let at = |v: &[f32]| v.get(from + i).copied().unwrap_or(0.0);
+            *p = varying_plane(&s.basis, inv_w, [at(vary[0]), at(vary[1]), at(vary[2])]);
+        }
+        Varyings {
+            w: s.basis.plane(inv_w),
+            planes,
+            from,
+            n,
+        }
+    }
+
+    /// The plane of 1/w.
+    #[inline(always)]
+    pub fn w_plane(&self) -> [f32; 3] {
+        self.w
+    }
+
+    /// The varyings' planes, the first for varying [`Varyings::from`].
+    #[inline(always)]
+    pub fn planes(&self) -> &[[f32; 3]] {
+        &self.planes[..self.n]
+    }
+
+    /// The first varying it holds.
+    #[inline(always)]
+    pub fn from(&self) -> usize {
+        self.from
+    }
+
+    /// The varyings at the pixel of column `x`, GL row `j` of a frame whose top GL
+    /// row is `top`, into `out[from..from + n]` (`out` laid out as a vertex's
+    /// varyings).
+    #[inline(always)]
+    pub fn at(&self, x: u32, j: u32, top: i32, out: &mut [f32]) {
+        let (x, y) = (x as f32, (top - j as i32) as f32);
+        let w = pixel_w(self.w, x, y);
+        let out = out.iter_mut().skip(self.from);
+        for (o, p) in out.zip(&self.planes[..self.n]) {
+            *o = varying_at(*p, x, y, w);
+        }
+    }
 }
 
 /// The plane `[dzdx, dzdy, a0]` at column `x`, llvmpipe row `y`:
@@ -181,6 +394,21 @@ pub struct Setup {
     /// The original vertex each corner came from (0..3), as corners 1 and 2 are
     /// swapped to make the triangle counter-clockwise.
     pub order: [u8; 3],
+    /// What the planes of its varyings share (from the float positions, as the
+    /// depth plane's).
+    pub basis: Basis<f32>,
+}
+
+impl Setup {
+    /// The corners' 1/w in the original vertex order.
+    #[inline(always)]
+    pub fn original_inv_w(&self) -> [f32; 3] {
+        let mut w = [0.0; 3];
+        for k in 0..3 {
+            w[self.order[k] as usize] = self.inv_w[k];
+        }
+        w
+    }
 }
 
 /// The window-space orientation of a triangle: `Some(true)` counter-clockwise (front
@@ -217,13 +445,8 @@ pub fn setup(v: &[WindowVertex; 3], height: u32) -> Option<Setup> {
     let narrow = |c: i64| i32::try_from(c).ok();
     let mut fx = [narrow(fx[0])?, narrow(fx[1])?, narrow(fx[2])?];
     let mut fy = [narrow(fy[0])?, narrow(fy[1])?, narrow(fy[2])?];
-    let depth = DepthPlane::new(
-        v.map(|v| v.x),
-        v.map(|v| v.y),
-        v.map(|v| v.z),
-        area2 < 0,
-        height as i32 - 1,
-    );
+    let basis = Basis::new(v.map(|v| v.x), v.map(|v| v.y), area2 < 0);
+    let depth = DepthPlane::from_basis(&basis, v.map(|v| v.z), height as i32 - 1);
     if area2 < 0 {
         fx.swap(1, 2);
         fy.swap(1, 2);
@@ -238,6 +461,7 @@ pub fn setup(v: &[WindowVertex; 3], height: u32) -> Option<Setup> {
         depth,
         inv_w,
         order,
+        basis,
     })
 }
 
@@ -278,8 +502,6 @@ pub struct Fragment {
     pub y: u32,
     /// Quantized depth.
     pub depth: u32,
-    /// Perspective-correct barycentric weights of the original vertices 0, 1, 2.
-    pub weights: [f32; 3],
 }
 
 /// The rows `[y0, y1)` of an image `height` rows high whose pixel centers the
@@ -333,18 +555,14 @@ pub fn scan(s: &Setup, rect: [u32; 4], frag: impl FnMut(&Fragment)) {
 const NARROW_BOX: i64 = 12;
 
 /// [`scan`] with an early test: `test(x, y, depth)` runs for every covered pixel
-/// (the caller's depth test) and only the pixels it passes get their perspective
-/// weights computed and go to `frag`.
+/// (the caller's depth test) and only the pixels it passes go to `frag`.
 pub fn scan_tested(
     s: &Setup,
     rect: [u32; 4],
     mut test: impl FnMut(u32, u32, u32) -> bool,
     mut frag: impl FnMut(&Fragment),
 ) {
-    let inv_area = inv_area(s);
-    scan_runs(s, rect, |run| {
-        scan_run(s, inv_area, run, &mut test, &mut frag)
-    });
+    scan_runs(s, rect, |run| scan_run(s, run, &mut test, &mut frag));
 }
 
 /// The pixels of one row that may be covered, `[lo, hi)` on row `y`, with the
@@ -388,56 +606,17 @@ impl Run {
     }
 }
 
-/// `1 / area2` in f32, as the weights of [`scan_run`] use it.
-pub fn inv_area(s: &Setup) -> f32 {
-    1.0 / s.area2 as f32
-}
-
-/// The screen-space weights (before the perspective correction) of a pixel whose
-/// edge functions are `e`.
-#[inline(always)]
-pub fn screen_weights(inv_area: f32, e: [i64; 3]) -> [f32; 3] {
-    [
-        e[0] as f32 * inv_area,
-        e[1] as f32 * inv_area,
-        e[2] as f32 * inv_area,
-    ]
-}
-
 /// The quantized depth of the pixel of column `x`, GL row `j` ([`DepthPlane::at`]).
 #[inline(always)]
 pub fn pixel_depth(s: &Setup, x: u32, j: u32) -> u32 {
     quantize_depth(s.depth.at(x, j))
 }
 
-/// The perspective-correct weights of the original vertices from the screen-space
-/// weights `b` (in the setup's vertex order).
-#[inline(always)]
-pub fn perspective_weights(s: &Setup, b: [f32; 3]) -> [f32; 3] {
-    let p = [b[0] * s.inv_w[0], b[1] * s.inv_w[1], b[2] * s.inv_w[2]];
-    let inv_sum = 1.0 / (p[0] + p[1] + p[2]);
-    let mut weights = [0.0; 3];
-    for k in 0..3 {
-        weights[s.order[k] as usize] = p[k] * inv_sum;
-    }
-    weights
-}
-
-/// A vertex quantity of the triangle's vertices 0, 1, 2 (`c`) at the perspective
-/// weights `w`: `c0 w0 + c1 w1 + c2 w2` per component, as the first product and two
-/// fused multiply-adds onto it (the order the SIMD rows use, so the bits are theirs).
-#[inline(always)]
-pub fn interpolate(c: &[glam::Vec3; 3], w: &[f32; 3]) -> glam::Vec3 {
-    let f = |i: usize| c[2][i].mul_add(w[2], c[1][i].mul_add(w[1], c[0][i] * w[0]));
-    glam::Vec3::new(f(0), f(1), f(2))
-}
-
 /// The covered pixels of one run through the depth test `test` and, where it
-/// passes, with their weights, to `frag` ([`scan_tested`] for one row).
+/// passes, to `frag` ([`scan_tested`] for one row).
 #[inline(always)]
 pub fn scan_run(
     s: &Setup,
-    inv_area: f32,
     run: &Run,
     mut test: impl FnMut(u32, u32, u32) -> bool,
     mut frag: impl FnMut(&Fragment),
@@ -463,12 +642,10 @@ pub fn scan_run(
             let i = run.lo + k;
             let depth = pixel_depth(s, i, run.y);
             if test(i, run.y, depth) {
-                let e = [0, 1, 2].map(|c| run.e[c] + k as i64 * step[c]);
                 frag(&Fragment {
                     x: i,
                     y: run.y,
                     depth,
-                    weights: perspective_weights(s, screen_weights(inv_area, e)),
                 });
             }
         }
@@ -483,7 +660,6 @@ pub fn scan_run(
                     x: i,
                     y: run.y,
                     depth,
-                    weights: perspective_weights(s, screen_weights(inv_area, e)),
                 });
             }
         }
@@ -601,19 +777,6 @@ mod tests {
     }
 
     #[test]
-    fn weights_sum_to_one_and_reproduce_vertices() {
-        let tri = [wv(0.5, 0.5), wv(8.5, 0.5), wv(0.5, 8.5)];
-        let s = setup(&tri, 32).unwrap();
-        scan(&s, [0, 0, 16, 16], |f| {
-            let sum: f32 = f.weights.iter().sum();
-            assert!((sum - 1.0).abs() < 1e-6);
-            if f.x == 0 && f.y == 0 {
-                assert!((f.weights[0] - 1.0).abs() < 1e-6);
-            }
-        });
-    }
-
-    #[test]
     fn snapping_rounds_halves_to_even() {
         // regression: 936.5 / 256 px rounded away from zero moved a shared edge of the
         // faceted bench sphere across a pixel center
@@ -667,28 +830,45 @@ mod tests {
     }
 
     #[test]
-    fn interpolate_is_exact_at_the_corners_and_within_rounding_between() {
-        use glam::Vec3;
-        let c = [
-            Vec3::new(1.5, -2.0, 0.25),
-            Vec3::new(-3.0, 4.0, 8.0),
-            Vec3::new(0.1, 0.2, -0.3),
-        ];
-        for (k, corner) in c.iter().enumerate() {
-            let mut w = [0.0; 3];
-            w[k] = 1.0;
-            assert_eq!(interpolate(&c, &w), *corner);
-        }
+    fn varyings_are_the_perspective_correct_values_at_the_pixel_centers() {
+        // In f64 from the float positions: screen weights b_k of the pixel center,
+        // the value sum(b_k w_k a_k) / sum(b_k w_k). The planes agree to rounding.
         let mut rng = crate::test_rng::XorShift64(7);
-        for _ in 0..1000 {
-            let (a, b) = (rng.unit(), rng.unit());
-            let w = [a * (1.0 - b), (1.0 - a) * (1.0 - b), b];
-            let got = interpolate(&c, &w);
-            for i in 0..3 {
-                let exact: f64 = (0..3).map(|v| c[v][i] as f64 * w[v] as f64).sum();
-                assert!((got[i] as f64 - exact).abs() <= 4e-7 * 8.0, "{got} {exact}");
-            }
+        let mut checked = 0;
+        for _ in 0..200 {
+            let mut p = || 2.0 + 28.0 * rng.unit();
+            let (xs, ys) = ([p(), p(), p()], [p(), p(), p()]);
+            let inv_w = [0.2 + rng.unit(), 0.2 + rng.unit(), 0.2 + rng.unit()];
+            let tri = [0, 1, 2].map(|k| WindowVertex::new(xs[k], ys[k], 0.5, inv_w[k], 32));
+            let Some(s) = setup(&tri, 32) else { continue };
+            let a = [rng.unit() * 4.0 - 2.0, rng.unit(), 1.0];
+            let corners = [0, 1, 2].map(|k| [a[k], 1.0]);
+            let vary = [&corners[0][..], &corners[1][..], &corners[2][..]];
+            let planes = Varyings::new(&s, &vary, 0, 2);
+            // window y up, as `tri`'s
+            let (x, y) = (xs.map(|v| v as f64), ys.map(|v| v as f64));
+            let area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+            scan(&s, [0, 0, 32, 32], |f| {
+                let (px, py) = (f.x as f64 + 0.5, f.y as f64 + 0.5);
+                let b = [0, 1, 2].map(|k| {
+                    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                    ((x[j] - x[i]) * (py - y[i]) - (y[j] - y[i]) * (px - x[i])) / area
+                });
+                let den: f64 = (0..3).map(|k| b[k] * inv_w[k] as f64).sum();
+                let num: f64 = (0..3).map(|k| b[k] * inv_w[k] as f64 * a[k] as f64).sum();
+                let mut v = [0.0; 2];
+                planes.at(f.x, f.y, s.depth.top, &mut v);
+                assert!(
+                    (v[0] as f64 - num / den).abs() < 2e-5,
+                    "{} {}",
+                    v[0],
+                    num / den
+                );
+                assert!((v[1] - 1.0).abs() < 2e-6, "{}", v[1]);
+                checked += 1;
+            });
         }
+        assert!(checked > 10_000, "{checked}");
     }
 
     /// The depth of the plane through three points at `c`, in f64 (barycentric).

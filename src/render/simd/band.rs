@@ -10,10 +10,10 @@ use super::{fast, prefetch};
 use super::{packet, small};
 use crate::lighting::Lighting;
 use crate::render::buffers::*;
-use crate::render::raster;
-use crate::render::reference::band::{corner_varyings, draw_flat, draw_shaded, BandRows};
+use crate::render::reference::band::{
+    corner_varyings, draw_flat, draw_shaded, varying_planes, BandRows,
+};
 use crate::scene::Object;
-use glam::Vec3;
 
 /// What every band of an object's draw needs (see [`crate::render::draw_prepared`]).
 pub(crate) struct BandContext<'a> {
@@ -133,13 +133,13 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         let tri = &tri;
         #[cfg(target_arch = "x86_64")]
         if small_simd && (flat || batched_gouraud) {
+            let planes;
             let paint = if flat {
                 small::Paint::Flat(tri.flat_rgba)
             } else {
-                small::Paint::Gouraud {
-                    vary: corner_varyings(prepared, chunk, tri),
-                    at: if tri.back_lit { BACK } else { PRIMARY },
-                }
+                let vary = corner_varyings(prepared, chunk, tri);
+                planes = varying_planes(object, tri, &vary);
+                small::Paint::Gouraud(&planes)
             };
             let mut target = small::Band {
                 depth: &mut *depth,
@@ -168,12 +168,9 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
         let vary = corner_varyings(prepared, chunk, tri);
         if let Some(batch) = phong.as_mut() {
             batch.set_back_lit(tri.back_lit, object, lighting, color);
-            let corners = |at: usize| [0, 1, 2].map(|v| Vec3::from_slice(&vary[v][at..at + 3]));
             let t = fast::PhongTriangle {
                 setup: &tri.setup,
-                inv_area: raster::inv_area(&tri.setup),
-                pos: corners(POS_EYE),
-                normal: corners(NORMAL_EYE),
+                vary,
             };
             let mut band = fast::PhongBand {
                 depth: &mut *depth,

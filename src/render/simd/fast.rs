@@ -11,7 +11,7 @@
 use crate::lighting::{
     shade_lanes, Cosines, Lighting, Material, MaterialTerms, SpecularExponent, Sums,
 };
-use crate::render::raster::{Run, Setup};
+use crate::render::raster::{Run, Setup, Varyings};
 use crate::scene::Object;
 use glam::Vec3;
 
@@ -167,15 +167,65 @@ struct MaterialConstants {
 /// (shorter ones go a pixel at a time).
 pub const MIN_SIMD_RUN: u32 = 2;
 
-/// What [`Fragments::push_triangle`] needs of a Phong triangle.
+/// What [`Fragments::push_triangle`] needs of a Phong triangle: its setup and its
+/// corners' varyings (original order), from which the kernels set up the planes
+/// ([`phong_planes`]).
 pub struct PhongTriangle<'a> {
     pub setup: &'a Setup,
-    /// [`crate::render::raster::inv_area`] of the setup.
-    pub inv_area: f32,
-    /// The eye-space positions and normals of vertices 0, 1 and 2 (the triangle's
-    /// own order, which the fragments' weights follow).
-    pub pos: [Vec3; 3],
-    pub normal: [Vec3; 3],
+    pub vary: [&'a [f32]; 3],
+}
+
+/// The planes of a Phong triangle's fragments, a lane each: the eye-space position
+/// x, y, z and normal x, y, z, then 1/w (lane 7 unused), as `[dadx, dady, a0]`
+/// registers: [`crate::render::raster::Varyings`]' arithmetic, seven planes in the
+/// operations of one (the 1/w lane is `varying_plane` of 1, which is the plane of
+/// 1/w to the bit).
+#[inline(always)]
+fn phong_planes<L: crate::lanes::Lanes>(setup: &Setup, vary: &[&[f32]; 3]) -> [L; 3] {
+    use crate::render::buffers::{NORMAL_EYE, POS_EYE};
+    const _: () = assert!(POS_EYE == 0 && NORMAL_EYE == 3);
+    // (a function, not a closure: see `GouraudPlanes::channels`)
+    #[inline(always)]
+    fn corner<L: crate::lanes::Lanes>(v: &[f32]) -> L {
+        let mut a = [0.0; 16];
+        a[..6].copy_from_slice(&v[..6]);
+        a[6] = 1.0;
+        L::load_lanes(&a)
+    }
+    let inv_w = setup.original_inv_w();
+    crate::render::raster::varying_plane(
+        &setup.basis.splat::<L>(),
+        [L::splat(inv_w[0]), L::splat(inv_w[1]), L::splat(inv_w[2])],
+        [corner(vary[0]), corner(vary[1]), corner(vary[2])],
+    )
+}
+
+/// [`phong_planes`] stored, a plane a column, for the fragments taken a pixel at a
+/// time ([`Fragments::push_pixels`]).
+#[derive(Clone, Copy)]
+struct PhongColumns([[f32; 8]; 3]);
+
+impl PhongColumns {
+    #[inline(always)]
+    fn new<L: crate::lanes::Lanes>(planes: &[L; 3]) -> PhongColumns {
+        let mut c = [[0.0; 16]; 3];
+        for (c, p) in c.iter_mut().zip(planes) {
+            p.store_lanes(c);
+        }
+        PhongColumns(c.map(|c| [c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+    }
+
+    /// The interpolated position and normal at the pixel of column `x`, GL row
+    /// `j`, of a frame whose top GL row is `top` (`raster::Varyings::at`).
+    #[inline(always)]
+    fn at(&self, x: u32, j: u32, top: i32) -> (Vec3, Vec3) {
+        use crate::render::raster::{pixel_w, varying_at};
+        let (x, y) = (x as f32, (top - j as i32) as f32);
+        let [dx, dy, a0] = &self.0;
+        let w = pixel_w([dx[6], dy[6], a0[6]], x, y);
+        let v = |i: usize| varying_at([dx[i], dy[i], a0[i]], x, y, w);
+        (Vec3::new(v(0), v(1), v(2)), Vec3::new(v(3), v(4), v(5)))
+    }
 }
 
 /// The band of the frame a triangle's fragments go to ([`Fragments::push_triangle`]):
@@ -324,6 +374,7 @@ impl Fragments {
     fn push_pixels(
         &mut self,
         t: &PhongTriangle,
+        planes: &PhongColumns,
         run: &Run,
         depth_row: &mut [u32],
         color_row: usize,
@@ -331,7 +382,6 @@ impl Fragments {
         lighting: &Lighting,
         color: &mut [u8],
     ) -> u64 {
-        let (p, n) = (&t.pos, &t.normal);
         let test = |x: u32, _: u32, z: u32| {
             let d = &mut depth_row[x as usize];
             let pass = z < *d;
@@ -341,11 +391,9 @@ impl Fragments {
             pass
         };
         let mut passed = 0;
-        crate::render::raster::scan_run(t.setup, t.inv_area, run, test, |f| {
+        crate::render::raster::scan_run(t.setup, run, test, |f| {
             // interpolated as `fragment_color` does (normalized in the batch)
-            let w = &f.weights;
-            let pos_eye = crate::render::raster::interpolate(p, w);
-            let normal = crate::render::raster::interpolate(n, w);
+            let (pos_eye, normal) = planes.at(f.x, f.y, t.setup.depth.top);
             self.push(
                 color_row + f.x as usize,
                 pos_eye,
@@ -737,12 +785,11 @@ unsafe fn flush_phong_avx512(
     shade_fragments::<crate::lanes::avx512::F32x16>(f, n, object, lighting, color)
 }
 
-/// The coverage and screen-space weights of sixteen pixels whose edge values are
+/// The coverage of sixteen pixels whose edge values are
 /// `e0 + lane * step` (edge k at the first pixel `e0[k]`, below 2^52 at every
 /// pixel), for the rows of triangles too big for i32 edge values: exactly in f64
 /// (every product and sum is an integer below 2^53), then converted to f32,
-/// which rounds as the scalar path's `e as f32` does, times `inv_area`. Covered
-/// is `e >= -bias` (0 or 1) tested on the converted values: the conversion keeps
+/// Covered is `e >= -bias` (0 or 1) tested on the converted values: the conversion keeps
 /// every value's sign and the small integers exact, so the answer is the integer
 /// test's. `valid` masks the lanes inside the run. Out of line: the kernels' hot
 /// loop keeps its registers for the common runs, whose values fit in i32 (inlined,
@@ -758,14 +805,11 @@ pub(crate) unsafe fn wide_edges_avx512(
     step: [i64; 3],
     bias: [i64; 3],
     valid: std::arch::x86_64::__mmask16,
-    inv_area: f32,
-) -> (std::arch::x86_64::__mmask16, [std::arch::x86_64::__m512; 3]) {
+) -> std::arch::x86_64::__mmask16 {
     use std::arch::x86_64::*;
     let low = _mm512_setr_pd(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
     let high = _mm512_setr_pd(8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0);
-    let inv_area = _mm512_set1_ps(inv_area);
     let mut covered = valid;
-    let mut b = [_mm512_setzero_ps(); 3];
     for k in 0..3 {
         let (start, step) = (_mm512_set1_pd(e0[k] as f64), _mm512_set1_pd(step[k] as f64));
         let lo = _mm512_cvtpd_ps(_mm512_fmadd_pd(low, step, start));
@@ -776,15 +820,14 @@ pub(crate) unsafe fn wide_edges_avx512(
         ));
         let least = _mm512_set1_ps(-bias[k] as f32);
         covered &= _mm512_cmp_ps_mask::<_CMP_GE_OQ>(e, least);
-        b[k] = _mm512_mul_ps(e, inv_area);
     }
-    (covered, b)
+    covered
 }
 
 /// [`wide_edges_avx512`] for the runs whose edge values fit in i32: the values
 /// `e0 + lane * step` (`lane_step`: `lane * step` per edge) in wrapping i32
 /// arithmetic, which is exact wherever a value fits, covered where `e >= least`
-/// (`-bias`), within `valid`, and the weights `e as f32 * inv_area`.
+/// (`-bias`), within `valid`.
 ///
 /// # Safety
 /// The CPU must support AVX-512F.
@@ -795,19 +838,14 @@ pub(crate) unsafe fn narrow_edges_avx512(
     lane_step: &[std::arch::x86_64::__m512i; 3],
     least: &[std::arch::x86_64::__m512i; 3],
     valid: std::arch::x86_64::__mmask16,
-    inv_area: std::arch::x86_64::__m512,
-) -> (std::arch::x86_64::__mmask16, [std::arch::x86_64::__m512; 3]) {
+) -> std::arch::x86_64::__mmask16 {
     use std::arch::x86_64::*;
     let e: [__m512i; 3] =
         std::array::from_fn(|k| _mm512_add_epi32(_mm512_set1_epi32(e0[k] as i32), lane_step[k]));
-    let covered = valid
+    valid
         & _mm512_cmpge_epi32_mask(e[0], least[0])
         & _mm512_cmpge_epi32_mask(e[1], least[1])
-        & _mm512_cmpge_epi32_mask(e[2], least[2]);
-    (
-        covered,
-        e.map(|e| _mm512_mul_ps(_mm512_cvtepi32_ps(e), inv_area)),
-    )
+        & _mm512_cmpge_epi32_mask(e[2], least[2])
 }
 
 /// [`wide_edges_avx512`] in eight lanes (`valid` and the coverage as all-ones
@@ -823,14 +861,11 @@ unsafe fn wide_edges_avx2(
     step: [i64; 3],
     bias: [i64; 3],
     valid: std::arch::x86_64::__m256i,
-    inv_area: f32,
-) -> (std::arch::x86_64::__m256i, [std::arch::x86_64::__m256; 3]) {
+) -> std::arch::x86_64::__m256i {
     use std::arch::x86_64::*;
     let low = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
     let high = _mm256_setr_pd(4.0, 5.0, 6.0, 7.0);
-    let inv_area = _mm256_set1_ps(inv_area);
     let mut covered = _mm256_castsi256_ps(valid);
-    let mut b = [_mm256_setzero_ps(); 3];
     for k in 0..3 {
         let (start, step) = (_mm256_set1_pd(e0[k] as f64), _mm256_set1_pd(step[k] as f64));
         let lo = _mm256_cvtpd_ps(_mm256_fmadd_pd(low, step, start));
@@ -838,16 +873,15 @@ unsafe fn wide_edges_avx2(
         let e = _mm256_set_m128(hi, lo);
         let least = _mm256_set1_ps(-bias[k] as f32);
         covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least));
-        b[k] = _mm256_mul_ps(e, inv_area);
     }
-    (_mm256_castps_si256(covered), b)
+    _mm256_castps_si256(covered)
 }
 
 /// [`Fragments::push_triangle`] with AVX-512F, sixteen pixels at a time: coverage,
-/// depth, the depth test and the perspective weights as [`crate::render::raster::scan_run`]
-/// computes them (the same IEEE operations lane by lane; edge values in i32, or in
-/// f64 for big triangles, as [`simd_run`] says), the position and normal interpolated as `fragment_color`
-/// does, and the passing lanes packed onto the batch in pixel order. The
+/// depth and the depth test as [`crate::render::raster::scan_run`] computes them (the
+/// same IEEE operations lane by lane; edge values in i32, or in f64 for big
+/// triangles, as [`simd_run`] says), the position and normal from their planes as
+/// [`PhongTriangle::at`], and the passing lanes packed onto the batch in pixel order. The
 /// triangle's constants are set up once for all its rows.
 ///
 /// # Safety
@@ -868,22 +902,25 @@ unsafe fn push_triangle_avx512(
     let s = t.setup;
     let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     let ps = _mm512_set1_ps;
-    let (inv_area, inv_w) = (ps(t.inv_area), s.inv_w.map(|v| ps(v)));
-    // the corners' values by component, then vertex
-    let corners = |c: &[Vec3; 3]| -> [[__m512; 3]; 3] {
-        std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
+    // the planes' coefficients by component, each lane of `phong_planes` on every lane
+    let lanes = phong_planes::<crate::lanes::avx2::F32x8>(s, &t.vary);
+    let columns = PhongColumns::new(&lanes);
+    let plane = |i: i32| {
+        lanes.map(|p| _mm512_permutexvar_ps(_mm512_set1_epi32(i), _mm512_castps256_ps512(p.0)))
     };
-    let (pos, normal) = (corners(&t.pos), corners(&t.normal));
-    // the setup keeps the vertices' order or swaps vertices 1 and 2
-    debug_assert!(s.order == [0, 1, 2] || s.order == [0, 2, 1]);
-    let swapped = s.order[1] == 2;
+    let pos = [plane(0), plane(1), plane(2)];
+    let normal = [plane(3), plane(4), plane(5)];
+    let w_plane = plane(6);
     // the edges' bias and step along a row are the triangle's: from its first run
     let mut edges: Option<([__m512i; 3], [__m512i; 3])> = None;
     let mut passed = 0;
-    // A register of passing fragments waiting to go to the batch: their weights
-    // in the vertices' order, which lanes passed, and the first lane's pixel.
+    // A register of passing fragments waiting to go to the batch: their columns
+    // and row as the planes take them, their `pixel_w`, which lanes passed, and the
+    // first lane's pixel.
     struct Waiting {
-        w: [__m512; 3],
+        x: __m512,
+        y: __m512,
+        w: __m512,
         pass: __mmask16,
         pixel: i32,
     }
@@ -906,12 +943,10 @@ unsafe fn push_triangle_avx512(
         color: &mut [u8],
     ) -> u64 {
         let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-        let w = &v.w;
-        // a w0 + b w1 + c w2 per component, as `raster::interpolate`
-        let interp = |c: &[__m512; 3]| {
-            let first = _mm512_mul_ps(c[0], w[0]);
-            let two = _mm512_fmadd_ps(c[1], w[1], first);
-            _mm512_fmadd_ps(c[2], w[2], two)
+        // raster::varying_at
+        let interp = |p: &[__m512; 3]| {
+            let at = _mm512_fmadd_ps(p[1], v.y, _mm512_fmadd_ps(p[0], v.x, p[2]));
+            _mm512_mul_ps(at, v.w)
         };
         let k = f.len;
         // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
@@ -941,7 +976,9 @@ unsafe fn push_triangle_avx512(
             if let Some(before) = waiting.take() {
                 passed += append_16(f, &before, &pos, &normal, object, lighting, color);
             }
-            passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
+            passed += f.push_pixels(
+                t, &columns, run, depth_row, color_row, object, lighting, color,
+            );
             return;
         };
         let (threshold, lane_step) = *edges.get_or_insert_with(|| {
@@ -962,23 +999,10 @@ unsafe fn push_triangle_avx512(
                 ((1u32 << (n - x0)) - 1) as u16
             };
             let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
-            // raster::screen_weights' `e as f32 * inv_area`, and the coverage
-            let (covered, b) = if wide {
-                wide_edges_avx512(
-                    std::array::from_fn(at),
-                    run.step_x,
-                    run.bias,
-                    valid,
-                    t.inv_area,
-                )
+            let covered = if wide {
+                wide_edges_avx512(std::array::from_fn(at), run.step_x, run.bias, valid)
             } else {
-                narrow_edges_avx512(
-                    std::array::from_fn(at),
-                    &lane_step,
-                    &threshold,
-                    valid,
-                    inv_area,
-                )
+                narrow_edges_avx512(std::array::from_fn(at), &lane_step, &threshold, valid)
             };
             if covered == 0 {
                 x0 += 16;
@@ -997,18 +1021,18 @@ unsafe fn push_triangle_avx512(
             let pass = _mm512_mask_cmplt_epu32_mask(covered, depth, old);
             _mm512_mask_storeu_epi32(at.cast(), pass, depth);
             if pass != 0 {
-                // raster::perspective_weights
-                let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], inv_w[k]));
-                let inv_sum =
-                    _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
-                let q: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(p[k], inv_sum));
-                // in the vertices' order (registers chosen, not indexed)
-                let w = if swapped { [q[0], q[2], q[1]] } else { q };
+                // raster::pixel_w at the lanes' columns (integers, exact in f32)
+                let x = _mm512_cvtepi32_ps(_mm512_add_epi32(_mm512_set1_epi32(x as i32), lane));
+                let y = ps((s.depth.top - run.y as i32) as f32);
+                let w = _mm512_fmadd_ps(w_plane[1], y, _mm512_fmadd_ps(w_plane[0], x, w_plane[2]));
+                let w = _mm512_div_ps(ps(1.0), w);
                 // The register before this one goes to the batch now, this one at
                 // the next: its division's latency is then behind other work
                 // instead of in front of its stores (one register's chain filled
                 // the scheduler, and the next register waited).
                 let ready = Waiting {
+                    x,
+                    y,
                     w,
                     pass,
                     pixel: (color_row + run.lo as usize + x0) as i32,
@@ -1067,22 +1091,22 @@ unsafe fn push_triangle_avx2(
     let s = t.setup;
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let ps = _mm256_set1_ps;
-    let (inv_area, inv_w) = (ps(t.inv_area), s.inv_w.map(|v| ps(v)));
-    let corners = |c: &[Vec3; 3]| -> [[__m256; 3]; 3] {
-        std::array::from_fn(|i| std::array::from_fn(|v| ps(c[v][i])))
-    };
-    let (pos, normal) = (corners(&t.pos), corners(&t.normal));
-    // the setup keeps the vertices' order or swaps vertices 1 and 2
-    debug_assert!(s.order == [0, 1, 2] || s.order == [0, 2, 1]);
-    let swapped = s.order[1] == 2;
+    let lanes = phong_planes::<crate::lanes::avx2::F32x8>(s, &t.vary);
+    let columns = PhongColumns::new(&lanes);
+    let plane = |i: i32| lanes.map(|p| _mm256_permutevar8x32_ps(p.0, _mm256_set1_epi32(i)));
+    let pos = [plane(0), plane(1), plane(2)];
+    let normal = [plane(3), plane(4), plane(5)];
+    let w_plane = plane(6);
     let sign = _mm256_set1_epi32(i32::MIN);
     let mut edges: Option<([__m256i; 3], [__m256i; 3])> = None;
     let mut passed = 0;
     // A register waiting to go to the batch, as in push_triangle_avx512: the
-    // weights in the vertices' order, the passing lanes' bits, the first
-    // lane's pixel.
+    // lanes' columns, row and `pixel_w`, the passing lanes' bits, the first lane's
+    // pixel.
     struct Waiting {
-        w: [__m256; 3],
+        x: __m256,
+        y: __m256,
+        w: __m256,
         bits: usize,
         pixel: i32,
     }
@@ -1101,11 +1125,10 @@ unsafe fn push_triangle_avx2(
         lighting: &Lighting,
         color: &mut [u8],
     ) -> u64 {
-        let w = &v.w;
-        let interp = |c: &[__m256; 3]| {
-            let first = _mm256_mul_ps(c[0], w[0]);
-            let two = _mm256_fmadd_ps(c[1], w[1], first);
-            _mm256_fmadd_ps(c[2], w[2], two)
+        // raster::varying_at
+        let interp = |p: &[__m256; 3]| {
+            let at = _mm256_fmadd_ps(p[1], v.y, _mm256_fmadd_ps(p[0], v.x, p[2]));
+            _mm256_mul_ps(at, v.w)
         };
         let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[v.bits] as i64));
         let k = f.len;
@@ -1139,7 +1162,9 @@ unsafe fn push_triangle_avx2(
             if let Some(before) = waiting.take() {
                 passed += append_8(f, &before, &pos, &normal, object, lighting, color);
             }
-            passed += f.push_pixels(t, run, depth_row, color_row, object, lighting, color);
+            passed += f.push_pixels(
+                t, &columns, run, depth_row, color_row, object, lighting, color,
+            );
             return;
         };
         let (threshold, lane_step) = *edges.get_or_insert_with(|| {
@@ -1155,29 +1180,18 @@ unsafe fn push_triangle_avx2(
         while x0 < n {
             let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((n - x0).min(8) as i32), lane);
             let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
-            // raster::screen_weights' `e as f32 * inv_area`, and the coverage
-            let (covered, b) = if wide {
-                wide_edges_avx2(
-                    std::array::from_fn(at),
-                    run.step_x,
-                    run.bias,
-                    valid,
-                    t.inv_area,
-                )
+            let covered = if wide {
+                wide_edges_avx2(std::array::from_fn(at), run.step_x, run.bias, valid)
             } else {
                 let e: [__m256i; 3] = std::array::from_fn(|k| {
                     _mm256_add_epi32(_mm256_set1_epi32(at(k) as i32), lane_step[k])
                 });
-                let covered = _mm256_and_si256(
+                _mm256_and_si256(
                     _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
                     _mm256_and_si256(
                         _mm256_cmpgt_epi32(e[1], threshold[1]),
                         _mm256_cmpgt_epi32(e[2], threshold[2]),
                     ),
-                );
-                (
-                    covered,
-                    e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area)),
                 )
             };
             if _mm256_testz_si256(covered, covered) != 0 {
@@ -1199,15 +1213,16 @@ unsafe fn push_triangle_avx2(
             _mm256_maskstore_epi32(at.cast(), pass, depth);
             let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as usize;
             if bits != 0 {
-                let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], inv_w[k]));
-                let inv_sum =
-                    _mm256_div_ps(ps(1.0), _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]));
-                let q: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(p[k], inv_sum));
-                // in the vertices' order (registers chosen, not indexed)
-                let w = if swapped { [q[0], q[2], q[1]] } else { q };
+                // raster::pixel_w at the lanes' columns (integers, exact in f32)
+                let x = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x as i32), lane));
+                let y = ps((s.depth.top - run.y as i32) as f32);
+                let w = _mm256_fmadd_ps(w_plane[1], y, _mm256_fmadd_ps(w_plane[0], x, w_plane[2]));
+                let w = _mm256_div_ps(ps(1.0), w);
                 // (the register before this one goes to the batch now, this one
                 // at the next, as in push_triangle_avx512)
                 let ready = Waiting {
+                    x,
+                    y,
                     w,
                     bits,
                     pixel: (color_row + run.lo as usize + x0) as i32,
@@ -1272,8 +1287,9 @@ pub(crate) unsafe fn pack_rgba(
     _mm256_or_si256(rg, ba)
 }
 
-/// Gouraud's color at eight fragments with weights `w` (of the original vertices):
-/// RGBA8 in memory order, as `to_rgba8(Shade::weighted(..).color())`.
+/// Gouraud's color at eight pixels of a triangle with planes `planes`, at columns
+/// `x` and llvmpipe row `y`: RGBA8 in memory order, as
+/// `to_rgba8(get_shade(..).color())` of the reference's [`Varyings`].
 ///
 /// # Safety
 /// The CPU must support AVX2 (every [`Width`] has it).
@@ -1281,39 +1297,67 @@ pub(crate) unsafe fn pack_rgba(
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 pub unsafe fn gouraud_rgba(
-    w: [crate::lanes::avx2::F32x8; 3],
-    vary: &[&[f32]; 3],
-    at: usize,
+    planes: &GouraudPlanes<crate::lanes::avx2::F32x8>,
+    x: crate::lanes::avx2::F32x8,
+    y: crate::lanes::avx2::F32x8,
 ) -> std::arch::x86_64::__m256i {
-    let [r, g, b, a] = gouraud_channels(w, vary, at);
+    let [r, g, b, a] = planes.channels(x, y);
     pack_rgba(r, g, b, a)
 }
 
-/// Gouraud's color at a register of fragments with weights `w` (of the original
-/// vertices), each channel clamped as `Shade::color` does (alpha not clamped; the
-/// quantizer clamps everything once more, as `to_rgba8`).
-#[inline(always)]
-pub fn gouraud_channels<R: crate::lanes::Real>(w: [R; 3], vary: &[&[f32]; 3], at: usize) -> [R; 4] {
-    use crate::lanes::V3;
-    // (a function, not a closure: a closure is compiled on its own, without the
-    // caller's target features, and then calls every SIMD operation out of line)
+/// A Gouraud triangle's planes on lanes (one triangle's splatted, or a triangle a
+/// lane): 1/w's and its seven colors' (primary RGBA, secondary RGB), as
+/// [`Varyings`] holds them.
+#[derive(Clone, Copy)]
+pub struct GouraudPlanes<R: crate::lanes::Real> {
+    pub w: [R; 3],
+    pub c: [[R; 3]; 7],
+}
+
+impl<R: crate::lanes::Real> GouraudPlanes<R> {
+    /// One triangle's planes (its seven colors from [`Varyings::from`]) on every lane.
     #[inline(always)]
-    fn interp<R: crate::lanes::Real>(vary: &[&[f32]; 3], i: usize, w: &[R; 3]) -> R {
-        R::splat(vary[0][i]) * w[0] + R::splat(vary[1][i]) * w[1] + R::splat(vary[2][i]) * w[2]
+    pub fn splat(v: &Varyings) -> GouraudPlanes<R> {
+        // (loops, not `array::from_fn` or `map`: their closures can be compiled out
+        // of line, without the caller's target features; tests/codegen.rs checks)
+        let zero = R::splat(0.0);
+        let mut planes = GouraudPlanes {
+            w: [zero; 3],
+            c: [[zero; 3]; 7],
+        };
+        for (w, v) in planes.w.iter_mut().zip(v.w_plane()) {
+            *w = R::splat(v);
+        }
+        for (c, p) in planes.c.iter_mut().zip(v.planes()) {
+            for (c, p) in c.iter_mut().zip(p) {
+                *c = R::splat(*p);
+            }
+        }
+        planes
     }
-    let primary = V3::new(
-        interp(vary, at, &w),
-        interp(vary, at + 1, &w),
-        interp(vary, at + 2, &w),
-    );
-    let alpha = interp(vary, at + 3, &w);
-    let secondary = V3::new(
-        interp(vary, at + 4, &w),
-        interp(vary, at + 5, &w),
-        interp(vary, at + 6, &w),
-    );
-    let c = primary.add(secondary).clamp01();
-    [c.x, c.y, c.z, alpha]
+
+    /// The color channels at columns `x`, llvmpipe row `y`: each varying as
+    /// [`Varyings::at`] gives it, then primary plus secondary clamped as
+    /// `Shade::color` does (alpha not clamped; the quantizer clamps everything once
+    /// more, as `to_rgba8`).
+    #[inline(always)]
+    pub fn channels(&self, x: R, y: R) -> [R; 4] {
+        use crate::lanes::V3;
+        use crate::render::raster::{pixel_w, varying_at};
+        let w = pixel_w(self.w, x, y);
+        // (a function, not a closure: a closure is compiled on its own, without the
+        // caller's target features, and then calls every SIMD operation out of line)
+        #[inline(always)]
+        fn at<R: crate::lanes::Real>(p: &[[R; 3]; 7], i: usize, x: R, y: R, w: R) -> R {
+            varying_at(p[i], x, y, w)
+        }
+        let c = &self.c;
+        let primary = V3::new(at(c, 0, x, y, w), at(c, 1, x, y, w), at(c, 2, x, y, w));
+        let alpha = at(c, 3, x, y, w);
+        let secondary = V3::new(at(c, 4, x, y, w), at(c, 5, x, y, w), at(c, 6, x, y, w));
+        let c = primary.add(secondary).clamp01();
+        [c.x, c.y, c.z, alpha]
+    }
 }
 
 #[cfg(test)]
@@ -1322,41 +1366,23 @@ mod tests {
     use crate::lighting::{shade_fragment, Light, LightModel, Specular};
     use glam::{Vec3, Vec4};
 
-    /// [`wide_edges_avx512`] on plain values: the coverage bits and the weights.
+    /// [`wide_edges_avx512`] on plain values: the coverage bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     ///
     /// # Safety
     /// the CPU must support AVX-512F (checked by the test before the call).
-    unsafe fn wide_lanes_16(
-        e0: [i64; 3],
-        step: [i64; 3],
-        bias: [i64; 3],
-        valid: u16,
-        inv_area: f32,
-    ) -> (u16, [[f32; 16]; 3]) {
-        use std::arch::x86_64::*;
-        let (covered, b) = wide_edges_avx512(e0, step, bias, valid, inv_area);
-        let mut out = [[0.0; 16]; 3];
-        for k in 0..3 {
-            _mm512_storeu_ps(out[k].as_mut_ptr(), b[k]);
-        }
-        (covered, out)
+    unsafe fn wide_lanes_16(e0: [i64; 3], step: [i64; 3], bias: [i64; 3], valid: u16) -> u16 {
+        wide_edges_avx512(e0, step, bias, valid)
     }
 
-    /// [`wide_edges_avx2`] on plain values: the coverage bits and the weights.
+    /// [`wide_edges_avx2`] on plain values: the coverage bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     ///
     /// # Safety
     /// the CPU must support AVX2 and FMA (checked by the test before the call).
-    unsafe fn wide_lanes_8(
-        e0: [i64; 3],
-        step: [i64; 3],
-        bias: [i64; 3],
-        valid: u8,
-        inv_area: f32,
-    ) -> (u8, [[f32; 8]; 3]) {
+    unsafe fn wide_lanes_8(e0: [i64; 3], step: [i64; 3], bias: [i64; 3], valid: u8) -> u8 {
         use std::arch::x86_64::*;
         let bit = |l: i32| -(((valid >> l) & 1) as i32);
         let valid = _mm256_setr_epi32(
@@ -1369,13 +1395,8 @@ mod tests {
             bit(6),
             bit(7),
         );
-        let (covered, b) = wide_edges_avx2(e0, step, bias, valid, inv_area);
-        let mut out = [[0.0; 8]; 3];
-        for k in 0..3 {
-            _mm256_storeu_ps(out[k].as_mut_ptr(), b[k]);
-        }
-        let bits = _mm256_movemask_ps(_mm256_castsi256_ps(covered)) as u8;
-        (bits, out)
+        let covered = wide_edges_avx2(e0, step, bias, valid);
+        _mm256_movemask_ps(_mm256_castsi256_ps(covered)) as u8
     }
 
     /// Which rows the SIMD kernels take and how (a regression test: rows of
@@ -1412,7 +1433,7 @@ mod tests {
     }
 
     /// The f64 edge lanes of the rows of big triangles give the integer coverage
-    /// test and the scalar path's `e as f32 * inv_area`, lane by lane, at both
+    /// test, lane by lane, at both
     /// widths: edge values from the fill rule's 0 and 1 (on either side) to 2^51,
     /// with steps of every sign and size, and every lane mask.
     #[cfg(target_arch = "x86_64")]
@@ -1434,7 +1455,6 @@ mod tests {
                 _ => v,
             }
         };
-        let inv_area = 1.0 / 3.0e9f32;
         let (mut inside, mut outside) = (0, 0);
         for trial in 0..4000 {
             let step: [i64; 3] = std::array::from_fn(|_| match rng.next() % 4 {
@@ -1456,13 +1476,11 @@ mod tests {
             };
             let want = |l: usize| {
                 let e: [i64; 3] = std::array::from_fn(|k| e0[k] + l as i64 * step[k]);
-                let covered = (0..3).all(|k| e[k] + bias[k] >= 0);
-                (covered, e.map(|e| (e as f32 * inv_area).to_bits()))
+                (0..3).all(|k| e[k] + bias[k] >= 0)
             };
-            let mut check = |l: usize, covered: bool, valid: bool, b: [f32; 3]| {
-                let (c, bits) = want(l);
+            let mut check = |l: usize, covered: bool, valid: bool| {
+                let c = want(l);
                 assert_eq!(covered, c && valid, "trial {trial} lane {l}");
-                assert_eq!(b.map(f32::to_bits), bits, "trial {trial} lane {l}");
                 if c {
                     inside += 1;
                 } else {
@@ -1472,16 +1490,16 @@ mod tests {
             // SAFETY: AVX2 and FMA checked above, AVX-512F where used.
             unsafe {
                 if avx512 {
-                    let (covered, b) = wide_lanes_16(e0, step, bias, valid, inv_area);
+                    let covered = wide_lanes_16(e0, step, bias, valid);
                     for l in lanes(16) {
                         let bit = |m: u16| m >> l & 1 == 1;
-                        check(l, bit(covered), bit(valid), b.map(|b| b[l]));
+                        check(l, bit(covered), bit(valid));
                     }
                 }
-                let (covered, b) = wide_lanes_8(e0, step, bias, valid as u8, inv_area);
+                let covered = wide_lanes_8(e0, step, bias, valid as u8);
                 for l in lanes(8) {
                     let bit = |m: u8| m >> l & 1 == 1;
-                    check(l, bit(covered), bit(valid as u8), b.map(|b| b[l]));
+                    check(l, bit(covered), bit(valid as u8));
                 }
             }
         }

@@ -18,7 +18,9 @@
 //!    the arithmetic of [`super::small`] (and so of the scalar path);
 //! 3. triangle by triangle, pixel by pixel: the depth test, the depth write, and the
 //!    color (flat) or a note of the fragment (Gouraud);
-//! 4. Gouraud: the noted fragments' colors eight at a time, written in the order
+//! 4. Gouraud: the planes of each triangle's colors, a triangle a lane
+//!    ([`crate::render::raster::Varyings`]' arithmetic), then the noted fragments'
+//!    colors eight at a time from their triangles' planes, written in the order
 //!    they were noted, so that a later triangle's color overwrites an earlier one's
 //!    at a shared pixel as it would have.
 //!
@@ -28,11 +30,12 @@
 
 #![cfg(target_arch = "x86_64")]
 
+use super::fast::GouraudPlanes;
 use super::small::Band;
 use crate::lanes::avx2::F32x8;
-use crate::lanes::V3;
 use crate::render::buffers::VertexOut;
 use crate::render::raster::ONE;
+use crate::render::raster::{varying_plane, Basis};
 use std::arch::x86_64::*;
 
 /// Triangles in an AVX2 packet, one per lane of a register, and in a group of
@@ -70,10 +73,11 @@ pub struct Packet {
 struct Scratch {
     /// Quantized depth, by position then lane.
     depth: [[i32; MAX_LANES]; POSITIONS],
-    /// The screen-space weights of the three corners, by position then lane.
-    weights: [[[f32; MAX_LANES]; POSITIONS]; 3],
-    /// Gouraud's fragments that passed: (color pixel, lane + MAX_LANES * position).
+    /// Gouraud's fragments that passed: (color pixel, lane).
     notes: [(u32, u32); MAX_LANES * POSITIONS],
+    /// Their columns and llvmpipe rows, as the planes take them.
+    note_x: [f32; MAX_LANES * POSITIONS],
+    note_y: [f32; MAX_LANES * POSITIONS],
 }
 
 /// What steps 1 and 2 of a draw leave for steps 3 and 4, lane by lane.
@@ -85,8 +89,10 @@ struct Boxes {
     ys: [i32; MAX_LANES],
     /// -1 where the lane's corners 1 and 2 were swapped (clockwise), else 0.
     swaps: [i32; MAX_LANES],
-    /// Each lane's corners' 1/w, in setup order.
+    /// Each lane's corners' 1/w, in the original order.
     inv_ws: [[f32; MAX_LANES]; 3],
+    /// Each lane's [`crate::render::raster::Basis::values`].
+    basis: [[f32; MAX_LANES]; 6],
 }
 
 impl Boxes {
@@ -99,6 +105,7 @@ impl Boxes {
             ys: [0; MAX_LANES],
             swaps: [0; MAX_LANES],
             inv_ws: [[0.0; MAX_LANES]; 3],
+            basis: [[0.0; MAX_LANES]; 6],
         }
     }
 }
@@ -129,8 +136,9 @@ impl Packet {
             flat: [0; MAX_LANES],
             scratch: Box::new(Scratch {
                 depth: [[0; MAX_LANES]; POSITIONS],
-                weights: [[[0.0; MAX_LANES]; POSITIONS]; 3],
                 notes: [(0, 0); MAX_LANES * POSITIONS],
+                note_x: [0.0; MAX_LANES * POSITIONS],
+                note_y: [0.0; MAX_LANES * POSITIONS],
             }),
         }
     }
@@ -270,17 +278,19 @@ impl Packet {
             ys,
             swaps,
             inv_ws,
+            basis,
         } = boxes;
         let Scratch {
             depth: depth_at,
-            weights,
             notes,
+            note_x,
+            note_y,
         } = &mut *self.scratch;
         // 3. in order: the depth test and writes
         let width = band.width as usize;
         let (y0, rows) = (band.y0 as usize, band.rows as usize);
         let mut shaded = 0;
-        // Gouraud's fragments that passed: (color pixel, lane + MAX_LANES * position)
+        // Gouraud's fragments that passed: (color pixel, lane), column and row
         let mut noted = 0;
         for t in 0..n {
             let mut m = masks[t];
@@ -299,7 +309,9 @@ impl Packet {
                     shaded += 1;
                     let c = (y0 + rows - 1 - py) * width + px;
                     if GOURAUD {
-                        notes[noted] = (c as u32, (t + MAX_LANES * p) as u32);
+                        notes[noted] = (c as u32, t as u32);
+                        note_x[noted] = px as f32;
+                        note_y[noted] = (band.top - py as i32) as f32;
                         noted += 1;
                     } else if let Some(rgba) = band.color.get_mut(c * 4..c * 4 + 4) {
                         rgba.copy_from_slice(&self.flat[t].to_ne_bytes());
@@ -320,22 +332,24 @@ impl Packet {
         ) = (GOURAUD, colors)
         {
             // What each lane's fragments share, a register of lanes (two for a packet
-            // of sixteen): its 1/w, its orientation and its vertices' colors (of the
-            // face it shows), gathered once a packet and picked for each fragment by
-            // a permute, where gathering them for every fragment cost 28 gathers
-            // for each eight.
+            // of sixteen): the planes of its 1/w and of its vertices' colors (of the
+            // face it shows), set up once a packet and picked for each fragment by a
+            // permute, where gathering its corners for every fragment cost 28
+            // gathers for each eight.
             let vbase = varyings.as_ptr();
             let halves = if noted == 0 { 0 } else { n.div_ceil(LANES) };
-            let mut lane_inv_w = [[_mm256_setzero_ps(); 3]; 2];
-            let mut lane_swap = [_mm256_setzero_ps(); 2];
-            let mut lane_colors = [[[_mm256_setzero_ps(); 7]; 3]; 2];
-            for h in 0..halves {
+            let zero = F32x8(_mm256_setzero_ps());
+            let mut lane_planes = [GouraudPlanes {
+                w: [zero; 3],
+                c: [[zero; 3]; 7],
+            }; 2];
+            for (h, planes) in lane_planes.iter_mut().enumerate().take(halves) {
                 let at8 = h * LANES;
-                for k in 0..3 {
-                    lane_inv_w[h][k] = _mm256_loadu_ps(inv_ws[k][at8..].as_ptr());
-                }
+                let load = |v: &[f32; MAX_LANES]| F32x8(_mm256_loadu_ps(v[at8..].as_ptr()));
                 let swapped = _mm256_loadu_si256(swaps[at8..].as_ptr().cast());
-                lane_swap[h] = _mm256_castsi256_ps(swapped);
+                let values = basis.each_ref().map(load);
+                let lane_basis = Basis::from_values(values, _mm256_castsi256_ps(swapped));
+                let inv_w = inv_ws.each_ref().map(load);
                 // each triangle's colors: front, or back for a back face when
                 // two-sided (a clockwise triangle is back-facing)
                 let at = match back {
@@ -346,34 +360,39 @@ impl Packet {
                     ),
                     None => _mm256_set1_epi32(front as i32),
                 };
+                let mut corners = [[zero; 7]; 3];
                 for (c, ids) in self.ids.iter().enumerate() {
                     let id = _mm256_loadu_si256(ids[at8..].as_ptr().cast());
                     let vat = _mm256_add_epi32(
                         _mm256_mullo_epi32(id, _mm256_set1_epi32(stride as i32)),
                         at,
                     );
-                    for (i, ch) in lane_colors[h][c].iter_mut().enumerate() {
+                    for (i, ch) in corners[c].iter_mut().enumerate() {
                         // SAFETY: each vertex's varyings hold both color sets (checked
                         // in `draw`; lanes past `n` repeat lane 0), so
                         // `id * stride + at + i` is inside `varyings`.
-                        *ch = _mm256_i32gather_ps::<4>(
+                        *ch = F32x8(_mm256_i32gather_ps::<4>(
                             vbase,
                             _mm256_add_epi32(vat, _mm256_set1_epi32(i as i32)),
-                        );
+                        ));
                     }
+                }
+                planes.w = lane_basis.plane(inv_w);
+                for (i, p) in planes.c.iter_mut().enumerate() {
+                    let a = [corners[0][i], corners[1][i], corners[2][i]];
+                    *p = varying_plane(&lane_basis, inv_w, a);
                 }
             }
             let mut start = 0;
             while start < noted {
                 let count = (noted - start).min(8);
-                let mut slot = [0i32; 8];
                 let mut lane = [0i32; 8];
+                let (mut x, mut y) = ([0.0f32; 8], [0.0f32; 8]);
                 for j in 0..8 {
-                    let (_, s) = notes[start + j.min(count - 1)];
-                    slot[j] = s as i32;
-                    lane[j] = s as i32 % MAX_LANES as i32;
+                    let at = start + j.min(count - 1);
+                    lane[j] = notes[at].1 as i32;
+                    (x[j], y[j]) = (note_x[at], note_y[at]);
                 }
-                let slot = _mm256_loadu_si256(slot.as_ptr().cast());
                 let lane = _mm256_loadu_si256(lane.as_ptr().cast());
                 // each fragment's lane's value of a register of lanes per half
                 let in_half = _mm256_and_si256(lane, _mm256_set1_epi32(LANES as i32 - 1));
@@ -381,42 +400,25 @@ impl Packet {
                     lane,
                     _mm256_set1_epi32(LANES as i32 - 1),
                 ));
-                let pick = |v: [__m256; 2]| {
-                    let lo = _mm256_permutevar8x32_ps(v[0], in_half);
-                    match halves {
-                        2 => _mm256_blendv_ps(lo, _mm256_permutevar8x32_ps(v[1], in_half), upper),
+                let pick = |a: F32x8, b: F32x8| {
+                    let lo = _mm256_permutevar8x32_ps(a.0, in_half);
+                    F32x8(match halves {
+                        2 => _mm256_blendv_ps(lo, _mm256_permutevar8x32_ps(b.0, in_half), upper),
                         _ => lo,
-                    }
+                    })
                 };
-                // SAFETY: slots index the position arrays (position < POSITIONS).
-                let mut p = [_mm256_setzero_ps(); 3];
+                let [p0, p1] = &lane_planes;
+                // (loops, not `array::from_fn`: see `GouraudPlanes::splat`)
+                let mut planes = *p0;
                 for k in 0..3 {
-                    let b = _mm256_i32gather_ps::<4>(weights[k].as_ptr().cast(), slot);
-                    let w = pick([lane_inv_w[0][k], lane_inv_w[1][k]]);
-                    p[k] = _mm256_mul_ps(b, w);
+                    planes.w[k] = pick(p0.w[k], p1.w[k]);
+                    for i in 0..7 {
+                        planes.c[i][k] = pick(p0.c[i][k], p1.c[i][k]);
+                    }
                 }
-                let swapped = pick(lane_swap);
-                let inv_sum = _mm256_div_ps(
-                    _mm256_set1_ps(1.0),
-                    _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]),
-                );
-                let wc = [0, 1, 2].map(|k| _mm256_mul_ps(p[k], inv_sum));
-                // corner weights to the original vertices' (corners 1 and 2 swapped)
-                let w = [
-                    F32x8(wc[0]),
-                    F32x8(_mm256_blendv_ps(wc[1], wc[2], swapped)),
-                    F32x8(_mm256_blendv_ps(wc[2], wc[1], swapped)),
-                ];
-                let mut ch = [F32x8(_mm256_setzero_ps()); 7];
-                for (i, ch) in ch.iter_mut().enumerate() {
-                    let v = |c: usize| F32x8(pick([lane_colors[0][c][i], lane_colors[1][c][i]]));
-                    // `fast::gouraud_channels`' sum, in the original vertex order
-                    *ch = v(0) * w[0] + v(1) * w[1] + v(2) * w[2];
-                }
-                let primary = V3::new(ch[0], ch[1], ch[2]);
-                let secondary = V3::new(ch[4], ch[5], ch[6]);
-                let c = primary.add(secondary).clamp01();
-                let rgba = super::fast::pack_rgba(c.x, c.y, c.z, ch[3]);
+                let x = F32x8(_mm256_loadu_ps(x.as_ptr()));
+                let y = F32x8(_mm256_loadu_ps(y.as_ptr()));
+                let rgba = super::fast::gouraud_rgba(&planes, x, y);
                 let mut out = [0u32; 8];
                 _mm256_storeu_si256(out.as_mut_ptr().cast(), rgba);
                 // in the order noted: a later triangle's color lands last
@@ -434,9 +436,9 @@ impl Packet {
 }
 
 /// Steps 1 and 2 of [`Packet::draw`] with AVX2, eight triangles: corners,
-/// orientation and boxes; then at every position of the packet's box, coverage,
-/// quantized depth and (Gouraud) the screen-space weights, into `scratch`. `None`
-/// where no box has a pixel center.
+/// orientation, boxes and plane bases; then at every position of the packet's box,
+/// coverage and quantized depth, into `scratch`. `None` where no box has a pixel
+/// center.
 #[target_feature(enable = "avx2,fma")]
 ///
 /// # Safety
@@ -477,11 +479,10 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     let swap = _mm256_cmpgt_epi32(_mm256_setzero_si256(), area);
     let area = _mm256_abs_epi32(area);
     // the depth plane from the corners in their own order (`raster::setup`'s)
-    let plane = crate::render::raster::plane(xf, yf, z.map(F32x8), _mm256_castsi256_ps(swap));
-    let pickf = |a: __m256, b: __m256| _mm256_blendv_ps(a, b, _mm256_castsi256_ps(swap));
+    let basis = Basis::new(xf, yf, _mm256_castsi256_ps(swap));
+    let plane = basis.plane(z.map(F32x8));
     swap_12(&mut x, swap);
     swap_12(&mut y, swap);
-    (inv_w[1], inv_w[2]) = (pickf(inv_w[1], inv_w[2]), pickf(inv_w[2], inv_w[1]));
     let live_v = _mm256_and_si256(
         _mm256_loadu_si256(live.as_ptr().cast()),
         // (zero area never reaches here; skipped if it did)
@@ -508,24 +509,18 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
 
     // the edge functions at each box's first pixel center (`small_box`'s)
     let Edges {
-        e: mut e_row,
         biased: mut biased_row,
         step_x,
         step_y,
     } = edges(&x, &y, x_start, y_start);
-    let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_cvtepi32_ps(area));
 
     // 2. every position of the packet's box: coverage (as bits of a mask per
-    // lane), quantized depth, and for Gouraud the screen-space weights
-    let Scratch {
-        depth: depth_at,
-        weights,
-        ..
-    } = scratch;
+    // lane) and quantized depth
+    let depth_at = &mut scratch.depth;
     // positions 0..32 (rows 0 to 3) and 32..64 (rows 4 to 7), a bit each
     let mut bits = [_mm256_setzero_si256(); 2];
     for dy in 0..h_max {
-        let (mut e, mut biased) = (e_row, biased_row);
+        let mut biased = biased_row;
         let in_rows = _mm256_cmpgt_epi32(wy, _mm256_set1_epi32(dy));
         // the depth plane's row: counted down from the frame's top
         let row = _mm256_sub_epi32(_mm256_set1_epi32(band.top - dy), y_start);
@@ -545,19 +540,11 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
                 depth_at[p].as_mut_ptr().cast(),
                 super::depth::quantize_depth(zw),
             );
-            if GOURAUD {
-                for k in 0..3 {
-                    let b = _mm256_mul_ps(_mm256_cvtepi32_ps(e[k]), inv_area);
-                    _mm256_storeu_ps(weights[k][p].as_mut_ptr(), b);
-                }
-            }
             for k in 0..3 {
-                e[k] = _mm256_add_epi32(e[k], step_x[k]);
                 biased[k] = _mm256_add_epi32(biased[k], step_x[k]);
             }
         }
         for k in 0..3 {
-            e_row[k] = _mm256_add_epi32(e_row[k], step_y[k]);
             biased_row[k] = _mm256_add_epi32(biased_row[k], step_y[k]);
         }
     }
@@ -571,6 +558,9 @@ unsafe fn boxes_avx2<const GOURAUD: bool>(
     _mm256_storeu_si256(boxes.swaps.as_mut_ptr().cast(), swap);
     for (out, v) in boxes.inv_ws.iter_mut().zip(inv_w) {
         _mm256_storeu_ps(out.as_mut_ptr(), v);
+    }
+    for (out, v) in boxes.basis.iter_mut().zip(basis.values()) {
+        _mm256_storeu_ps(out.as_mut_ptr(), v.0);
     }
     Some(boxes)
 }
@@ -634,7 +624,8 @@ mod avx512 {
         let swap = _mm512_cmplt_epi32_mask(area, zero);
         let area = _mm512_abs_epi32(area);
         // the depth plane from the corners in their own order (`raster::setup`'s)
-        let plane = crate::render::raster::plane(xf, yf, z.map(F32x16), swap);
+        let basis = crate::render::raster::Basis::new(xf, yf, swap);
+        let plane = basis.plane(z.map(F32x16));
         (x[1], x[2]) = (
             _mm512_mask_blend_epi32(swap, x[1], x[2]),
             _mm512_mask_blend_epi32(swap, x[2], x[1]),
@@ -642,10 +633,6 @@ mod avx512 {
         (y[1], y[2]) = (
             _mm512_mask_blend_epi32(swap, y[1], y[2]),
             _mm512_mask_blend_epi32(swap, y[2], y[1]),
-        );
-        (inv_w[1], inv_w[2]) = (
-            _mm512_mask_blend_ps(swap, inv_w[1], inv_w[2]),
-            _mm512_mask_blend_ps(swap, inv_w[2], inv_w[1]),
         );
         let live = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(live.as_ptr().cast()), zero)
             // (zero area never reaches here; skipped if it did)
@@ -672,7 +659,6 @@ mod avx512 {
             _mm512_mullo_epi32(y_start, set1(ONE as i32)),
             set1(ONE as i32 / 2),
         );
-        let mut e_row = [zero; 3];
         let mut biased_row = [zero; 3];
         let mut step_x = [zero; 3];
         let mut step_y = [zero; 3];
@@ -682,28 +668,23 @@ mod avx512 {
             // the fill rule: an edge going down, or right along a row, is inclusive
             let inclusive = _mm512_cmplt_epi32_mask(dy, zero)
                 | (_mm512_cmpeq_epi32_mask(dy, zero) & _mm512_cmpgt_epi32_mask(dx, zero));
-            e_row[k] = _mm512_sub_epi32(
+            let e = _mm512_sub_epi32(
                 _mm512_mullo_epi32(dx, _mm512_sub_epi32(py, y[i])),
                 _mm512_mullo_epi32(dy, _mm512_sub_epi32(px, x[i])),
             );
             // bias -1 where not inclusive
-            biased_row[k] = _mm512_mask_sub_epi32(e_row[k], !inclusive, e_row[k], set1(1));
+            biased_row[k] = _mm512_mask_sub_epi32(e, !inclusive, e, set1(1));
             step_x[k] = _mm512_mullo_epi32(_mm512_sub_epi32(zero, dy), set1(ONE as i32));
             step_y[k] = _mm512_mullo_epi32(dx, set1(ONE as i32));
         }
-        let inv_area = _mm512_div_ps(_mm512_set1_ps(1.0), _mm512_cvtepi32_ps(area));
 
         // 2. every position of the packet's box: coverage (as bits of a mask per
-        // lane), quantized depth, and for Gouraud the screen-space weights
-        let Scratch {
-            depth: depth_at,
-            weights,
-            ..
-        } = scratch;
+        // lane) and quantized depth
+        let depth_at = &mut scratch.depth;
         // positions 0..32 (rows 0 to 3) and 32..64 (rows 4 to 7), a bit each
         let mut bits = [zero; 2];
         for dy in 0..h_max {
-            let (mut e, mut biased) = (e_row, biased_row);
+            let mut biased = biased_row;
             let in_rows = _mm512_cmpgt_epi32_mask(wy, set1(dy));
             let word = &mut bits[(dy / 4) as usize];
             // the depth plane's row: counted down from the frame's top
@@ -723,19 +704,11 @@ mod avx512 {
                     depth_at[p].as_mut_ptr().cast(),
                     super::super::depth::quantize_depth_16(zw),
                 );
-                if GOURAUD {
-                    for k in 0..3 {
-                        let b = _mm512_mul_ps(_mm512_cvtepi32_ps(e[k]), inv_area);
-                        _mm512_storeu_ps(weights[k][p].as_mut_ptr(), b);
-                    }
-                }
                 for k in 0..3 {
-                    e[k] = _mm512_add_epi32(e[k], step_x[k]);
                     biased[k] = _mm512_add_epi32(biased[k], step_x[k]);
                 }
             }
             for k in 0..3 {
-                e_row[k] = _mm512_add_epi32(e_row[k], step_y[k]);
                 biased_row[k] = _mm512_add_epi32(biased_row[k], step_y[k]);
             }
         }
@@ -751,6 +724,9 @@ mod avx512 {
         );
         for (out, v) in boxes.inv_ws.iter_mut().zip(inv_w) {
             _mm512_storeu_ps(out.as_mut_ptr(), v);
+        }
+        for (out, v) in boxes.basis.iter_mut().zip(basis.values()) {
+            _mm512_storeu_ps(out.as_mut_ptr(), v.0);
         }
         Some(boxes)
     }
@@ -916,9 +892,8 @@ unsafe fn hmax(v: __m256i) -> i32 {
 /// the pixel center `(x_start, y_start)` of each lane, with the fill rule's bias,
 /// and their steps a pixel in x and y: `small_box`'s, in 32 bits.
 struct Edges {
-    e: [__m256i; 3],
-    /// `e` less one where the edge is not inclusive: a pixel is covered where all
-    /// three are non-negative.
+    /// The edge functions, less one where the edge is not inclusive: a pixel is
+    /// covered where all three are non-negative.
     biased: [__m256i; 3],
     step_x: [__m256i; 3],
     step_y: [__m256i; 3],
@@ -937,7 +912,6 @@ unsafe fn edges(x: &[__m256i; 3], y: &[__m256i; 3], x_start: __m256i, y_start: _
     let py = _mm256_add_epi32(_mm256_mullo_epi32(y_start, one), half);
     let zero = _mm256_setzero_si256();
     let mut out = Edges {
-        e: [zero; 3],
         biased: [zero; 3],
         step_x: [zero; 3],
         step_y: [zero; 3],
@@ -950,15 +924,12 @@ unsafe fn edges(x: &[__m256i; 3], y: &[__m256i; 3], x_start: __m256i, y_start: _
             _mm256_cmpgt_epi32(zero, dy),
             _mm256_and_si256(_mm256_cmpeq_epi32(dy, zero), _mm256_cmpgt_epi32(dx, zero)),
         );
-        out.e[k] = _mm256_sub_epi32(
+        let e = _mm256_sub_epi32(
             _mm256_mullo_epi32(dx, _mm256_sub_epi32(py, y[i])),
             _mm256_mullo_epi32(dy, _mm256_sub_epi32(px, x[i])),
         );
         // bias -1 where not inclusive (the compare's all-ones is -1)
-        out.biased[k] = _mm256_add_epi32(
-            out.e[k],
-            _mm256_andnot_si256(inclusive, _mm256_set1_epi32(-1)),
-        );
+        out.biased[k] = _mm256_add_epi32(e, _mm256_andnot_si256(inclusive, _mm256_set1_epi32(-1)));
         out.step_x[k] = _mm256_mullo_epi32(_mm256_sub_epi32(zero, dy), one);
         out.step_y[k] = _mm256_mullo_epi32(dx, one);
     }
@@ -1209,7 +1180,7 @@ pub unsafe fn classify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::raster::{centers, quantize_depth, WindowVertex, DEPTH_CLEAR};
+    use crate::render::raster::{centers, quantize_depth, Varyings, WindowVertex, DEPTH_CLEAR};
     use crate::render::reference::primitive::setup_corners;
     use crate::render::simd::small::Paint;
 
@@ -1224,6 +1195,7 @@ mod tests {
     ) -> u64 {
         let height = (band.top + 1) as u32;
         let s = setup_corners(ids.map(|i| &verts[i as usize]), height).expect("non-zero area");
+        let planes;
         let paint = match colors {
             Colors::Flat => Paint::Flat(flat),
             Colors::Gouraud {
@@ -1231,14 +1203,16 @@ mod tests {
                 stride,
                 front,
                 back,
-            } => Paint::Gouraud {
-                vary: ids.map(|i| &varyings[i as usize * stride..(i as usize + 1) * stride]),
+            } => {
+                let vary = ids.map(|i| &varyings[i as usize * stride..(i as usize + 1) * stride]);
                 // a clockwise triangle (corners swapped) is back-facing
-                at: match (back, s.order[1] == 2) {
+                let at = match (back, s.order[1] == 2) {
                     (Some(b), true) => b,
                     _ => front,
-                },
-            },
+                };
+                planes = Varyings::new(&s, &vary, at, 7);
+                Paint::Gouraud(&planes)
+            }
         };
         crate::render::simd::small::tests::reference(&s, band, paint)
     }

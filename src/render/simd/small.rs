@@ -11,13 +11,13 @@
 //! - the edge functions are exact integers; here they are 32-bit, which holds them
 //!   for triangles of at most [`MAX_SPAN`] fixed-point units a side (checked), and
 //!   in [`draw_runs`] 32-bit or f64 (exact below 2^53) run by run;
-//! - the screen-space weights `e * (1 / area2)` are the same multiplies, and the
-//!   depth the same two fused multiply-adds on the triangle's depth plane
+//! - the depth is the same two fused multiply-adds on the triangle's depth plane
 //!   ([`crate::render::raster::plane_depth`], on eight or sixteen lanes);
 //! - depth is quantized as [`crate::render::raster::quantize_depth`] does, rounded to the
 //!   nearest integer with halves to even (the conversion's default rounding);
-//! - Gouraud colors go through [`super::fast::gouraud_rgba`] (the scalar
-//!   `Shade::weighted(..).color()` and `to_rgba8`, eight lanes at a time).
+//! - Gouraud colors go through [`super::fast::GouraudPlanes::channels`] (the
+//!   planes of [`crate::render::raster::Varyings`], then `Shade::color` and
+//!   `to_rgba8`, eight or sixteen lanes at a time).
 //!
 //! A triangle [`draw`] or [`draw_wide`] does not take (too big, or touching the
 //! band's last pixels, where a row's last register would pass the end of the
@@ -27,7 +27,9 @@
 #![cfg(target_arch = "x86_64")]
 
 use super::depth::{plane_depth_16, plane_depth_8, quantize_depth, quantize_depth_16};
-use crate::render::raster::{Setup, ONE};
+use super::fast::GouraudPlanes;
+use crate::lanes::avx2::F32x8;
+use crate::render::raster::{Setup, Varyings, ONE};
 use std::arch::x86_64::*;
 
 /// The widest bounding box (in pixel centers) this path takes: eight registers a
@@ -45,9 +47,29 @@ const MAX_SPAN: i32 = 64 * ONE as i32;
 pub enum Paint<'a> {
     /// One color for the whole triangle (the flat modes), RGBA8 in memory order.
     Flat([u8; 4]),
-    /// Gouraud: the three vertices' varyings (original vertex order) and the offset
-    /// of the colors in them (front or back).
-    Gouraud { vary: [&'a [f32]; 3], at: usize },
+    /// Gouraud: the planes of the seven colors of the face the triangle shows
+    /// ([`crate::render::reference::band::varying_planes`]).
+    Gouraud(&'a Varyings),
+}
+
+/// [`Paint`] as a register writes it: the flat color, or the Gouraud planes
+/// splatted once for the triangle. (On the stack for one triangle's draw: boxing
+/// the large variant would allocate for each.)
+#[derive(Clone, Copy)]
+#[allow(clippy::large_enum_variant)]
+enum Ink8 {
+    Flat(i32),
+    Gouraud(GouraudPlanes<F32x8>),
+}
+
+impl Ink8 {
+    #[inline(always)]
+    fn new(paint: Paint) -> Ink8 {
+        match paint {
+            Paint::Flat(c) => Ink8::Flat(i32::from_ne_bytes(c)),
+            Paint::Gouraud(v) => Ink8::Gouraud(GouraudPlanes::splat(v)),
+        }
+    }
 }
 
 /// A band of the frame, as the band loop of `draw_prepared` holds it.
@@ -156,10 +178,10 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         return None;
     }
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let (mut e, mut biased) = edge_lanes(&bx, lane);
+    let mut biased = edge_lanes(&bx, lane);
     let step_y = bx.step_y;
     let in_box = _mm256_cmpgt_epi32(_mm256_set1_epi32((x_end - x_start) as i32), lane);
-    let inv_area = _mm256_set1_ps(crate::render::raster::inv_area(s));
+    let ink = Ink8::new(paint);
     let mut shaded = 0;
     for j in y_start..y_end {
         // covered where all three biased edge values are >= 0: no sign bit in their or
@@ -168,11 +190,9 @@ pub unsafe fn draw(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64> {
         // No branch on the coverage or the depth test: for triangles of a pixel or
         // two they are coin flips, and a mispredicted branch costs more than the
         // masked loads and stores it would skip.
-        shaded += register(s, band, &paint, inv_area, x_start as usize, j, &e, covered);
+        shaded += register(s, band, &ink, x_start as usize, j, covered);
         for k in 0..3 {
-            let dy = _mm256_set1_epi32(step_y[k]);
-            e[k] = _mm256_add_epi32(e[k], dy);
-            biased[k] = _mm256_add_epi32(biased[k], dy);
+            biased[k] = _mm256_add_epi32(biased[k], _mm256_set1_epi32(step_y[k]));
         }
     }
     Some(shaded)
@@ -192,8 +212,8 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     };
     let (x_start, x_end, y_start, y_end) = (bx.x_start, bx.x_end, bx.y_start, bx.y_end);
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let (mut e, mut biased) = edge_lanes(&bx, lane);
-    let inv_area = _mm256_set1_ps(crate::render::raster::inv_area(s));
+    let mut biased = edge_lanes(&bx, lane);
+    let ink = Ink8::new(paint);
     let registers = (x_end - x_start + 7) / 8;
     let step_8 = bx.step_x.map(|v| _mm256_set1_epi32(8 * v));
     let mut shaded = 0;
@@ -210,18 +230,16 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
     let step_y = bx.step_y.map(|v| _mm256_set1_epi32(v));
     // wider rows skip their empty registers
     for j in y_start..y_end {
-        let (mut ew, mut bw) = (e, biased);
+        let mut bw = biased;
         for r in 0..registers {
             let left = _mm256_set1_epi32((x_end - x_start - 8 * r) as i32);
             let covered = coverage(&bw, _mm256_cmpgt_epi32(left, lane));
             if _mm256_testz_si256(covered, covered) == 0 {
                 let x = x_start as usize + 8 * r as usize;
-                shaded += register(s, band, &paint, inv_area, x, j, &ew, covered);
+                shaded += register(s, band, &ink, x, j, covered);
             }
-            add(&mut ew, step_8);
             add(&mut bw, step_8);
         }
-        add(&mut e, step_y);
         add(&mut biased, step_y);
     }
     Some(shaded)
@@ -259,29 +277,24 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
         _mm256_setr_pd(0.0, 1.0, 2.0, 3.0),
         _mm256_setr_pd(4.0, 5.0, 6.0, 7.0),
     ];
-    let inv_area_1 = crate::render::raster::inv_area(s);
-    let inv_area = _mm256_set1_ps(inv_area_1);
     let rect = [0, band.y0, band.width, band.y0 + band.rows];
-    let ink = match paint {
-        Paint::Flat(c) => Some(Ink::Flat(u32::from_ne_bytes(c))),
-        Paint::Gouraud { vary, at } => gouraud_corners(&vary, at).map(Ink::Gouraud),
-    };
+    let ink8 = Ink8::new(paint);
     let mut shaded = 0;
     crate::render::raster::scan_runs(s, rect, |run| {
-        if let (Some(ink), true) = (ink.as_ref(), avx512 && width >= 16) {
+        if avx512 && width >= 16 {
             // (every register of sixteen starts at most 16 pixels before lo, a shift
             // back from the row's end, and ends at most 16 past hi)
             if let Some(wide) = run.wide_edges(run.lo as i64 - 16, run.hi as i64 + 16) {
                 // SAFETY: AVX-512F (the caller's contract for `avx512`); the band
                 // holds its rows (checked above) and is at least 16 pixels wide.
-                shaded += run_16(s, band, ink, inv_area_1, run, wide);
+                shaded += run_16(s, band, paint, run, wide);
                 return;
             }
         }
         // every register of the run starts at most 8 pixels before lo and ends at
         // most 8 past hi
         let Some(wide) = run.wide_edges(run.lo as i64 - 8, run.hi as i64 + 8) else {
-            shaded += run_pixels(s, band, paint, inv_area_1, run);
+            shaded += run_pixels(s, band, paint, run);
             return;
         };
         let step = run
@@ -300,17 +313,16 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
                 _mm256_cmpgt_epi32(first_lane, lane),
                 _mm256_cmpgt_epi32(end_lane, lane),
             );
-            let (b, covered) = if wide {
+            let covered = if wide {
                 let mut covered = _mm256_castsi256_ps(valid);
-                let b: [__m256; 3] = std::array::from_fn(|k| {
+                for k in 0..3 {
                     let e0 = _mm256_set1_pd(run.edge_at(k, xs) as f64);
                     let half =
                         |h: usize| _mm256_cvtpd_ps(_mm256_fmadd_pd(lane_f64[h], step_f64[k], e0));
                     let e = _mm256_set_m128(half(1), half(0));
                     covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least[k]));
-                    _mm256_mul_ps(e, inv_area)
-                });
-                (b, _mm256_castps_si256(covered))
+                }
+                _mm256_castps_si256(covered)
             } else {
                 let e: [__m256i; 3] = std::array::from_fn(|k| {
                     _mm256_add_epi32(_mm256_set1_epi32(run.edge_at(k, xs) as i32), step[k])
@@ -322,14 +334,10 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
                     ),
                     _mm256_add_epi32(e[2], bias[2]),
                 );
-                let covered = _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), valid);
-                (
-                    e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area)),
-                    covered,
-                )
+                _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), valid)
             };
             if _mm256_testz_si256(covered, covered) == 0 {
-                shaded += register_weighted(s, band, &paint, xs as usize, run.y as i64, b, covered);
+                shaded += register(s, band, &ink8, xs as usize, run.y as i64, covered);
             }
             x = xs + 8;
         }
@@ -337,23 +345,9 @@ pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) 
     Some(shaded)
 }
 
-/// The seven Gouraud channels (primary RGBA, secondary RGB) of each corner, from
-/// its varyings at `at`; `None` if some corner's are short.
-fn gouraud_corners(vary: &[&[f32]; 3], at: usize) -> Option<[[f32; 7]; 3]> {
-    let corner = |v: &[f32]| -> Option<[f32; 7]> { v.get(at..at + 7)?.try_into().ok() };
-    Some([corner(vary[0])?, corner(vary[1])?, corner(vary[2])?])
-}
-
-/// What [`run_16`] writes: one color (RGBA8 in memory order), or Gouraud's from
-/// the corners' seven channels ([`gouraud_corners`]).
-enum Ink {
-    Flat(u32),
-    Gouraud([[f32; 7]; 3]),
-}
-
 /// One row run of a big triangle sixteen pixels a register, for [`draw_runs`]: the
 /// same operations as its eight-pixel registers (and so the scalar reference's
-/// bits) on twice the lanes, Gouraud's corners splatted once for the run. `wide` is
+/// bits) on twice the lanes, Gouraud's planes splatted once for the run. `wide` is
 /// [`crate::render::raster::Run::wide_edges`] over the run and 16 pixels either side: the
 /// edge values in i32 (`false`; the lanes outside the run are masked off, so
 /// their wrapped values do not matter) or exactly in f64
@@ -367,8 +361,7 @@ enum Ink {
 unsafe fn run_16(
     s: &Setup,
     band: &mut Band,
-    ink: &Ink,
-    inv_area_1: f32,
+    paint: Paint,
     run: &crate::render::raster::Run,
     wide: bool,
 ) -> u64 {
@@ -376,20 +369,17 @@ unsafe fn run_16(
     use crate::lanes::Real;
     let width = band.width as i64;
     let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    let ps = _mm512_set1_ps;
-    let inv_area = ps(inv_area_1);
-    let inv_w = s.inv_w.map(|v| ps(v));
     let step = run
         .step_x
         .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32)));
     // covered where e + bias >= 0, that is e >= -bias
     let least = run.bias.map(|v| _mm512_set1_epi32((-v) as i32));
-    let (flat, corners) = match ink {
-        Ink::Flat(c) => (Some(_mm512_set1_epi32(*c as i32)), [[0.0; 7]; 3]),
-        Ink::Gouraud(corners) => (None, *corners),
+    let (flat, planes) = match paint {
+        Paint::Flat(c) => (Some(_mm512_set1_epi32(i32::from_ne_bytes(c))), None),
+        Paint::Gouraud(v) => (None, Some(GouraudPlanes::<F32x16>::splat(v))),
     };
-    let corner: [[F32x16; 7]; 3] = corners.map(|c| c.map(|v| F32x16(ps(v))));
     let j = run.y as i64;
+    let y = F32x16::splat((band.top - run.y as i32) as f32);
     let depth_row = (j - band.y0 as i64) as usize * band.width as usize;
     let color_row = (band.y0 + band.rows - 1 - run.y) as usize * band.width as usize;
     let mut shaded = 0;
@@ -400,12 +390,11 @@ unsafe fn run_16(
         let from = (x - xs) as u32;
         let to = (run.hi as i64 - xs).min(16) as u32;
         let valid = ((1u32 << to) - 1) as u16 & !(((1u32 << from) - 1) as u16);
-        let (covered, b) = if wide {
-            let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
-            super::fast::wide_edges_avx512(e0, run.step_x, run.bias, valid, inv_area_1)
+        let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
+        let covered = if wide {
+            super::fast::wide_edges_avx512(e0, run.step_x, run.bias, valid)
         } else {
-            let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
-            super::fast::narrow_edges_avx512(e0, &step, &least, valid, inv_area)
+            super::fast::narrow_edges_avx512(e0, &step, &least, valid)
         };
         x = xs + 16;
         if covered == 0 {
@@ -425,22 +414,16 @@ unsafe fn run_16(
             _mm512_mask_storeu_epi32(cp.cast(), pass, rgba);
             continue;
         }
-        if pass == 0 {
+        let Some(planes) = planes.as_ref().filter(|_| pass != 0) else {
             continue;
-        }
-        // `weights` on sixteen lanes, then `fast::gouraud_channels` and `pack_rgba`
-        let p: [__m512; 3] = std::array::from_fn(|k| _mm512_mul_ps(b[k], inv_w[k]));
-        let inv_sum = _mm512_div_ps(ps(1.0), _mm512_add_ps(_mm512_add_ps(p[0], p[1]), p[2]));
-        let mut w = [F32x16(_mm512_setzero_ps()); 3];
-        for k in 0..3 {
-            w[s.order[k] as usize] = F32x16(_mm512_mul_ps(p[k], inv_sum));
-        }
-        let interp = |c: usize| corner[0][c] * w[0] + corner[1][c] * w[1] + corner[2][c] * w[2];
+        };
+        // `GouraudPlanes::channels` and `pack_rgba` on sixteen lanes
+        let x = F32x16(_mm512_cvtepi32_ps(_mm512_add_epi32(
+            _mm512_set1_epi32(xs as i32),
+            lane,
+        )));
         let (zero, one) = (F32x16::splat(0.0), F32x16::splat(1.0));
-        // primary plus secondary, clamped as `V3::clamp01`; alpha as it is
-        let sum = |c: usize| (interp(c) + interp(c + 4)).max(zero).min(one);
-        let channels = [sum(0), sum(1), sum(2), interp(3)];
-        let [r, g, b, a] = channels.map(|c| {
+        let [r, g, b, a] = planes.channels(x, y).map(|c| {
             let v = (c.max(zero).min(one) * F32x16::splat(255.0)).round();
             _mm512_cvttps_epi32(v.0)
         });
@@ -453,13 +436,7 @@ unsafe fn run_16(
 
 /// The pixels of `run` one at a time: [`crate::render::raster::scan_run`] with the band
 /// loop's depth test and colors (the scalar reference's own code).
-fn run_pixels(
-    s: &Setup,
-    band: &mut Band,
-    paint: Paint,
-    inv_area: f32,
-    run: &crate::render::raster::Run,
-) -> u64 {
+fn run_pixels(s: &Setup, band: &mut Band, paint: Paint, run: &crate::render::raster::Run) -> u64 {
     let rows_at = crate::render::reference::band::BandRows {
         width: band.width as usize,
         y0: band.y0,
@@ -468,9 +445,9 @@ fn run_pixels(
     let depth = &mut *band.depth;
     let color = &mut *band.color;
     let mut shaded = 0;
+    let top = band.top;
     crate::render::raster::scan_run(
         s,
-        inv_area,
         run,
         |x, y, z| {
             let d = &mut depth[rows_at.depth_index(x, y)];
@@ -481,7 +458,7 @@ fn run_pixels(
             pass
         },
         |f| {
-            let rgba = scalar_rgba(paint, &f.weights);
+            let rgba = scalar_rgba(paint, f.x, f.y, top);
             let at = rows_at.color_index(f.x, f.y) * 4;
             color[at..at + 4].copy_from_slice(&rgba);
             shaded += 1;
@@ -490,42 +467,37 @@ fn run_pixels(
     shaded
 }
 
-/// The scalar fragment code's color of a pixel with perspective weights `w`
-/// (of the original vertices), RGBA8 in memory order.
-pub(crate) fn scalar_rgba(paint: Paint, w: &[f32; 3]) -> [u8; 4] {
+/// The scalar fragment code's color of the pixel of column `x`, GL row `j` in a
+/// frame whose top GL row is `top`, RGBA8 in memory order.
+pub(crate) fn scalar_rgba(paint: Paint, x: u32, j: u32, top: i32) -> [u8; 4] {
     match paint {
         Paint::Flat(c) => c,
-        Paint::Gouraud { vary, at } => {
-            let [a, b, c] = vary.map(|v| crate::render::buffers::get_shade(v, at));
-            crate::render::to_rgba8(
-                crate::lighting::Shade::weighted(&a, w[0], &b, w[1], &c, w[2]).color(),
-            )
+        Paint::Gouraud(v) => {
+            let mut out = [0.0; crate::render::raster::MAX_PLANES];
+            v.at(x, j, top, &mut out);
+            crate::render::to_rgba8(crate::render::buffers::get_shade(&out, v.from()).color())
         }
     }
 }
 
-/// The edge functions of the box's first row at eight pixels from x_start, without
-/// and with the fill rule's bias.
+/// The edge functions of the box's first row at eight pixels from x_start, with
+/// the fill rule's bias.
 #[inline(always)]
 ///
 /// # Safety
 /// the CPU must support AVX2 (register operations only).
-unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> ([__m256i; 3], [__m256i; 3]) {
-    let mut e = [_mm256_setzero_si256(); 3];
-    let mut biased = [_mm256_setzero_si256(); 3];
-    for k in 0..3 {
+unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> [__m256i; 3] {
+    std::array::from_fn(|k| {
         let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
-        e[k] = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
-        biased[k] = _mm256_add_epi32(e[k], _mm256_set1_epi32(bx.bias[k]));
-    }
-    (e, biased)
+        let e = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
+        _mm256_add_epi32(e, _mm256_set1_epi32(bx.bias[k]))
+    })
 }
 
-/// One register of a row for [`draw`]: the eight pixels from `x` of GL row `j`,
-/// with edge values `e` and coverage `covered`; returns the pixels written. (A
-/// function forced inline, not a closure: a closure called twice was compiled on
-/// its own and passed every register through memory.)
-#[allow(clippy::too_many_arguments)]
+/// One register of a row for [`draw`], [`draw_wide`] and [`draw_runs`]: the eight
+/// pixels from `x` of GL row `j`, with coverage `covered`; returns the pixels
+/// written. (A function forced inline, not a closure: a closure called twice was
+/// compiled on its own and passed every register through memory.)
 #[inline(always)]
 ///
 /// # Safety
@@ -533,30 +505,9 @@ unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> ([__m256i; 3], [__m256i; 3]) {
 unsafe fn register(
     s: &Setup,
     band: &mut Band,
-    paint: &Paint,
-    inv_area: __m256,
+    ink: &Ink8,
     x: usize,
     j: i64,
-    e: &[__m256i; 3],
-    covered: __m256i,
-) -> u64 {
-    let b = e.map(|e| _mm256_mul_ps(_mm256_cvtepi32_ps(e), inv_area));
-    register_weighted(s, band, paint, x, j, b, covered)
-}
-
-/// [`register`] from the screen-space weights `b` (`e * (1 / area2)`).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-///
-/// # Safety
-/// the CPU must support AVX2 and FMA (register operations only).
-unsafe fn register_weighted(
-    s: &Setup,
-    band: &mut Band,
-    paint: &Paint,
-    x: usize,
-    j: i64,
-    b: [__m256; 3],
     covered: __m256i,
 ) -> u64 {
     let width = band.width as usize;
@@ -575,38 +526,23 @@ unsafe fn register_weighted(
     // row, the last in memory, and the last register; `draw_runs` as above).
     let cp = band.color.as_mut_ptr().add((row + x) * 4) as *mut i32;
     let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
-    match *paint {
-        Paint::Flat(c) => {
-            _mm256_maskstore_epi32(cp, pass, _mm256_set1_epi32(i32::from_ne_bytes(c)))
-        }
+    match ink {
+        Ink8::Flat(c) => _mm256_maskstore_epi32(cp, pass, _mm256_set1_epi32(*c)),
         // (the Gouraud color is worth a branch)
-        Paint::Gouraud { ref vary, at } if bits != 0 => {
-            let rgba = super::fast::gouraud_rgba(weights(s, b), vary, at);
+        Ink8::Gouraud(planes) if bits != 0 => {
+            use crate::lanes::Real;
+            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let xs = F32x8(_mm256_cvtepi32_ps(_mm256_add_epi32(
+                _mm256_set1_epi32(x as i32),
+                lane,
+            )));
+            let y = F32x8::splat((band.top - j as i32) as f32);
+            let rgba = super::fast::gouraud_rgba(planes, xs, y);
             _mm256_maskstore_epi32(cp, pass, rgba);
         }
-        Paint::Gouraud { .. } => {}
+        Ink8::Gouraud(_) => {}
     }
     bits.count_ones() as u64
-}
-
-/// The perspective-correct weights of the original vertices 0, 1, 2 from the
-/// screen-space weights `b` (setup order), as [`crate::render::raster::perspective_weights`].
-#[inline(always)]
-///
-/// # Safety
-/// the CPU must support AVX2 and FMA (register operations only).
-unsafe fn weights(s: &Setup, b: [__m256; 3]) -> [crate::lanes::avx2::F32x8; 3] {
-    use crate::lanes::avx2::F32x8;
-    let p: [__m256; 3] = std::array::from_fn(|k| _mm256_mul_ps(b[k], _mm256_set1_ps(s.inv_w[k])));
-    let inv_sum = _mm256_div_ps(
-        _mm256_set1_ps(1.0),
-        _mm256_add_ps(_mm256_add_ps(p[0], p[1]), p[2]),
-    );
-    let mut w = [F32x8(_mm256_setzero_ps()); 3];
-    for k in 0..3 {
-        w[s.order[k] as usize] = F32x8(_mm256_mul_ps(p[k], inv_sum));
-    }
-    w
 }
 
 #[cfg(test)]
@@ -619,10 +555,9 @@ pub(crate) mod tests {
     /// that is [`run_pixels`] for every run.
     pub(crate) fn reference(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
         let rect = [0, band.y0, band.width, band.y0 + band.rows];
-        let inv_area = crate::render::raster::inv_area(s);
         let mut shaded = 0;
         crate::render::raster::scan_runs(s, rect, |run| {
-            shaded += run_pixels(s, band, paint, inv_area, run);
+            shaded += run_pixels(s, band, paint, run);
         });
         shaded
     }
@@ -755,14 +690,17 @@ pub(crate) mod tests {
         (depth, color, shades)
     }
 
-    /// A flat color, or Gouraud from `shades`' front or back colors.
-    fn test_paint(flat: bool, back: bool, shades: &[Vec<f32>]) -> Paint<'_> {
+    /// The planes of `shades`' front or back colors on triangle `s`.
+    pub(crate) fn test_planes(s: &Setup, back: bool, shades: &[Vec<f32>]) -> Varyings {
+        let vary = [&shades[0][..], &shades[1][..], &shades[2][..]];
+        Varyings::new(s, &vary, if back { 7 } else { 0 }, 7)
+    }
+
+    /// A flat color, or Gouraud with `planes`.
+    fn test_paint(flat: bool, planes: &Varyings) -> Paint<'_> {
         match flat {
             true => Paint::Flat([1, 2, 3, 4]),
-            false => Paint::Gouraud {
-                vary: [&shades[0][..], &shades[1][..], &shades[2][..]],
-                at: if back { 7 } else { 0 },
-            },
+            false => Paint::Gouraud(planes),
         }
     }
 
@@ -825,7 +763,8 @@ pub(crate) mod tests {
                 kinds[kind] += 1;
             });
             let (depth0, color0, shades) = random_band(&mut rng, n);
-            let paint = test_paint(trial / 4 % 2 == 0, trial / 8 % 2 == 1, &shades);
+            let planes = test_planes(&s, trial / 8 % 2 == 1, &shades);
+            let paint = test_paint(trial / 4 % 2 == 0, &planes);
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
             let want = reference(
                 &s,
@@ -875,7 +814,8 @@ pub(crate) mod tests {
                 continue;
             };
             let (depth0, color0, shades) = random_band(&mut rng, n);
-            let paint = test_paint(trial / 6 % 2 == 0, trial / 12 % 2 == 1, &shades);
+            let planes = test_planes(&s, trial / 12 % 2 == 1, &shades);
+            let paint = test_paint(trial / 6 % 2 == 0, &planes);
             let (mut d1, mut c1) = (depth0.clone(), color0.clone());
             let want = reference(
                 &s,
