@@ -119,13 +119,7 @@ impl DepthPlane {
     /// (the snapped area is negative), for a frame whose top GL row is `top`.
     #[inline(always)]
     pub fn new(x: [f32; 3], y: [f32; 3], z: [f32; 3], swap: bool, top: i32) -> DepthPlane {
-        let [dzdx, dzdy, a0] = plane(x, y, z, swap);
-        DepthPlane {
-            dzdx,
-            dzdy,
-            a0,
-            top,
-        }
+        DepthPlane::from_basis(&Basis::new(x, y, swap), z, top)
     }
 
     /// The depth plane of a triangle whose [`Basis`] is `basis`, from its vertices'
@@ -139,12 +133,6 @@ impl DepthPlane {
             a0,
             top,
         }
-    }
-
-    /// llvmpipe's row of GL row `j`, and column `x`, as the planes take them.
-    #[inline(always)]
-    pub fn pixel(&self, x: u32, j: u32) -> (f32, f32) {
-        (x as f32, (self.top - j as i32) as f32)
     }
 
     /// The depth at the pixel of column `x`, GL row `j`, before quantizing.
