@@ -114,14 +114,6 @@ pub struct DepthPlane {
 }
 
 impl DepthPlane {
-    /// The plane of the vertices at float window positions `x`, `y` (y down) and
-    /// depths `z`, in llvmpipe's order: v0, v1, v2, or v1, v0, v2 where `swap`
-    /// (the snapped area is negative), for a frame whose top GL row is `top`.
-    #[inline(always)]
-    pub fn new(x: [f32; 3], y: [f32; 3], z: [f32; 3], swap: bool, top: i32) -> DepthPlane {
-        DepthPlane::from_basis(&Basis::new(x, y, swap), z, top)
-    }
-
     /// The depth plane of a triangle whose [`Basis`] is `basis`, from its vertices'
     /// depths `z` (original order).
     #[inline(always)]
@@ -138,20 +130,17 @@ impl DepthPlane {
     /// The depth at the pixel of column `x`, GL row `j`, before quantizing.
     #[inline(always)]
     pub fn at(&self, x: u32, j: u32) -> f32 {
-        plane_depth(
-            [self.dzdx, self.dzdy, self.a0],
-            x as f32,
-            (self.top - j as i32) as f32,
-        )
+        let (x, y) = plane_xy(x, j, self.top);
+        plane_depth([self.dzdx, self.dzdy, self.a0], x, y)
     }
 }
 
-/// [`DepthPlane::new`]'s `[dzdx, dzdy, a0]` on any lanes (the SIMD paths set up
-/// several triangles at a time): llvmpipe's setup (lp_state_setup.c), every
-/// operation rounded on its own, no fused multiply-add.
+/// Where the planes take the pixel of column `x`, GL row `j` of a frame whose top
+/// GL row is `top`: the column, and llvmpipe's row, counted down from the top
+/// (integers far below 2^24, exact in f32).
 #[inline(always)]
-pub fn plane<R: crate::lanes::Real>(x: [R; 3], y: [R; 3], z: [R; 3], swap: R::Mask) -> [R; 3] {
-    Basis::new(x, y, swap).plane(z)
+pub fn plane_xy(x: u32, j: u32, top: i32) -> (f32, f32) {
+    (x as f32, (top - j as i32) as f32)
 }
 
 /// What every plane of a triangle shares in llvmpipe's setup (lp_state_setup.c):
@@ -352,7 +341,7 @@ impl Varyings {
     /// varyings).
     #[inline(always)]
     pub fn at(&self, x: u32, j: u32, top: i32, out: &mut [f32]) {
-        let (x, y) = (x as f32, (top - j as i32) as f32);
+        let (x, y) = plane_xy(x, j, top);
         let w = pixel_w(self.w, x, y);
         let out = out.iter_mut().skip(self.from);
         for (o, p) in out.zip(&self.planes[..self.n]) {

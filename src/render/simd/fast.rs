@@ -219,8 +219,8 @@ impl PhongColumns {
     /// `j`, of a frame whose top GL row is `top` (`raster::Varyings::at`).
     #[inline(always)]
     fn at(&self, x: u32, j: u32, top: i32) -> (Vec3, Vec3) {
-        use crate::render::raster::{pixel_w, varying_at};
-        let (x, y) = (x as f32, (top - j as i32) as f32);
+        use crate::render::raster::{pixel_w, plane_xy, varying_at};
+        let (x, y) = plane_xy(x, j, top);
         let [dx, dy, a0] = &self.0;
         let w = pixel_w([dx[6], dy[6], a0[6]], x, y);
         let v = |i: usize| varying_at([dx[i], dy[i], a0[i]], x, y, w);
@@ -788,9 +788,9 @@ unsafe fn flush_phong_avx512(
 /// The coverage of sixteen pixels whose edge values are
 /// `e0 + lane * step` (edge k at the first pixel `e0[k]`, below 2^52 at every
 /// pixel), for the rows of triangles too big for i32 edge values: exactly in f64
-/// (every product and sum is an integer below 2^53), then converted to f32,
-/// Covered is `e >= -bias` (0 or 1) tested on the converted values: the conversion keeps
-/// every value's sign and the small integers exact, so the answer is the integer
+/// (every product and sum is an integer below 2^53), then converted to f32.
+/// Covered is `e >= -bias` (0 or 1) tested on the converted values: the conversion
+/// keeps every value's sign and the small integers exact, so the answer is the integer
 /// test's. `valid` masks the lanes inside the run. Out of line: the kernels' hot
 /// loop keeps its registers for the common runs, whose values fit in i32 (inlined,
 /// this path's constants made the bunny's frames 13% slower).
@@ -881,7 +881,7 @@ unsafe fn wide_edges_avx2(
 /// depth and the depth test as [`crate::render::raster::scan_run`] computes them (the
 /// same IEEE operations lane by lane; edge values in i32, or in f64 for big
 /// triangles, as [`simd_run`] says), the position and normal from their planes as
-/// [`PhongTriangle::at`], and the passing lanes packed onto the batch in pixel order. The
+/// [`PhongColumns::at`], and the passing lanes packed onto the batch in pixel order. The
 /// triangle's constants are set up once for all its rows.
 ///
 /// # Safety

@@ -10,7 +10,7 @@
 //! result:
 //!
 //! 1. load the eight triangles' corners, set up their depth planes from the float
-//!    positions ([`crate::render::raster::plane`]), orient them (a clockwise triangle's
+//!    positions ([`crate::render::raster::Basis`]), orient them (a clockwise triangle's
 //!    corners 1 and 2 swapped, as [`crate::render::raster::setup`]), and find each one's box
 //!    of pixel centers inside the band;
 //! 2. at every position of the packet's largest box (at most [`MAX_W`] x [`MAX_H`]),
