@@ -662,6 +662,41 @@ impl SpecularExponent {
     }
 }
 
+/// The specular lobe of the lighting equation: the factor that multiplies a
+/// light's specular color times the material's ([`MaterialTerms::lights_with`]).
+/// GL's is [`GlLobe`]; a surface model beyond GL (an anisotropic highlight) gives
+/// its own, and every other term stays the equation's.
+pub trait Lobe<R: Real> {
+    /// The factor for `light` at `pos_eye`, with the light's [`Cosines`] and the
+    /// unit direction `v` to the viewer (GL's: +z for an infinite viewer).
+    fn factor(
+        &self,
+        terms: &MaterialTerms<'_>,
+        c: &Cosines<R>,
+        light: &EyeLight,
+        pos_eye: V3<R>,
+        v: V3<R>,
+    ) -> R;
+}
+
+/// GL's specular lobe, [`MaterialTerms::gl_factor`].
+#[derive(Clone, Copy, Debug)]
+pub struct GlLobe;
+
+impl<R: Real> Lobe<R> for GlLobe {
+    #[inline(always)]
+    fn factor(
+        &self,
+        terms: &MaterialTerms<'_>,
+        c: &Cosines<R>,
+        _: &EyeLight,
+        _: V3<R>,
+        _: V3<R>,
+    ) -> R {
+        terms.gl_factor(c)
+    }
+}
+
 impl<'a> MaterialTerms<'a> {
     #[inline(always)]
     pub fn new(material: &'a Material, lighting: &'a Lighting) -> MaterialTerms<'a> {
@@ -771,18 +806,34 @@ impl<'a> MaterialTerms<'a> {
         v: V3<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
+        self.lights_with(pos_eye, normal, v, sums, &GlLobe)
+    }
+
+    /// [`MaterialTerms::lights`] with the specular factor of `lobe` in place of
+    /// GL's: every other term (emission, ambient, diffuse, attenuation, spot,
+    /// separate specular, clamping) is this equation's.
+    #[inline(always)]
+    pub fn lights_with<R: Real, L: Lobe<R>>(
+        &self,
+        pos_eye: V3<R>,
+        normal: V3<R>,
+        v: V3<R>,
+        sums: Sums<R>,
+        lobe: &L,
+    ) -> Sums<R> {
         let view = ViewTerms::new(normal, v);
         // (a loop, not a fold: its closure would be compiled without the SIMD
         // caller's target features)
         let mut sums = sums;
         for light in &self.lighting.lights {
-            sums = self.light(
+            sums = self.light_with(
                 &self.light_terms(light),
                 light,
                 pos_eye,
                 normal,
                 &view,
                 sums,
+                lobe,
             );
         }
         sums
@@ -802,11 +853,28 @@ impl<'a> MaterialTerms<'a> {
         view: &ViewTerms<R>,
         sums: Sums<R>,
     ) -> Sums<R> {
+        self.light_with(light_terms, light, pos_eye, normal, view, sums, &GlLobe)
+    }
+
+    /// [`MaterialTerms::light`] with the specular factor of `lobe`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn light_with<R: Real, L: Lobe<R>>(
+        &self,
+        light_terms: &LightTerms,
+        light: &EyeLight,
+        pos_eye: V3<R>,
+        normal: V3<R>,
+        view: &ViewTerms<R>,
+        sums: Sums<R>,
+        lobe: &L,
+    ) -> Sums<R> {
         let (c, k) = self.incidence(light_terms, light, pos_eye, normal, view);
         if !R::any(R::not(k.eq(R::splat(0.0)))) {
             return sums;
         }
-        self.add_light(light_terms, c, k, sums)
+        let f = lobe.factor(self, &c, light, pos_eye, view.v);
+        self.add_terms(light_terms, c.n_dot_l, f, k, sums)
     }
 
     /// What `light`'s terms take of the geometry at `pos_eye` with unit `normal`
@@ -917,17 +985,16 @@ impl<'a> MaterialTerms<'a> {
         k: R,
         sums: Sums<R>,
     ) -> Sums<R> {
-        let Sums {
-            mut primary,
-            mut secondary,
-        } = sums;
+        self.add_terms(light_terms, c.n_dot_l, self.gl_factor(&c), k, sums)
+    }
+
+    /// GL's specular factor of a light from its [`Cosines`]: Blinn-Phong's
+    /// `max(n.h, 0)^shininess` or Phong's `max(r.v, 0)^shininess` (not yet zeroed
+    /// where `n.L <= 0`: [`MaterialTerms::add_terms`] does that for every lobe).
+    #[inline(always)]
+    pub fn gl_factor<R: Real>(&self, c: &Cosines<R>) -> R {
         let zero = R::splat(0.0);
-        let lit = R::not(k.eq(zero));
-        let n_dot_l = c.n_dot_l;
-        let ambient = V3::<R>::splat(light_terms.ambient);
-        let diffuse = V3::<R>::splat(light_terms.diffuse);
-        let specular = V3::<R>::splat(light_terms.specular);
-        let f = match self.specular {
+        match self.specular {
             Specular::BlinnPhong => {
                 let (n_dot_h, h_dot_h) = (c.a, c.b);
                 let up = R::and(n_dot_h.gt(zero), h_dot_h.gt(zero));
@@ -940,7 +1007,32 @@ impl<'a> MaterialTerms<'a> {
                 }
             }
             Specular::Phong => c.a.max(zero).pow_by(&self.exponent.power),
-        };
+        }
+    }
+
+    /// The sums with the terms of a light (`light_terms`) added: its ambient
+    /// term, its diffuse term of `n_dot_l`, and its specular term of the lobe's
+    /// factor `f` (zero where `n.L <= 0`), each times `k`, its attenuation times
+    /// spot factor; the specular term goes to the secondary color with
+    /// [`LightModel`]'s separate specular.
+    #[inline(always)]
+    pub fn add_terms<R: Real>(
+        &self,
+        light_terms: &LightTerms,
+        n_dot_l: R,
+        f: R,
+        k: R,
+        sums: Sums<R>,
+    ) -> Sums<R> {
+        let Sums {
+            mut primary,
+            mut secondary,
+        } = sums;
+        let zero = R::splat(0.0);
+        let lit = R::not(k.eq(zero));
+        let ambient = V3::<R>::splat(light_terms.ambient);
+        let diffuse = V3::<R>::splat(light_terms.diffuse);
+        let specular = V3::<R>::splat(light_terms.specular);
         let f = R::select(n_dot_l.gt(zero), f, zero);
         // primary + ambient k + diffuse (n.L) k, fused; a light without an
         // ambient color (GL's default) adds no ambient term, so none is summed

@@ -17,6 +17,10 @@
 //! POLYSHADE_UPDATE_SNAPSHOT=1 cargo test --release --test library snapshot
 //! ```
 //!
+//! To look at what changed, `POLYSHADE_SNAPSHOT_DUMP=DIR` also writes each scene's
+//! image as `DIR/<name>.png` (run it before and after the change, then
+//! `polyshade compare` the two).
+//!
 //! Example scenes are rendered from their TOML with the library alone (generated
 //! meshes as the generator gives them, procedural environments), not through the
 //! command's option handling.
@@ -164,6 +168,16 @@ fn every_scene_matches_the_byte_snapshot() {
             }
         }
         let pixels = first.unwrap().1;
+        if let Some(dir) = std::env::var_os("POLYSHADE_SNAPSHOT_DUMP") {
+            let path = Path::new(&dir).join(format!("{name}.png"));
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            let image = polyshade::image::Image {
+                width: scene.width,
+                height: scene.height,
+                data: pixels.clone(),
+            };
+            std::fs::write(&path, image.to_png().unwrap()).unwrap();
+        }
         let header = scene
             .width
             .to_le_bytes()

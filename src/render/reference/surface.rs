@@ -74,7 +74,8 @@
 
 use crate::brdf::{Brdf, Frame, Ward, WardVariant};
 use crate::environment::Environment;
-use crate::lighting::{attenuation, lambert, spot_factor, to_eye, Lighting, Material, Shade};
+use crate::lanes::V3;
+use crate::lighting::{Cosines, EyeLight, Lighting, Lobe, Material, MaterialTerms, Shade};
 use crate::optics::{self, Refraction};
 use crate::scene::{
     Anisotropy, FresnelMode, Object, Projection, Scene, SurfaceOptics, TangentSource,
@@ -142,9 +143,10 @@ pub fn ward_factor(a: &Anisotropy, frame: &Frame, l: DVec3, v: DVec3) -> f64 {
     4.0 * PI * at * ab * ward.eval(l, v, frame).x * frame.n.dot(l).max(0.0)
 }
 
-/// [`crate::lighting::shade`] with the specular factor of [`ward_factor`]; every
-/// other term (emission, ambient, diffuse, attenuation, spot, separate specular,
-/// clamping) is OpenGL's.
+/// [`crate::lighting::shade`] with the specular factor of [`ward_factor`]: the one
+/// lighting equation ([`MaterialTerms::lights_with`]) with [`WardLobe`] as its
+/// lobe, so every other term (emission, ambient, diffuse, attenuation, spot,
+/// separate specular, clamping) is OpenGL's, with the same arithmetic.
 pub fn shade_anisotropic(
     material: &Material,
     lighting: &Lighting,
@@ -153,46 +155,40 @@ pub fn shade_anisotropic(
     frame: &Frame,
     a: &Anisotropy,
 ) -> Shade {
-    let ambient_m = material.ambient.xyz();
-    let diffuse_m = material.diffuse.xyz();
-    let specular_m = material.specular.xyz();
-    let v = to_eye(pos_eye, lighting.local_viewer);
-    let mut primary = material.emission.xyz() + ambient_m * lighting.scene_ambient;
-    let mut secondary = Vec3::ZERO;
-    for light in &lighting.lights {
-        let (to_light, att) = if light.is_positional() {
-            let d = light.position.xyz() - pos_eye;
-            let dist = d.length();
-            let to_light = if dist > 0.0 { d / dist } else { Vec3::ZERO };
-            (to_light, attenuation(light.attenuation, dist))
+    let terms = MaterialTerms::new(material, lighting);
+    let (p, n) = (V3::splat(pos_eye), V3::splat(normal));
+    let (v, sums) = terms.start(p);
+    let sums = terms.lights_with(p, n, v, sums, &WardLobe { a, frame });
+    terms.end(sums).into()
+}
+
+/// Ward's lobe as the lighting equation's specular factor ([`ward_factor`] of the
+/// unit vectors to the light and to the viewer).
+pub struct WardLobe<'a> {
+    pub a: &'a Anisotropy,
+    pub frame: &'a Frame,
+}
+
+impl Lobe<f32> for WardLobe<'_> {
+    fn factor(
+        &self,
+        _: &MaterialTerms<'_>,
+        _: &Cosines<f32>,
+        light: &EyeLight,
+        pos_eye: V3<f32>,
+        v: V3<f32>,
+    ) -> f32 {
+        let to_light = if light.is_positional() {
+            (light.position.xyz() - vec3(pos_eye)).normalize_or_zero()
         } else {
-            (light.direction, 1.0)
+            light.direction
         };
-        let k = att
-            * spot_factor(
-                to_light,
-                light.spot_direction,
-                light.spot_cos_cutoff,
-                light.spot_exponent,
-            );
-        if k == 0.0 {
-            continue;
-        }
-        let ambient = ambient_m * light.ambient;
-        let diffuse = lambert(normal, to_light) * diffuse_m * light.diffuse;
-        let factor = ward_factor(a, frame, to_light.as_dvec3(), v.as_dvec3()) as f32;
-        let specular = factor * specular_m * light.specular;
-        primary += k * (ambient + diffuse);
-        if lighting.separate_specular {
-            secondary += k * specular;
-        } else {
-            primary += k * specular;
-        }
+        ward_factor(self.a, self.frame, to_light.as_dvec3(), vec3(v).as_dvec3()) as f32
     }
-    Shade {
-        primary: clamp01(primary).extend(material.diffuse.w.clamp(0.0, 1.0)),
-        secondary: clamp01(secondary),
-    }
+}
+
+fn vec3(v: V3<f32>) -> Vec3 {
+    Vec3::new(v.x, v.y, v.z)
 }
 
 // max/min rather than clamp: NaN becomes 0.
@@ -439,6 +435,109 @@ mod tests {
         };
         let e = environment_term(&g, DVec3::Z, n, transmitted);
         assert!(e.y < 0.0, "{e}");
+    }
+
+    /// The anisotropic surface is the one lighting equation with another lobe: with
+    /// no specular color it is [`crate::lighting::shade`] bit for bit, for point,
+    /// attenuated, spot and directional lights, local and infinite viewers, and
+    /// separate specular; with only a specular color it is Ward's factor times it.
+    /// A seeded loop.
+    #[test]
+    fn the_anisotropic_surface_changes_only_the_lobe() {
+        use crate::lighting::{Light, LightModel, Specular};
+        use glam::{Mat4, Vec4};
+        let mut rng = crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15);
+        let unit = |rng: &mut crate::test_rng::XorShift64| loop {
+            let v = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * 2.0 - 1.0;
+            if v.length() > 0.1 {
+                break v.normalize();
+            }
+        };
+        let a = Anisotropy {
+            alpha_t: 0.05,
+            alpha_b: 0.4,
+            tangent: TangentSource::Radial,
+        };
+        for trial in 0..2000 {
+            let color = |rng: &mut crate::test_rng::XorShift64| {
+                Vec4::new(rng.unit(), rng.unit(), rng.unit(), 1.0)
+            };
+            let lights: Vec<Light> = (0..1 + trial % 3)
+                .map(|i| Light {
+                    position: if (trial + i) % 2 == 0 {
+                        unit(&mut rng).extend(0.0)
+                    } else {
+                        (unit(&mut rng) * 3.0).extend(1.0)
+                    },
+                    ambient: color(&mut rng) * 0.2,
+                    diffuse: color(&mut rng),
+                    specular: color(&mut rng),
+                    spot_cutoff: if trial % 5 == 0 { 50.0 } else { 180.0 },
+                    spot_direction: unit(&mut rng),
+                    spot_exponent: 3.0,
+                    attenuation: [1.0, 0.3 * (trial % 2) as f32, 0.1],
+                })
+                .collect();
+            let model = LightModel {
+                local_viewer: trial % 2 == 0,
+                separate_specular: trial % 3 == 0,
+                ..LightModel::default()
+            };
+            let lighting = Lighting::new(&model, &lights, &Mat4::IDENTITY, Specular::BlinnPhong);
+            let (p, n) = (unit(&mut rng) * 2.0 - Vec3::Z * 4.0, unit(&mut rng));
+            let frame = Frame::from_normal_tangent(n.as_dvec3(), unit(&mut rng).as_dvec3());
+            let matte = Material {
+                ambient: color(&mut rng),
+                diffuse: color(&mut rng),
+                specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+                emission: color(&mut rng) * 0.1,
+                shininess: 20.0,
+            };
+            let gl = crate::lighting::shade(&matte, &lighting, p, n);
+            let ward = shade_anisotropic(&matte, &lighting, p, n, &frame, &a);
+            assert_eq!(
+                (gl.primary, gl.secondary),
+                (ward.primary, ward.secondary),
+                "{trial}"
+            );
+
+            // only the specular term: one directional light, Ward's factor times it
+            let light = Light {
+                position: unit(&mut rng).extend(0.0),
+                specular: Vec4::ONE,
+                ..Light::default()
+            };
+            let lighting = Lighting::new(
+                &LightModel {
+                    ambient: Vec4::ZERO,
+                    ..model
+                },
+                &[light],
+                &Mat4::IDENTITY,
+                Specular::BlinnPhong,
+            );
+            let shiny = Material {
+                ambient: Vec4::ZERO,
+                diffuse: Vec4::new(0.0, 0.0, 0.0, 1.0),
+                specular: Vec4::new(0.5, 0.25, 0.125, 1.0),
+                emission: Vec4::ZERO,
+                shininess: 20.0,
+            };
+            let s = shade_anisotropic(&shiny, &lighting, p, n, &frame, &a);
+            let v = crate::lighting::to_eye(p, model.local_viewer);
+            let l = lighting.lights[0].direction;
+            let f = if n.dot(l) > 0.0 {
+                ward_factor(&a, &frame, l.as_dvec3(), v.as_dvec3()) as f32
+            } else {
+                0.0
+            };
+            let want = (shiny.specular.xyz() * f).min(Vec3::ONE);
+            let got = s.primary.xyz() + s.secondary;
+            assert!(
+                (got - want).abs().max_element() < 1e-5,
+                "{trial}: {got} {want}"
+            );
+        }
     }
 
     #[test]
