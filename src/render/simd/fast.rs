@@ -8,6 +8,7 @@
 //! position and normal are interpolated when they are pushed, in the scalar
 //! reference's arithmetic, so a batch is full however small the triangles are.
 
+use crate::lanes::Lanes;
 use crate::lighting::{
     shade_lanes, Cosines, Lighting, Material, MaterialTerms, SpecularExponent, Sums,
 };
@@ -358,9 +359,19 @@ impl Fragments {
                 push_triangle_avx512(self, t, rect, band, object, lighting, color)
             },
             #[cfg(test)]
-            Isa::Portable8 | Isa::Portable16 => {
-                unreachable!("the portable widths only shade batches pushed a fragment at a time")
-            }
+            // SAFETY: the portable lanes need no CPU feature.
+            Isa::Portable8 => unsafe {
+                push_triangle_lanes::<crate::lanes::Portable<8>>(
+                    self, t, rect, band, object, lighting, color,
+                )
+            },
+            #[cfg(test)]
+            // SAFETY: as above.
+            Isa::Portable16 => unsafe {
+                push_triangle_lanes::<crate::lanes::Portable<16>>(
+                    self, t, rect, band, object, lighting, color,
+                )
+            },
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD width is detected off x86-64"),
         }
@@ -877,12 +888,244 @@ unsafe fn wide_edges_avx2(
     _mm256_castps_si256(covered)
 }
 
-/// [`Fragments::push_triangle`] with AVX-512F, sixteen pixels at a time: coverage,
-/// depth and the depth test as [`crate::render::raster::scan_run`] computes them (the
-/// same IEEE operations lane by lane; edge values in i32, or in f64 for big
-/// triangles, as [`simd_run`] says), the position and normal from their planes as
-/// [`PhongColumns::at`], and the passing lanes packed onto the batch in pixel order. The
-/// triangle's constants are set up once for all its rows.
+/// What [`push_triangle_lanes`] needs of a register beyond [`Lanes`]: i32 lanes for
+/// the edge and depth tests, a mask of lanes, and packing the passing lanes to the
+/// front of a store. AVX2's eight lanes, AVX-512's sixteen and the portable lanes
+/// (on every target; the tests run the kernel over them at both widths) implement
+/// it. As for [`Lanes`], only reach the intrinsic types' methods from functions
+/// compiled for their features after the CPU was checked.
+pub(crate) trait RowLanes: Lanes {
+    /// i32 lanes.
+    type I: Copy;
+    /// Which lanes.
+    type M: Copy;
+    /// What [`RowLanes::store_packed`] permutes the lanes by.
+    type Pack: Copy;
+    /// Lanes `0, 1, ..., N - 1`.
+    fn lane_ids() -> Self::I;
+    fn splat_i(v: i32) -> Self::I;
+    /// `a + b` lane by lane, wrapping.
+    fn add_i(a: Self::I, b: Self::I) -> Self::I;
+    /// `a * b` lane by lane, wrapping.
+    fn mul_i(a: Self::I, b: Self::I) -> Self::I;
+    /// The first `min(n, N)` lanes.
+    fn first(n: usize) -> Self::M;
+    /// An edge's bias in the form [`RowLanes::narrow_edges`] compares with.
+    fn threshold(bias: i64) -> Self::I;
+    /// The coverage of the lanes whose edge values are `e0 + lane_step` (edge `k`:
+    /// `lane_step[k]` is `lane * step`) in wrapping i32 arithmetic, which is exact
+    /// wherever a value fits: covered where `e + bias >= 0` for every edge
+    /// (`threshold` from [`RowLanes::threshold`]), within `valid`.
+    fn narrow_edges(
+        e0: [i64; 3],
+        lane_step: &[Self::I; 3],
+        threshold: &[Self::I; 3],
+        valid: Self::M,
+    ) -> Self::M;
+    /// [`RowLanes::narrow_edges`] exactly in f64, for values up to 2^52 (see
+    /// [`wide_edges_avx512`]).
+    fn wide_edges(e0: [i64; 3], step: [i64; 3], bias: [i64; 3], valid: Self::M) -> Self::M;
+    fn none(m: Self::M) -> bool;
+    fn count(m: Self::M) -> usize;
+    /// `raster::pixel_depth` quantized and stored plus `DEPTH_BASE`
+    /// (`raster::quantize_depth`) at the lanes' pixels from column `x` of GL row `j`.
+    fn depth(s: &Setup, x: i64, j: i64) -> Self::I;
+    /// The depth test (LESS, unsigned) of `depth` against the lanes of `covered`
+    /// at `at`, and the write where it passes; returns which passed.
+    ///
+    /// # Safety
+    /// `at` points to `N` u32s of which the lanes of `covered` may be read and
+    /// written; the others are not accessed.
+    unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M;
+    /// The i32 lanes as f32 (exact below 2^24).
+    fn to_f32(v: Self::I) -> Self;
+    /// The permutation that puts the lanes of `m` first, in order.
+    fn pack(m: Self::M) -> Self::Pack;
+    /// `v`'s lanes permuted by `p` into `dst[..N]` (the lanes past the packed ones
+    /// repeat some lane).
+    ///
+    /// # Safety
+    /// `dst` points to `N` writable floats.
+    unsafe fn store_packed(v: Self, p: Self::Pack, dst: *mut f32);
+    /// `first + lane` of the lanes permuted by `p` into `dst[..N]`.
+    ///
+    /// # Safety
+    /// `dst` points to `N` writable u32s.
+    unsafe fn store_pixels(first: i32, p: Self::Pack, dst: *mut u32);
+}
+
+/// [`Fragments::push_triangle`], a register of `L` at a time: coverage, depth and
+/// the depth test as [`crate::render::raster::scan_run`] computes them (the same
+/// IEEE operations lane by lane; edge values in i32, or in f64 for big triangles,
+/// as [`simd_run`] says), the position and normal from their planes as
+/// [`PhongColumns::at`], and the passing lanes packed onto the batch in pixel
+/// order. The triangle's constants are set up once for all its rows. One body for
+/// every width: [`push_triangle_avx2`], [`push_triangle_avx512`] and the portable
+/// lanes.
+///
+/// # Safety
+/// `L`'s methods must be runnable here: the caller is compiled for its target
+/// features and the CPU has them (nothing for the portable lanes).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn push_triangle_lanes<L: RowLanes>(
+    f: &mut Fragments,
+    t: &PhongTriangle,
+    rect: [u32; 4],
+    band: &mut PhongBand,
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) -> u64 {
+    let s = t.setup;
+    let lanes = phong_planes::<L>(s, &t.vary);
+    let columns = PhongColumns::new(&lanes);
+    // the planes' coefficients by component, each plane's on every lane (loops,
+    // not closures: a closure left out of line is not compiled for the caller's
+    // target features)
+    let mut planes = [[L::splat(0.0); 3]; 7];
+    for (i, p) in planes.iter_mut().enumerate() {
+        for (c, p) in p.iter_mut().enumerate() {
+            *p = L::splat(columns.0[c][i]);
+        }
+    }
+    let pos = [planes[0], planes[1], planes[2]];
+    let normal = [planes[3], planes[4], planes[5]];
+    let w_plane = planes[6];
+    // the edges' bias (as thresholds) and step along a row are the triangle's:
+    // from its first run
+    type Edges<L> = ([<L as RowLanes>::I; 3], [<L as RowLanes>::I; 3]);
+    let mut edges: Option<Edges<L>> = None;
+    let mut passed = 0;
+    let mut waiting: Option<Waiting<L>> = None;
+    crate::render::raster::scan_runs(s, rect, |run| {
+        let row = (run.y - band.y0) as usize * band.width;
+        let color_row = band.color_row(run.y);
+        let depth_row = &mut band.depth[row..row + band.width];
+        let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
+            // (the waiting register first: the fragments stay in order)
+            if let Some(before) = waiting.take() {
+                passed += append(f, &before, &pos, &normal, object, lighting, color);
+            }
+            passed += f.push_pixels(
+                t, &columns, run, depth_row, color_row, object, lighting, color,
+            );
+            return;
+        };
+        let (threshold, lane_step) = *edges.get_or_insert_with(|| {
+            let mut e = ([L::splat_i(0); 3], [L::splat_i(0); 3]);
+            for k in 0..3 {
+                e.0[k] = L::threshold(run.bias[k]);
+                e.1[k] = L::mul_i(L::lane_ids(), L::splat_i(run.step_x[k] as i32));
+            }
+            e
+        });
+        let n = (run.hi - run.lo) as usize;
+        let mut x0 = 0;
+        while x0 < n {
+            let valid = L::first(n - x0);
+            let e0 = [0, 1, 2].map(|k| run.e[k] + x0 as i64 * run.step_x[k]);
+            let covered = if wide {
+                L::wide_edges(e0, run.step_x, run.bias, valid)
+            } else {
+                L::narrow_edges(e0, &lane_step, &threshold, valid)
+            };
+            if L::none(covered) {
+                x0 += L::N;
+                continue;
+            }
+            let x = (run.lo as usize + x0) as i64;
+            let depth = L::depth(s, x, run.y as i64);
+            // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`
+            // (`simd_run`); lanes past the run are not in `covered`, and are not
+            // accessed.
+            let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
+            let pass = L::depth_test(at, covered, depth);
+            if !L::none(pass) {
+                // raster::pixel_w at the lanes' columns (integers, exact in f32)
+                let x = L::to_f32(L::add_i(L::splat_i(x as i32), L::lane_ids()));
+                let y = L::splat((s.depth.top - run.y as i32) as f32);
+                let w = w_plane[1].mul_add(y, w_plane[0].mul_add(x, w_plane[2]));
+                let w = L::splat(1.0) / w;
+                // The register before this one goes to the batch now, this one at
+                // the next: its division's latency is then behind other work
+                // instead of in front of its stores (one register's chain filled
+                // the scheduler, and the next register waited).
+                let ready = Waiting {
+                    x,
+                    y,
+                    w,
+                    pass,
+                    pixel: (color_row + run.lo as usize + x0) as i32,
+                };
+                if let Some(before) = waiting.replace(ready) {
+                    passed += append(f, &before, &pos, &normal, object, lighting, color);
+                }
+            }
+            x0 += L::N;
+        }
+    });
+    if let Some(last) = waiting {
+        passed += append(f, &last, &pos, &normal, object, lighting, color);
+    }
+    passed
+}
+
+/// A register of passing fragments waiting to go to the batch
+/// ([`push_triangle_lanes`]): their columns and row as the planes take them, their
+/// `pixel_w`, which lanes passed, and the first lane's pixel.
+struct Waiting<L: RowLanes> {
+    x: L,
+    y: L,
+    w: L,
+    pass: L::M,
+    pixel: i32,
+}
+
+/// Appends a waiting register's fragments to the batch, packed (the passing
+/// lanes' permutation worked out once, then each value through it), and shades the
+/// batch if that fills it. Returns how many. (A function inlined into the kernel,
+/// intrinsics and all: tests/codegen.rs checks; as a closure the grid's frames
+/// were 3% slower.)
+///
+/// # Safety
+/// As [`push_triangle_lanes`]; `f` has room for a register past its length
+/// (`SLOTS` is a batch and a register).
+#[inline(always)]
+unsafe fn append<L: RowLanes>(
+    f: &mut Fragments,
+    v: &Waiting<L>,
+    pos: &[[L; 3]; 3],
+    normal: &[[L; 3]; 3],
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) -> u64 {
+    // raster::varying_at
+    #[inline(always)]
+    fn interp<L: RowLanes>(p: &[L; 3], v: &Waiting<L>) -> L {
+        p[1].mul_add(v.y, p[0].mul_add(v.x, p[2])) * v.w
+    }
+    let k = f.len;
+    // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so a register fits.
+    debug_assert!(k + L::N <= SLOTS);
+    let order = L::pack(v.pass);
+    for i in 0..3 {
+        L::store_packed(interp(&pos[i], v), order, f.pos[i].as_mut_ptr().add(k));
+        L::store_packed(
+            interp(&normal[i], v),
+            order,
+            f.normal[i].as_mut_ptr().add(k),
+        );
+    }
+    L::store_pixels(v.pixel, order, f.at.as_mut_ptr().add(k));
+    let count = L::count(v.pass);
+    f.len = k + count;
+    f.after_append(object, lighting, color);
+    count as u64
+}
+
+/// [`push_triangle_lanes`] with AVX-512F, sixteen pixels at a time.
 ///
 /// # Safety
 /// The CPU must support AVX-512F and POPCNT.
@@ -898,156 +1141,119 @@ unsafe fn push_triangle_avx512(
     lighting: &Lighting,
     color: &mut [u8],
 ) -> u64 {
-    use std::arch::x86_64::*;
-    let s = t.setup;
-    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    let ps = _mm512_set1_ps;
-    // the planes' coefficients by component, each lane of `phong_planes` on every lane
-    let lanes = phong_planes::<crate::lanes::avx2::F32x8>(s, &t.vary);
-    let columns = PhongColumns::new(&lanes);
-    let plane = |i: i32| {
-        lanes.map(|p| _mm512_permutexvar_ps(_mm512_set1_epi32(i), _mm512_castps256_ps512(p.0)))
-    };
-    let pos = [plane(0), plane(1), plane(2)];
-    let normal = [plane(3), plane(4), plane(5)];
-    let w_plane = plane(6);
-    // the edges' bias and step along a row are the triangle's: from its first run
-    let mut edges: Option<([__m512i; 3], [__m512i; 3])> = None;
-    let mut passed = 0;
-    // A register of passing fragments waiting to go to the batch: their columns
-    // and row as the planes take them, their `pixel_w`, which lanes passed, and the
-    // first lane's pixel.
-    struct Waiting {
-        x: __m512,
-        y: __m512,
-        w: __m512,
-        pass: __mmask16,
-        pixel: i32,
-    }
-    // Appends a waiting register's fragments to the batch, packed (a compress
-    // costs two shuffles, a permutation one: the passing lanes' indices packed
-    // to the front once, then each value through that permutation; the lanes
-    // past the passing ones repeat lane 0 and are past the batch's end). Returns
-    // how many. (A function inlined into this one, intrinsics and all:
-    // tests/codegen.rs checks; as a closure the grid's frames were 3% slower.)
+    push_triangle_lanes::<crate::lanes::avx512::F32x16>(f, t, rect, band, object, lighting, color)
+}
+
+/// [`push_triangle_lanes`] with AVX2, eight pixels at a time.
+///
+/// # Safety
+/// The CPU must support AVX2, FMA and POPCNT.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,popcnt")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn push_triangle_avx2(
+    f: &mut Fragments,
+    t: &PhongTriangle,
+    rect: [u32; 4],
+    band: &mut PhongBand,
+    object: &Object,
+    lighting: &Lighting,
+    color: &mut [u8],
+) -> u64 {
+    push_triangle_lanes::<crate::lanes::avx2::F32x8>(f, t, rect, band, object, lighting, color)
+}
+
+#[cfg(target_arch = "x86_64")]
+impl RowLanes for crate::lanes::avx512::F32x16 {
+    type I = std::arch::x86_64::__m512i;
+    type M = std::arch::x86_64::__mmask16;
+    type Pack = std::arch::x86_64::__m512i;
+    // SAFETY (of every block below): register operations of AVX-512F, which the
+    // caller's features include (the trait's contract); POPCNT for `count`.
     #[inline(always)]
-    /// # Safety
-    /// AVX-512F (the enclosing kernel's features); `v`'s lanes are a waiting register of at most sixteen fragments and `f` has room for them past its length (`SLOTS` is a batch and a register).
-    unsafe fn append_16(
-        f: &mut Fragments,
-        v: &Waiting,
-        pos: &[[__m512; 3]; 3],
-        normal: &[[__m512; 3]; 3],
-        object: &Object,
-        lighting: &Lighting,
-        color: &mut [u8],
-    ) -> u64 {
-        let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-        // raster::varying_at
-        let interp = |p: &[__m512; 3]| {
-            let at = _mm512_fmadd_ps(p[1], v.y, _mm512_fmadd_ps(p[0], v.x, p[2]));
-            _mm512_mul_ps(at, v.w)
-        };
-        let k = f.len;
-        // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so sixteen floats fit.
-        debug_assert!(k + 16 <= SLOTS);
-        let order = _mm512_maskz_compress_epi32(v.pass, lane);
-        for i in 0..3 {
-            let put = |dst: &mut [f32; SLOTS], v: __m512| {
-                _mm512_storeu_ps(dst.as_mut_ptr().add(k), _mm512_permutexvar_ps(order, v))
-            };
-            put(&mut f.pos[i], interp(&pos[i]));
-            put(&mut f.normal[i], interp(&normal[i]));
-        }
-        let pixel = _mm512_add_epi32(_mm512_set1_epi32(v.pixel), order);
-        _mm512_storeu_si512(f.at.as_mut_ptr().add(k).cast(), pixel);
-        let count = v.pass.count_ones() as usize;
-        f.len = k + count;
-        f.after_append(object, lighting, color);
-        count as u64
+    fn lane_ids() -> Self::I {
+        use std::arch::x86_64::*;
+        unsafe { _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15) }
     }
-    let mut waiting: Option<Waiting> = None;
-    crate::render::raster::scan_runs(s, rect, |run| {
-        let row = (run.y - band.y0) as usize * band.width;
-        let color_row = band.color_row(run.y);
-        let depth_row = &mut band.depth[row..row + band.width];
-        let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
-            // (the waiting register first: the fragments stay in order)
-            if let Some(before) = waiting.take() {
-                passed += append_16(f, &before, &pos, &normal, object, lighting, color);
-            }
-            passed += f.push_pixels(
-                t, &columns, run, depth_row, color_row, object, lighting, color,
-            );
-            return;
-        };
-        let (threshold, lane_step) = *edges.get_or_insert_with(|| {
-            // covered where e + bias >= 0, that is e >= -bias; i32 arithmetic
-            // wraps, so e0 + k * step is right wherever the value fits
-            (
-                run.bias.map(|b| _mm512_set1_epi32((-b) as i32)),
-                run.step_x
-                    .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32))),
-            )
-        });
-        let n = (run.hi - run.lo) as usize;
-        let mut x0 = 0;
-        while x0 < n {
-            let valid: __mmask16 = if n - x0 >= 16 {
-                0xffff
-            } else {
-                ((1u32 << (n - x0)) - 1) as u16
-            };
-            let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
-            let covered = if wide {
-                wide_edges_avx512(std::array::from_fn(at), run.step_x, run.bias, valid)
-            } else {
-                narrow_edges_avx512(std::array::from_fn(at), &lane_step, &threshold, valid)
-            };
-            if covered == 0 {
-                x0 += 16;
-                continue;
-            }
-            // raster::pixel_depth, stored plus DEPTH_BASE
-            let x = (run.lo as usize + x0) as i64;
-            let depth = super::depth::plane_depth_16(s, x, run.y as i64);
-            let depth = super::depth::quantize_depth_16(depth);
-            // the depth test, LESS, and the depth write where it passes
-            // SAFETY (of the pointer): `run.lo + x0 < run.hi <= depth_row.len()`
-            // (`simd_run`); lanes past the run are masked off, and masked lanes are
-            // not accessed.
-            let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
-            let old = _mm512_maskz_loadu_epi32(covered, at.cast());
-            let pass = _mm512_mask_cmplt_epu32_mask(covered, depth, old);
-            _mm512_mask_storeu_epi32(at.cast(), pass, depth);
-            if pass != 0 {
-                // raster::pixel_w at the lanes' columns (integers, exact in f32)
-                let x = _mm512_cvtepi32_ps(_mm512_add_epi32(_mm512_set1_epi32(x as i32), lane));
-                let y = ps((s.depth.top - run.y as i32) as f32);
-                let w = _mm512_fmadd_ps(w_plane[1], y, _mm512_fmadd_ps(w_plane[0], x, w_plane[2]));
-                let w = _mm512_div_ps(ps(1.0), w);
-                // The register before this one goes to the batch now, this one at
-                // the next: its division's latency is then behind other work
-                // instead of in front of its stores (one register's chain filled
-                // the scheduler, and the next register waited).
-                let ready = Waiting {
-                    x,
-                    y,
-                    w,
-                    pass,
-                    pixel: (color_row + run.lo as usize + x0) as i32,
-                };
-                if let Some(before) = waiting.replace(ready) {
-                    passed += append_16(f, &before, &pos, &normal, object, lighting, color);
-                }
-            }
-            x0 += 16;
-        }
-    });
-    if let Some(last) = waiting {
-        passed += append_16(f, &last, &pos, &normal, object, lighting, color);
+    #[inline(always)]
+    fn splat_i(v: i32) -> Self::I {
+        unsafe { std::arch::x86_64::_mm512_set1_epi32(v) }
     }
-    passed
+    #[inline(always)]
+    fn add_i(a: Self::I, b: Self::I) -> Self::I {
+        unsafe { std::arch::x86_64::_mm512_add_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn mul_i(a: Self::I, b: Self::I) -> Self::I {
+        unsafe { std::arch::x86_64::_mm512_mullo_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn first(n: usize) -> Self::M {
+        if n >= 16 {
+            0xffff
+        } else {
+            ((1u32 << n) - 1) as u16
+        }
+    }
+    #[inline(always)]
+    fn threshold(bias: i64) -> Self::I {
+        // covered where e + bias >= 0, that is e >= -bias
+        Self::splat_i((-bias) as i32)
+    }
+    #[inline(always)]
+    fn narrow_edges(
+        e0: [i64; 3],
+        step: &[Self::I; 3],
+        least: &[Self::I; 3],
+        valid: Self::M,
+    ) -> Self::M {
+        unsafe { narrow_edges_avx512(e0, step, least, valid) }
+    }
+    #[inline(always)]
+    fn wide_edges(e0: [i64; 3], step: [i64; 3], bias: [i64; 3], valid: Self::M) -> Self::M {
+        unsafe { wide_edges_avx512(e0, step, bias, valid) }
+    }
+    #[inline(always)]
+    fn none(m: Self::M) -> bool {
+        m == 0
+    }
+    #[inline(always)]
+    fn count(m: Self::M) -> usize {
+        m.count_ones() as usize
+    }
+    #[inline(always)]
+    fn depth(s: &Setup, x: i64, j: i64) -> Self::I {
+        unsafe { super::depth::quantize_depth_16(super::depth::plane_depth_16(s, x, j)) }
+    }
+    #[inline(always)]
+    unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M {
+        use std::arch::x86_64::*;
+        // (masked lanes are not accessed: the trait's contract)
+        let old = _mm512_maskz_loadu_epi32(covered, at.cast());
+        let pass = _mm512_mask_cmplt_epu32_mask(covered, depth, old);
+        _mm512_mask_storeu_epi32(at.cast(), pass, depth);
+        pass
+    }
+    #[inline(always)]
+    fn to_f32(v: Self::I) -> Self {
+        unsafe { Self(std::arch::x86_64::_mm512_cvtepi32_ps(v)) }
+    }
+    #[inline(always)]
+    fn pack(m: Self::M) -> Self::Pack {
+        // (a compress costs two shuffles, a permutation one: the passing lanes'
+        // indices packed to the front once; the lanes past them are lane 0)
+        unsafe { std::arch::x86_64::_mm512_maskz_compress_epi32(m, Self::lane_ids()) }
+    }
+    #[inline(always)]
+    unsafe fn store_packed(v: Self, p: Self::Pack, dst: *mut f32) {
+        use std::arch::x86_64::*;
+        _mm512_storeu_ps(dst, _mm512_permutexvar_ps(p, v.0))
+    }
+    #[inline(always)]
+    unsafe fn store_pixels(first: i32, p: Self::Pack, dst: *mut u32) {
+        use std::arch::x86_64::*;
+        _mm512_storeu_si512(dst.cast(), _mm512_add_epi32(_mm512_set1_epi32(first), p))
+    }
 }
 
 /// For AVX2's left-packing: for each 8-bit mask, the indices of its set bits in
@@ -1071,173 +1277,230 @@ const PACK8: [u64; 256] = {
     table
 };
 
-/// [`push_triangle_avx512`] with AVX2, eight pixels at a time.
-///
-/// # Safety
-/// The CPU must support AVX2, FMA and POPCNT.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,popcnt")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn push_triangle_avx2(
-    f: &mut Fragments,
-    t: &PhongTriangle,
-    rect: [u32; 4],
-    band: &mut PhongBand,
-    object: &Object,
-    lighting: &Lighting,
-    color: &mut [u8],
-) -> u64 {
-    use std::arch::x86_64::*;
-    let s = t.setup;
-    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let ps = _mm256_set1_ps;
-    let lanes = phong_planes::<crate::lanes::avx2::F32x8>(s, &t.vary);
-    let columns = PhongColumns::new(&lanes);
-    let plane = |i: i32| lanes.map(|p| _mm256_permutevar8x32_ps(p.0, _mm256_set1_epi32(i)));
-    let pos = [plane(0), plane(1), plane(2)];
-    let normal = [plane(3), plane(4), plane(5)];
-    let w_plane = plane(6);
-    let sign = _mm256_set1_epi32(i32::MIN);
-    let mut edges: Option<([__m256i; 3], [__m256i; 3])> = None;
-    let mut passed = 0;
-    // A register waiting to go to the batch, as in push_triangle_avx512: the
-    // lanes' columns, row and `pixel_w`, the passing lanes' bits, the first lane's
-    // pixel.
-    struct Waiting {
-        x: __m256,
-        y: __m256,
-        w: __m256,
-        bits: usize,
-        pixel: i32,
-    }
-    // Appends a waiting register's fragments to the batch, packed by PACK8's
-    // permutation; returns how many. (Inlined into this function, intrinsics
-    // and all, as push_triangle_avx512's `append_16`.)
+impl RowLanes for crate::lanes::avx2::F32x8 {
+    type I = std::arch::x86_64::__m256i;
+    /// All-ones lanes.
+    type M = std::arch::x86_64::__m256i;
+    type Pack = std::arch::x86_64::__m256i;
+    // SAFETY (of every block below): register operations of AVX2 and FMA, which
+    // the caller's features include (the trait's contract); POPCNT for `count`.
     #[inline(always)]
-    /// # Safety
-    /// AVX2 and FMA (the enclosing kernel's features); `v`'s lanes are a waiting register of at most eight fragments and `f` has room for them past its length (`SLOTS` is a batch and a register).
-    unsafe fn append_8(
-        f: &mut Fragments,
-        v: &Waiting,
-        pos: &[[__m256; 3]; 3],
-        normal: &[[__m256; 3]; 3],
-        object: &Object,
-        lighting: &Lighting,
-        color: &mut [u8],
-    ) -> u64 {
-        // raster::varying_at
-        let interp = |p: &[__m256; 3]| {
-            let at = _mm256_fmadd_ps(p[1], v.y, _mm256_fmadd_ps(p[0], v.x, p[2]));
-            _mm256_mul_ps(at, v.w)
-        };
-        let pack = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[v.bits] as i64));
-        let k = f.len;
-        // SAFETY (of the stores): `k < batch <= SLOTS - 16`, so eight floats fit.
-        debug_assert!(k + 8 <= SLOTS);
-        for i in 0..3 {
-            let put = |dst: &mut [f32; SLOTS], v: __m256| {
-                _mm256_storeu_ps(dst.as_mut_ptr().add(k), _mm256_permutevar8x32_ps(v, pack))
-            };
-            put(&mut f.pos[i], interp(&pos[i]));
-            put(&mut f.normal[i], interp(&normal[i]));
-        }
-        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let pixel = _mm256_add_epi32(_mm256_set1_epi32(v.pixel), lane);
-        _mm256_storeu_si256(
-            f.at.as_mut_ptr().add(k).cast(),
-            _mm256_permutevar8x32_epi32(pixel, pack),
-        );
-        let count = v.bits.count_ones() as usize;
-        f.len = k + count;
-        f.after_append(object, lighting, color);
-        count as u64
+    fn lane_ids() -> Self::I {
+        unsafe { std::arch::x86_64::_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7) }
     }
-    let mut waiting: Option<Waiting> = None;
-    crate::render::raster::scan_runs(s, rect, |run| {
-        let row = (run.y - band.y0) as usize * band.width;
-        let color_row = band.color_row(run.y);
-        let depth_row = &mut band.depth[row..row + band.width];
-        let Some(wide) = simd_run(run, depth_row.len(), color_row) else {
-            // (the waiting register first: the fragments stay in order)
-            if let Some(before) = waiting.take() {
-                passed += append_8(f, &before, &pos, &normal, object, lighting, color);
-            }
-            passed += f.push_pixels(
-                t, &columns, run, depth_row, color_row, object, lighting, color,
-            );
-            return;
-        };
-        let (threshold, lane_step) = *edges.get_or_insert_with(|| {
-            // covered where e + bias >= 0, that is e > -bias - 1
-            (
-                run.bias.map(|b| _mm256_set1_epi32((-b - 1) as i32)),
-                run.step_x
-                    .map(|v| _mm256_mullo_epi32(lane, _mm256_set1_epi32(v as i32))),
-            )
-        });
-        let n = (run.hi - run.lo) as usize;
-        let mut x0 = 0;
-        while x0 < n {
-            let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((n - x0).min(8) as i32), lane);
-            let at = |k: usize| run.e[k] + x0 as i64 * run.step_x[k];
-            let covered = if wide {
-                wide_edges_avx2(std::array::from_fn(at), run.step_x, run.bias, valid)
-            } else {
-                let e: [__m256i; 3] = std::array::from_fn(|k| {
-                    _mm256_add_epi32(_mm256_set1_epi32(at(k) as i32), lane_step[k])
-                });
+    #[inline(always)]
+    fn splat_i(v: i32) -> Self::I {
+        unsafe { std::arch::x86_64::_mm256_set1_epi32(v) }
+    }
+    #[inline(always)]
+    fn add_i(a: Self::I, b: Self::I) -> Self::I {
+        unsafe { std::arch::x86_64::_mm256_add_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn mul_i(a: Self::I, b: Self::I) -> Self::I {
+        unsafe { std::arch::x86_64::_mm256_mullo_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn first(n: usize) -> Self::M {
+        use std::arch::x86_64::*;
+        unsafe { _mm256_cmpgt_epi32(_mm256_set1_epi32(n.min(8) as i32), Self::lane_ids()) }
+    }
+    #[inline(always)]
+    fn threshold(bias: i64) -> Self::I {
+        // covered where e + bias >= 0, that is e > -bias - 1 (AVX2 compares
+        // greater only)
+        Self::splat_i((-bias - 1) as i32)
+    }
+    #[inline(always)]
+    fn narrow_edges(
+        e0: [i64; 3],
+        step: &[Self::I; 3],
+        above: &[Self::I; 3],
+        valid: Self::M,
+    ) -> Self::M {
+        use std::arch::x86_64::*;
+        unsafe {
+            let e = |k: usize| _mm256_add_epi32(_mm256_set1_epi32(e0[k] as i32), step[k]);
+            _mm256_and_si256(
+                _mm256_and_si256(valid, _mm256_cmpgt_epi32(e(0), above[0])),
                 _mm256_and_si256(
-                    _mm256_and_si256(valid, _mm256_cmpgt_epi32(e[0], threshold[0])),
-                    _mm256_and_si256(
-                        _mm256_cmpgt_epi32(e[1], threshold[1]),
-                        _mm256_cmpgt_epi32(e[2], threshold[2]),
-                    ),
-                )
-            };
-            if _mm256_testz_si256(covered, covered) != 0 {
-                x0 += 8;
-                continue;
-            }
-            // raster::pixel_depth, stored plus DEPTH_BASE
-            let x = (run.lo as usize + x0) as i64;
-            let depth = super::depth::plane_depth_8(s, x, run.y as i64);
-            let depth = super::depth::quantize_depth(depth);
-            // SAFETY (of the pointer): as in push_triangle_avx512; masked lanes are
-            // not accessed.
-            let at = depth_row.as_mut_ptr().add(run.lo as usize + x0);
-            let old = _mm256_maskload_epi32(at.cast(), covered);
-            // unsigned depth < old
-            let less =
-                _mm256_cmpgt_epi32(_mm256_xor_si256(old, sign), _mm256_xor_si256(depth, sign));
-            let pass = _mm256_and_si256(covered, less);
-            _mm256_maskstore_epi32(at.cast(), pass, depth);
-            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as usize;
-            if bits != 0 {
-                // raster::pixel_w at the lanes' columns (integers, exact in f32)
-                let x = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x as i32), lane));
-                let y = ps((s.depth.top - run.y as i32) as f32);
-                let w = _mm256_fmadd_ps(w_plane[1], y, _mm256_fmadd_ps(w_plane[0], x, w_plane[2]));
-                let w = _mm256_div_ps(ps(1.0), w);
-                // (the register before this one goes to the batch now, this one
-                // at the next, as in push_triangle_avx512)
-                let ready = Waiting {
-                    x,
-                    y,
-                    w,
-                    bits,
-                    pixel: (color_row + run.lo as usize + x0) as i32,
-                };
-                if let Some(before) = waiting.replace(ready) {
-                    passed += append_8(f, &before, &pos, &normal, object, lighting, color);
-                }
-            }
-            x0 += 8;
+                    _mm256_cmpgt_epi32(e(1), above[1]),
+                    _mm256_cmpgt_epi32(e(2), above[2]),
+                ),
+            )
         }
-    });
-    if let Some(last) = waiting {
-        passed += append_8(f, &last, &pos, &normal, object, lighting, color);
     }
-    passed
+    #[inline(always)]
+    fn wide_edges(e0: [i64; 3], step: [i64; 3], bias: [i64; 3], valid: Self::M) -> Self::M {
+        unsafe { wide_edges_avx2(e0, step, bias, valid) }
+    }
+    #[inline(always)]
+    fn none(m: Self::M) -> bool {
+        unsafe { std::arch::x86_64::_mm256_testz_si256(m, m) != 0 }
+    }
+    #[inline(always)]
+    fn count(m: Self::M) -> usize {
+        use std::arch::x86_64::*;
+        unsafe { (_mm256_movemask_ps(_mm256_castsi256_ps(m)) as u32).count_ones() as usize }
+    }
+    #[inline(always)]
+    fn depth(s: &Setup, x: i64, j: i64) -> Self::I {
+        unsafe { super::depth::quantize_depth(super::depth::plane_depth_8(s, x, j)) }
+    }
+    #[inline(always)]
+    unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M {
+        use std::arch::x86_64::*;
+        // (masked lanes are not accessed: the trait's contract)
+        let old = _mm256_maskload_epi32(at.cast(), covered);
+        // unsigned depth < old
+        let sign = _mm256_set1_epi32(i32::MIN);
+        let less = _mm256_cmpgt_epi32(_mm256_xor_si256(old, sign), _mm256_xor_si256(depth, sign));
+        let pass = _mm256_and_si256(covered, less);
+        _mm256_maskstore_epi32(at.cast(), pass, depth);
+        pass
+    }
+    #[inline(always)]
+    fn to_f32(v: Self::I) -> Self {
+        unsafe { Self(std::arch::x86_64::_mm256_cvtepi32_ps(v)) }
+    }
+    #[inline(always)]
+    fn pack(m: Self::M) -> Self::Pack {
+        use std::arch::x86_64::*;
+        unsafe {
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(m)) as usize;
+            _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK8[bits] as i64))
+        }
+    }
+    #[inline(always)]
+    unsafe fn store_packed(v: Self, p: Self::Pack, dst: *mut f32) {
+        use std::arch::x86_64::*;
+        _mm256_storeu_ps(dst, _mm256_permutevar8x32_ps(v.0, p))
+    }
+    #[inline(always)]
+    unsafe fn store_pixels(first: i32, p: Self::Pack, dst: *mut u32) {
+        use std::arch::x86_64::*;
+        let pixel = _mm256_add_epi32(_mm256_set1_epi32(first), Self::lane_ids());
+        _mm256_storeu_si256(dst.cast(), _mm256_permutevar8x32_epi32(pixel, p))
+    }
+}
+
+/// The portable lanes: each lane the scalar reference's operation (edges in
+/// wrapping i32 or exact f64, `raster::plane_depth` and `raster::quantize_depth`),
+/// so the kernel's lane logic runs, and is tested, at 8 and 16 lanes on any CPU.
+impl<const N: usize> RowLanes for crate::lanes::Portable<N> {
+    type I = [i32; N];
+    type M = [bool; N];
+    type Pack = [usize; N];
+    #[inline(always)]
+    fn lane_ids() -> Self::I {
+        std::array::from_fn(|k| k as i32)
+    }
+    #[inline(always)]
+    fn splat_i(v: i32) -> Self::I {
+        [v; N]
+    }
+    #[inline(always)]
+    fn add_i(a: Self::I, b: Self::I) -> Self::I {
+        std::array::from_fn(|k| a[k].wrapping_add(b[k]))
+    }
+    #[inline(always)]
+    fn mul_i(a: Self::I, b: Self::I) -> Self::I {
+        std::array::from_fn(|k| a[k].wrapping_mul(b[k]))
+    }
+    #[inline(always)]
+    fn first(n: usize) -> Self::M {
+        std::array::from_fn(|k| k < n)
+    }
+    #[inline(always)]
+    fn threshold(bias: i64) -> Self::I {
+        [(-bias) as i32; N]
+    }
+    #[inline(always)]
+    fn narrow_edges(
+        e0: [i64; 3],
+        step: &[Self::I; 3],
+        least: &[Self::I; 3],
+        valid: Self::M,
+    ) -> Self::M {
+        std::array::from_fn(|l| {
+            valid[l] && (0..3).all(|k| (e0[k] as i32).wrapping_add(step[k][l]) >= least[k][l])
+        })
+    }
+    #[inline(always)]
+    fn wide_edges(e0: [i64; 3], step: [i64; 3], bias: [i64; 3], valid: Self::M) -> Self::M {
+        // as `wide_edges_avx512`: exact in f64, compared in f32
+        std::array::from_fn(|l| {
+            valid[l]
+                && (0..3).all(|k| {
+                    let e = (l as f64).mul_add(step[k] as f64, e0[k] as f64) as f32;
+                    e >= -bias[k] as f32
+                })
+        })
+    }
+    #[inline(always)]
+    fn none(m: Self::M) -> bool {
+        !m.contains(&true)
+    }
+    #[inline(always)]
+    fn count(m: Self::M) -> usize {
+        m.iter().filter(|&&b| b).count()
+    }
+    #[inline(always)]
+    fn depth(s: &Setup, x: i64, j: i64) -> Self::I {
+        use crate::render::raster::{plane_depth, quantize_depth};
+        let d = &s.depth;
+        let y = (d.top - j as i32) as f32;
+        std::array::from_fn(|l| {
+            let x = (x as i32 + l as i32) as f32;
+            quantize_depth(plane_depth([d.dzdx, d.dzdy, d.a0], x, y)) as i32
+        })
+    }
+    #[inline(always)]
+    unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M {
+        std::array::from_fn(|l| {
+            if !covered[l] {
+                return false;
+            }
+            // SAFETY: lane `l` of `at` is one the caller lets us read and write.
+            let old = unsafe { at.add(l) };
+            let pass = (depth[l] as u32) < unsafe { *old };
+            if pass {
+                unsafe { *old = depth[l] as u32 };
+            }
+            pass
+        })
+    }
+    #[inline(always)]
+    fn to_f32(v: Self::I) -> Self {
+        Self(v.map(|v| v as f32))
+    }
+    #[inline(always)]
+    fn pack(m: Self::M) -> Self::Pack {
+        let mut p = [0; N];
+        let mut at = 0;
+        for (l, &m) in m.iter().enumerate() {
+            if m {
+                p[at] = l;
+                at += 1;
+            }
+        }
+        p
+    }
+    #[inline(always)]
+    unsafe fn store_packed(v: Self, p: Self::Pack, dst: *mut f32) {
+        for (k, &l) in p.iter().enumerate() {
+            // SAFETY: `dst` holds N floats (the caller's promise).
+            unsafe { *dst.add(k) = v.0[l] };
+        }
+    }
+    #[inline(always)]
+    unsafe fn store_pixels(first: i32, p: Self::Pack, dst: *mut u32) {
+        for (k, &l) in p.iter().enumerate() {
+            // SAFETY: `dst` holds N u32s (the caller's promise).
+            unsafe { *dst.add(k) = (first + l as i32) as u32 };
+        }
+    }
 }
 
 /// [`crate::lighting::shade`] at eight points as RGBA8: `to_rgba8(shade(..).color())`.
@@ -1506,6 +1769,168 @@ mod tests {
         assert!(
             inside > 2000 && outside > 2000,
             "{inside} covered, {outside} not"
+        );
+    }
+
+    /// [`Fragments::push_triangle`] at every width this CPU runs and at the portable
+    /// lanes of 8 and 16 (the same generic body, so its 16-lane logic runs on any
+    /// CPU), against the scalar reference of each pixel (`raster::scan_run`, its
+    /// depth test, `raster::Varyings::at` and `shade_fragment`): random triangles
+    /// of every size (rows a pixel at a time, in i32 and in f64 edge values) across
+    /// a band, over random depths, several to a batch, front and back lit. The
+    /// same colors, depths and counts.
+    #[test]
+    fn pushed_triangles_give_the_scalar_bytes() {
+        use crate::render::raster::{scan_run, scan_runs, setup, WindowVertex};
+        crate::lanes::isa_or_skip(
+            Width::detect(None).is_some_and(|w| w.is_avx512()),
+            "AVX-512",
+            "pushed triangles at AVX-512's 16 lanes (the portable 16 lanes ran)",
+        );
+        let mut widths: Vec<Width> = [Some(8), None]
+            .into_iter()
+            .filter_map(Width::detect)
+            .collect();
+        widths.dedup();
+        widths.extend([Width::portable(8), Width::portable(16)]);
+        let lights = [
+            Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.9, 0.7, 0.5)),
+            Light {
+                specular: Vec4::ONE,
+                ..Light::directional(Vec3::new(-1.0, 0.5, 1.0), Vec3::splat(0.6))
+            },
+        ];
+        let model = LightModel {
+            local_viewer: true,
+            two_side: true,
+            ..LightModel::default()
+        };
+        let lighting = Lighting::new(&model, &lights, &glam::Mat4::IDENTITY, Specular::BlinnPhong);
+        let material = Material {
+            specular: Vec4::new(0.8, 0.6, 0.4, 1.0),
+            shininess: 24.0,
+            ..Material::default()
+        };
+        let mut object = Object::new(
+            std::sync::Arc::new(crate::Mesh::default()),
+            material,
+            crate::scene::Shading::Phong,
+        );
+        object.back_material.diffuse = Vec4::new(0.2, 0.9, 0.3, 1.0);
+        const HEIGHT: u32 = 200;
+        let (width, rows, y0) = (120usize, 32u32, 64u32);
+        let rect = [0, y0, width as u32, y0 + rows];
+        let n = width * rows as usize;
+        let mut rng = crate::test_rng::XorShift64(0xd1b5_4a32_d192_ed03);
+        let (mut fragments, mut kinds) = (0u64, [0u32; 3]);
+        for trial in 0..600 {
+            // a few triangles into one band and batch, as the band loop pushes them
+            let mut tris = Vec::new();
+            for k in 0..1 + trial % 4 {
+                let size = [1.5, 6.0, 30.0, 150.0, 1e4, 3e6][(trial + k) % 6];
+                let (cx, cy) = (
+                    rng.unit() * width as f32,
+                    y0 as f32 + rng.unit() * rows as f32,
+                );
+                let v = [0; 3].map(|_| {
+                    let mut p = [
+                        cx + (rng.unit() - 0.5) * size,
+                        cy + (rng.unit() - 0.5) * size,
+                    ];
+                    if (trial + k) % 3 == 0 {
+                        // on the half-pixel grid: edges through pixel centers, where
+                        // the fill rule decides
+                        p = p.map(|c| (c * 2.0).round() / 2.0);
+                    }
+                    WindowVertex::new(p[0], p[1], rng.unit(), 0.5 + rng.unit(), HEIGHT)
+                });
+                let Some(s) = setup(&v, HEIGHT) else {
+                    continue;
+                };
+                let vary: Vec<Vec<f32>> = (0..3)
+                    .map(|_| {
+                        (0..6)
+                            .map(|i| rng.unit() * 4.0 - 2.0 - (i == 2) as u8 as f32 * 3.0)
+                            .collect()
+                    })
+                    .collect();
+                scan_runs(&s, rect, |run| {
+                    kinds[match simd_run(run, width, 0) {
+                        Some(false) => 0,
+                        Some(true) => 1,
+                        None => 2,
+                    }] += 1;
+                });
+                tris.push((s, vary));
+            }
+            let back_lit = trial % 3 == 0;
+            let depth0: Vec<u32> = (0..n)
+                .map(|_| crate::render::raster::quantize_depth(rng.unit() * 1.5))
+                .collect();
+            let color0: Vec<u8> = (0..4 * n).map(|i| (i * 7) as u8).collect();
+            // the reference, a pixel at a time
+            let (mut d1, mut c1) = (depth0.clone(), color0.clone());
+            let mut want = 0;
+            let m = if back_lit {
+                &object.back_material
+            } else {
+                &object.material
+            };
+            for (s, vary) in &tris {
+                let corners = [&vary[0][..], &vary[1][..], &vary[2][..]];
+                let planes = Varyings::new(s, &corners, 0, 6);
+                scan_runs(s, rect, |run| {
+                    let row = (run.y - y0) as usize * width;
+                    let color_row = (y0 + rows - 1 - run.y) as usize * width;
+                    let test = |x: u32, _: u32, z: u32| {
+                        let d = &mut d1[row + x as usize];
+                        let pass = z < *d;
+                        if pass {
+                            *d = z;
+                        }
+                        pass
+                    };
+                    scan_run(s, run, test, |f| {
+                        let mut v = [0.0; 6];
+                        planes.at(f.x, f.y, s.depth.top, &mut v);
+                        let (p, nrm) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+                        let rgba = crate::render::to_rgba8(
+                            shade_fragment(m, &lighting, p, nrm, back_lit).color(),
+                        );
+                        let at = 4 * (color_row + f.x as usize);
+                        c1[at..at + 4].copy_from_slice(&rgba);
+                        want += 1;
+                    });
+                });
+            }
+            fragments += want;
+            for &w in &widths {
+                let (mut d2, mut c2) = (depth0.clone(), color0.clone());
+                let mut batch = Fragments::new(w);
+                batch.set_back_lit(back_lit, &object, &lighting, &mut c2);
+                let mut got = 0;
+                for (s, vary) in &tris {
+                    let t = PhongTriangle {
+                        setup: s,
+                        vary: [&vary[0][..], &vary[1][..], &vary[2][..]],
+                    };
+                    let mut band = PhongBand {
+                        depth: &mut d2,
+                        width,
+                        y0,
+                        rows,
+                    };
+                    got += batch.push_triangle(&t, rect, &mut band, &object, &lighting, &mut c2);
+                }
+                batch.flush(&object, &lighting, &mut c2);
+                assert_eq!(got, want, "trial {trial}, {w:?}: count");
+                assert!(d1 == d2, "trial {trial}, {w:?}: depth");
+                assert!(c1 == c2, "trial {trial}, {w:?}: color");
+            }
+        }
+        assert!(
+            fragments > 100_000 && kinds.iter().all(|&k| k > 100),
+            "{fragments} fragments, runs of each kind {kinds:?}"
         );
     }
 

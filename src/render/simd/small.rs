@@ -487,11 +487,15 @@ pub(crate) fn scalar_rgba(paint: Paint, x: u32, j: u32, top: i32) -> [u8; 4] {
 /// # Safety
 /// the CPU must support AVX2 (register operations only).
 unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> [__m256i; 3] {
-    std::array::from_fn(|k| {
+    // (a loop, not `array::from_fn`: its closure was once left out of line, and so
+    // compiled without AVX2, when an unrelated kernel changed)
+    let mut out = [_mm256_setzero_si256(); 3];
+    for (k, out) in out.iter_mut().enumerate() {
         let along = _mm256_mullo_epi32(lane, _mm256_set1_epi32(bx.step_x[k]));
         let e = _mm256_add_epi32(_mm256_set1_epi32(bx.e[k]), along);
-        _mm256_add_epi32(e, _mm256_set1_epi32(bx.bias[k]))
-    })
+        *out = _mm256_add_epi32(e, _mm256_set1_epi32(bx.bias[k]));
+    }
+    out
 }
 
 /// One register of a row for [`draw`], [`draw_wide`] and [`draw_runs`]: the eight
