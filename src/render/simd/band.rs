@@ -149,8 +149,8 @@ fn draw_band(ctx: &BandContext, b: usize, color: &mut [u8], depth: &mut [u32]) -
                 rows,
                 top: prepared.verts.height as i32 - 1,
             };
-            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2), and
-            // `wide_packets` one with AVX-512F.
+            // SAFETY: `small_simd` implies a detected `fast::Width` (AVX2, FMA and
+            // POPCNT), and `wide_packets` one with AVX-512F.
             let drawn = unsafe {
                 small::draw(&tri.setup, &mut target, paint)
                     .or_else(|| small::draw_wide(&tri.setup, &mut target, paint))

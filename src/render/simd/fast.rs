@@ -910,6 +910,8 @@ pub(crate) trait RowLanes: Lanes {
     fn mul_i(a: Self::I, b: Self::I) -> Self::I;
     /// The first `min(n, N)` lanes.
     fn first(n: usize) -> Self::M;
+    /// Lanes `from..min(to, N)`.
+    fn between(from: usize, to: usize) -> Self::M;
     /// An edge's bias in the form [`RowLanes::narrow_edges`] compares with.
     fn threshold(bias: i64) -> Self::I;
     /// The coverage of the lanes whose edge values are `e0 + lane_step` (edge `k`:
@@ -939,6 +941,14 @@ pub(crate) trait RowLanes: Lanes {
     unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M;
     /// The i32 lanes as f32 (exact below 2^24).
     fn to_f32(v: Self::I) -> Self;
+    /// Four channels as RGBA8 words (`r` in the low byte), each as `to_rgba8`
+    /// quantizes: clamped (NaN to 0), times 255, rounded to nearest even.
+    fn rgba_words(c: [Self; 4]) -> Self::I;
+    /// `v`'s lanes of `m` into `dst` (the others are not accessed).
+    ///
+    /// # Safety
+    /// The lanes of `m` of `dst[..N]` are writable.
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I);
     /// The permutation that puts the lanes of `m` first, in order.
     fn pack(m: Self::M) -> Self::Pack;
     /// `v`'s lanes permuted by `p` into `dst[..N]` (the lanes past the packed ones
@@ -1196,6 +1206,10 @@ impl RowLanes for crate::lanes::avx512::F32x16 {
         }
     }
     #[inline(always)]
+    fn between(from: usize, to: usize) -> Self::M {
+        Self::first(to) & !Self::first(from)
+    }
+    #[inline(always)]
     fn threshold(bias: i64) -> Self::I {
         // covered where e + bias >= 0, that is e >= -bias
         Self::splat_i((-bias) as i32)
@@ -1237,6 +1251,30 @@ impl RowLanes for crate::lanes::avx512::F32x16 {
     #[inline(always)]
     fn to_f32(v: Self::I) -> Self {
         unsafe { Self(std::arch::x86_64::_mm512_cvtepi32_ps(v)) }
+    }
+    #[inline(always)]
+    fn rgba_words(c: [Self; 4]) -> Self::I {
+        use crate::lanes::Real;
+        use std::arch::x86_64::*;
+        #[inline(always)]
+        fn q(x: crate::lanes::avx512::F32x16) -> __m512i {
+            use crate::lanes::avx512::F32x16;
+            let v =
+                (x.max(F32x16::splat(0.0)).min(F32x16::splat(1.0)) * F32x16::splat(255.0)).round();
+            unsafe { _mm512_cvttps_epi32(v.0) }
+        }
+        unsafe {
+            let rg = _mm512_or_si512(q(c[0]), _mm512_slli_epi32::<8>(q(c[1])));
+            let ba = _mm512_or_si512(
+                _mm512_slli_epi32::<16>(q(c[2])),
+                _mm512_slli_epi32::<24>(q(c[3])),
+            );
+            _mm512_or_si512(rg, ba)
+        }
+    }
+    #[inline(always)]
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I) {
+        std::arch::x86_64::_mm512_mask_storeu_epi32(dst.cast(), m, v)
     }
     #[inline(always)]
     fn pack(m: Self::M) -> Self::Pack {
@@ -1307,6 +1345,11 @@ impl RowLanes for crate::lanes::avx2::F32x8 {
         unsafe { _mm256_cmpgt_epi32(_mm256_set1_epi32(n.min(8) as i32), Self::lane_ids()) }
     }
     #[inline(always)]
+    fn between(from: usize, to: usize) -> Self::M {
+        use std::arch::x86_64::*;
+        unsafe { _mm256_andnot_si256(Self::first(from), Self::first(to)) }
+    }
+    #[inline(always)]
     fn threshold(bias: i64) -> Self::I {
         // covered where e + bias >= 0, that is e > -bias - 1 (AVX2 compares
         // greater only)
@@ -1365,6 +1408,14 @@ impl RowLanes for crate::lanes::avx2::F32x8 {
         unsafe { Self(std::arch::x86_64::_mm256_cvtepi32_ps(v)) }
     }
     #[inline(always)]
+    fn rgba_words(c: [Self; 4]) -> Self::I {
+        unsafe { pack_rgba(c[0], c[1], c[2], c[3]) }
+    }
+    #[inline(always)]
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I) {
+        std::arch::x86_64::_mm256_maskstore_epi32(dst.cast(), m, v)
+    }
+    #[inline(always)]
     fn pack(m: Self::M) -> Self::Pack {
         use std::arch::x86_64::*;
         unsafe {
@@ -1411,6 +1462,10 @@ impl<const N: usize> RowLanes for crate::lanes::Portable<N> {
     #[inline(always)]
     fn first(n: usize) -> Self::M {
         std::array::from_fn(|k| k < n)
+    }
+    #[inline(always)]
+    fn between(from: usize, to: usize) -> Self::M {
+        std::array::from_fn(|k| from <= k && k < to)
     }
     #[inline(always)]
     fn threshold(bias: i64) -> Self::I {
@@ -1474,6 +1529,24 @@ impl<const N: usize> RowLanes for crate::lanes::Portable<N> {
     #[inline(always)]
     fn to_f32(v: Self::I) -> Self {
         Self(v.map(|v| v as f32))
+    }
+    #[inline(always)]
+    fn rgba_words(c: [Self; 4]) -> Self::I {
+        // `as i32` truncates as `cvttps` does
+        use crate::lanes::Real;
+        let q = |x: f32| (Real::round(Real::min(Real::max(x, 0.0), 1.0) * 255.0) as i32) & 0xff;
+        std::array::from_fn(|l| {
+            q(c[0].0[l]) | q(c[1].0[l]) << 8 | q(c[2].0[l]) << 16 | q(c[3].0[l]) << 24
+        })
+    }
+    #[inline(always)]
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I) {
+        for (l, &m) in m.iter().enumerate() {
+            if m {
+                // SAFETY: lane `l` is writable (the caller's promise).
+                unsafe { *dst.add(l) = v[l] as u32 };
+            }
+        }
     }
     #[inline(always)]
     fn pack(m: Self::M) -> Self::Pack {

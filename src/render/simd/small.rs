@@ -3,7 +3,7 @@
 //! is at most [`MAX_WIDTH`] pixels wide and [`MAX_SPAN`] units a side (nearly all
 //! of a dense mesh's: the 1M-triangle bench sphere's cover one or two pixels each)
 //! in [`draw`] and [`draw_wide`], and of bigger ones row run by row run in
-//! [`draw_runs`].
+//! [`draw_runs`] (8 or 16 lanes, one generic body over [`super::fast::RowLanes`]).
 //!
 //! It computes what [`crate::render::raster::scan_tested`] and the scalar fragment code
 //! compute, in the same arithmetic, so the bytes are the same (tests say so):
@@ -26,8 +26,8 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::depth::{plane_depth_16, plane_depth_8, quantize_depth, quantize_depth_16};
-use super::fast::GouraudPlanes;
+use super::depth::{plane_depth_8, quantize_depth};
+use super::fast::{GouraudPlanes, RowLanes};
 use crate::lanes::avx2::F32x8;
 use crate::render::raster::{Setup, Varyings, ONE};
 use std::arch::x86_64::*;
@@ -257,180 +257,110 @@ pub unsafe fn draw_wide(s: &Setup, band: &mut Band, paint: Paint) -> Option<u64>
 /// band loop's depth test and colors). `None` (nothing touched) for a band
 /// narrower than a register, or buffers shorter than its rows.
 ///
-/// With `avx512`, the runs go sixteen pixels a register (`run_16`) where their
-/// edge values allow it.
+/// With `avx512` (and a band at least 16 pixels wide), sixteen pixels a register.
+/// One body for both widths: [`draw_runs_lanes`].
 ///
 /// # Safety
-/// The CPU must support AVX2 (every [`super::fast::Width`] has it), and AVX-512F
-/// if `avx512`.
-#[target_feature(enable = "avx2,fma")]
+/// The CPU must support AVX2, FMA and POPCNT (every [`super::fast::Width`] has
+/// them), and AVX-512F if `avx512`.
+#[target_feature(enable = "avx2,fma,popcnt")]
 pub unsafe fn draw_runs(s: &Setup, band: &mut Band, paint: Paint, avx512: bool) -> Option<u64> {
-    let width = band.width as i64;
     let px = band.width as usize * band.rows as usize;
     // (every register ends inside its row, so buffers that hold the band's rows are
     // all the stores need)
-    if width < 8 || band.depth.len() < px || band.color.len() < px * 4 {
+    if band.width < 8 || band.depth.len() < px || band.color.len() < px * 4 {
         return None;
     }
-    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let lane_f64 = [
-        _mm256_setr_pd(0.0, 1.0, 2.0, 3.0),
-        _mm256_setr_pd(4.0, 5.0, 6.0, 7.0),
-    ];
+    if avx512 && band.width >= 16 {
+        // SAFETY: AVX-512F (the caller's contract for `avx512`).
+        return Some(draw_runs_16(s, band, paint));
+    }
+    Some(draw_runs_lanes::<F32x8>(s, band, paint))
+}
+
+/// [`draw_runs_lanes`] sixteen pixels a register.
+///
+/// # Safety
+/// The CPU must support AVX-512F and POPCNT; the band must hold its rows and be at
+/// least 16 pixels wide.
+#[target_feature(enable = "avx512f,avx2,fma,popcnt")]
+unsafe fn draw_runs_16(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
+    draw_runs_lanes::<crate::lanes::avx512::F32x16>(s, band, paint)
+}
+
+/// [`draw_runs`] a register of `L` at a time: one body for every width (AVX2's 8
+/// lanes, AVX-512's 16, and the portable lanes in the tests), the same
+/// operations as the scalar reference's lane by lane, Gouraud's planes splatted
+/// once for the triangle. A run goes a register at a time where its edge values
+/// over the run and a register either side fit in i32 or exactly in f64
+/// ([`crate::render::raster::Run::wide_edges`]; the lanes outside the run are masked
+/// off, so their wrapped values do not matter), else a pixel at a time.
+///
+/// # Safety
+/// `L`'s methods must be runnable here (as for
+/// [`super::fast::RowLanes`]); the band must hold its rows and be at least `L::N`
+/// pixels wide.
+#[inline(always)]
+unsafe fn draw_runs_lanes<L: RowLanes>(s: &Setup, band: &mut Band, paint: Paint) -> u64 {
+    let width = band.width as i64;
+    let n = L::N as i64;
     let rect = [0, band.y0, band.width, band.y0 + band.rows];
-    let ink8 = Ink8::new(paint);
+    let (flat, planes) = match paint {
+        Paint::Flat(c) => (Some(L::splat_i(i32::from_ne_bytes(c))), None),
+        Paint::Gouraud(v) => (None, Some(GouraudPlanes::<L>::splat(v))),
+    };
     let mut shaded = 0;
     crate::render::raster::scan_runs(s, rect, |run| {
-        if avx512 && width >= 16 {
-            // (every register of sixteen starts at most 16 pixels before lo, a shift
-            // back from the row's end, and ends at most 16 past hi)
-            if let Some(wide) = run.wide_edges(run.lo as i64 - 16, run.hi as i64 + 16) {
-                // SAFETY: AVX-512F (the caller's contract for `avx512`); the band
-                // holds its rows (checked above) and is at least 16 pixels wide.
-                shaded += run_16(s, band, paint, run, wide);
-                return;
-            }
-        }
-        // every register of the run starts at most 8 pixels before lo and ends at
-        // most 8 past hi
-        let Some(wide) = run.wide_edges(run.lo as i64 - 8, run.hi as i64 + 8) else {
+        // every register of the run starts at most N pixels before lo (a shift back
+        // from the row's end) and ends at most N past hi
+        let Some(wide) = run.wide_edges(run.lo as i64 - n, run.hi as i64 + n) else {
             shaded += run_pixels(s, band, paint, run);
             return;
         };
-        let step = run
-            .step_x
-            .map(|v| _mm256_mullo_epi32(lane, _mm256_set1_epi32(v as i32)));
-        let bias = run.bias.map(|v| _mm256_set1_epi32(v as i32));
-        let step_f64 = run.step_x.map(|v| _mm256_set1_pd(v as f64));
-        let least = run.bias.map(|v| _mm256_set1_ps(-v as f32));
+        let mut lane_step = [L::splat_i(0); 3];
+        let mut threshold = [L::splat_i(0); 3];
+        for k in 0..3 {
+            lane_step[k] = L::mul_i(L::lane_ids(), L::splat_i(run.step_x[k] as i32));
+            threshold[k] = L::threshold(run.bias[k]);
+        }
+        let j = run.y as i64;
+        let y = L::splat((band.top - run.y as i32) as f32);
+        let depth_row = (j - band.y0 as i64) as usize * band.width as usize;
+        let color_row = (band.y0 + band.rows - 1 - run.y) as usize * band.width as usize;
         let mut x = run.lo as i64;
         while x < run.hi as i64 {
-            // the register's pixels [xs, xs + 8), shifted back to end inside the row
-            let xs = x.min(width - 8);
-            let first_lane = _mm256_set1_epi32((x - xs) as i32);
-            let end_lane = _mm256_set1_epi32((run.hi as i64 - xs) as i32);
-            let valid = _mm256_andnot_si256(
-                _mm256_cmpgt_epi32(first_lane, lane),
-                _mm256_cmpgt_epi32(end_lane, lane),
-            );
+            // the register's pixels [xs, xs + N), shifted back to end inside the row
+            let xs = x.min(width - n);
+            let valid = L::between((x - xs) as usize, (run.hi as i64 - xs) as usize);
+            let e0 = [run.edge_at(0, xs), run.edge_at(1, xs), run.edge_at(2, xs)];
             let covered = if wide {
-                let mut covered = _mm256_castsi256_ps(valid);
-                for k in 0..3 {
-                    let e0 = _mm256_set1_pd(run.edge_at(k, xs) as f64);
-                    let half =
-                        |h: usize| _mm256_cvtpd_ps(_mm256_fmadd_pd(lane_f64[h], step_f64[k], e0));
-                    let e = _mm256_set_m128(half(1), half(0));
-                    covered = _mm256_and_ps(covered, _mm256_cmp_ps::<_CMP_GE_OQ>(e, least[k]));
-                }
-                _mm256_castps_si256(covered)
+                L::wide_edges(e0, run.step_x, run.bias, valid)
             } else {
-                let e: [__m256i; 3] = std::array::from_fn(|k| {
-                    _mm256_add_epi32(_mm256_set1_epi32(run.edge_at(k, xs) as i32), step[k])
-                });
-                let or = _mm256_or_si256(
-                    _mm256_or_si256(
-                        _mm256_add_epi32(e[0], bias[0]),
-                        _mm256_add_epi32(e[1], bias[1]),
-                    ),
-                    _mm256_add_epi32(e[2], bias[2]),
-                );
-                _mm256_andnot_si256(_mm256_srai_epi32::<31>(or), valid)
+                L::narrow_edges(e0, &lane_step, &threshold, valid)
             };
-            if _mm256_testz_si256(covered, covered) == 0 {
-                shaded += register(s, band, &ink8, xs as usize, run.y as i64, covered);
+            x = xs + n;
+            if L::none(covered) {
+                continue;
             }
-            x = xs + 8;
+            let q = L::depth(s, xs, j);
+            // SAFETY: `depth_row + xs + N <= depth.len()` and `(color_row + xs + N)
+            // * 4 <= color.len()` (`draw_runs` checked that the band holds its rows,
+            // and `xs + N <= width`); masked lanes are not accessed.
+            let dp = band.depth.as_mut_ptr().add(depth_row + xs as usize);
+            let pass = L::depth_test(dp, covered, q);
+            let cp = band.color.as_mut_ptr().add((color_row + xs as usize) * 4);
+            shaded += L::count(pass) as u64;
+            if let Some(rgba) = flat {
+                L::store_masked(cp.cast(), pass, rgba);
+                continue;
+            }
+            let Some(planes) = planes.as_ref().filter(|_| !L::none(pass)) else {
+                continue;
+            };
+            let x = L::to_f32(L::add_i(L::splat_i(xs as i32), L::lane_ids()));
+            L::store_masked(cp.cast(), pass, L::rgba_words(planes.channels(x, y)));
         }
     });
-    Some(shaded)
-}
-
-/// One row run of a big triangle sixteen pixels a register, for [`draw_runs`]: the
-/// same operations as its eight-pixel registers (and so the scalar reference's
-/// bits) on twice the lanes, Gouraud's planes splatted once for the run. `wide` is
-/// [`crate::render::raster::Run::wide_edges`] over the run and 16 pixels either side: the
-/// edge values in i32 (`false`; the lanes outside the run are masked off, so
-/// their wrapped values do not matter) or exactly in f64
-/// ([`super::fast::wide_edges_avx512`]). Returns how many pixels passed the depth
-/// test.
-///
-/// # Safety
-/// The CPU must support AVX-512F; the band must hold its rows and be at least 16
-/// pixels wide.
-#[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn run_16(
-    s: &Setup,
-    band: &mut Band,
-    paint: Paint,
-    run: &crate::render::raster::Run,
-    wide: bool,
-) -> u64 {
-    use crate::lanes::avx512::F32x16;
-    use crate::lanes::Real;
-    let width = band.width as i64;
-    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    let step = run
-        .step_x
-        .map(|v| _mm512_mullo_epi32(lane, _mm512_set1_epi32(v as i32)));
-    // covered where e + bias >= 0, that is e >= -bias
-    let least = run.bias.map(|v| _mm512_set1_epi32((-v) as i32));
-    let (flat, planes) = match paint {
-        Paint::Flat(c) => (Some(_mm512_set1_epi32(i32::from_ne_bytes(c))), None),
-        Paint::Gouraud(v) => (None, Some(GouraudPlanes::<F32x16>::splat(v))),
-    };
-    let j = run.y as i64;
-    let y = F32x16::splat((band.top - run.y as i32) as f32);
-    let depth_row = (j - band.y0 as i64) as usize * band.width as usize;
-    let color_row = (band.y0 + band.rows - 1 - run.y) as usize * band.width as usize;
-    let mut shaded = 0;
-    let mut x = run.lo as i64;
-    while x < run.hi as i64 {
-        // the register's pixels [xs, xs + 16), shifted back to end inside the row
-        let xs = x.min(width - 16);
-        let from = (x - xs) as u32;
-        let to = (run.hi as i64 - xs).min(16) as u32;
-        let valid = ((1u32 << to) - 1) as u16 & !(((1u32 << from) - 1) as u16);
-        let e0 = std::array::from_fn(|k| run.edge_at(k, xs));
-        let covered = if wide {
-            super::fast::wide_edges_avx512(e0, run.step_x, run.bias, valid)
-        } else {
-            super::fast::narrow_edges_avx512(e0, &step, &least, valid)
-        };
-        x = xs + 16;
-        if covered == 0 {
-            continue;
-        }
-        let q = quantize_depth_16(plane_depth_16(s, xs, j));
-        // SAFETY: `depth_row + xs + 16 <= depth.len()` and `(color_row + xs + 16) * 4
-        // <= color.len()` (`draw_runs` checked that the band holds its rows, and
-        // `xs + 16 <= width`); masked lanes are not accessed.
-        let dp = band.depth.as_mut_ptr().add(depth_row + xs as usize);
-        let old = _mm512_maskz_loadu_epi32(covered, dp.cast());
-        let pass = _mm512_mask_cmplt_epu32_mask(covered, q, old);
-        _mm512_mask_storeu_epi32(dp.cast(), pass, q);
-        let cp = band.color.as_mut_ptr().add((color_row + xs as usize) * 4);
-        shaded += pass.count_ones() as u64;
-        if let Some(rgba) = flat {
-            _mm512_mask_storeu_epi32(cp.cast(), pass, rgba);
-            continue;
-        }
-        let Some(planes) = planes.as_ref().filter(|_| pass != 0) else {
-            continue;
-        };
-        // `GouraudPlanes::channels` and `pack_rgba` on sixteen lanes
-        let x = F32x16(_mm512_cvtepi32_ps(_mm512_add_epi32(
-            _mm512_set1_epi32(xs as i32),
-            lane,
-        )));
-        let (zero, one) = (F32x16::splat(0.0), F32x16::splat(1.0));
-        let [r, g, b, a] = planes.channels(x, y).map(|c| {
-            let v = (c.max(zero).min(one) * F32x16::splat(255.0)).round();
-            _mm512_cvttps_epi32(v.0)
-        });
-        let rg = _mm512_or_si512(r, _mm512_slli_epi32::<8>(g));
-        let ba = _mm512_or_si512(_mm512_slli_epi32::<16>(b), _mm512_slli_epi32::<24>(a));
-        _mm512_mask_storeu_epi32(cp.cast(), pass, _mm512_or_si512(rg, ba));
-    }
     shaded
 }
 
@@ -498,7 +428,7 @@ unsafe fn edge_lanes(bx: &Box, lane: __m256i) -> [__m256i; 3] {
     out
 }
 
-/// One register of a row for [`draw`], [`draw_wide`] and [`draw_runs`]: the eight
+/// One register of a row for [`draw`] and [`draw_wide`]: the eight
 /// pixels from `x` of GL row `j`, with coverage `covered`; returns the pixels
 /// written. (A function forced inline, not a closure: a closure called twice was
 /// compiled on its own and passed every register through memory.)
@@ -518,7 +448,7 @@ unsafe fn register(
     let q = quantize_depth(plane_depth_8(s, x as i64, j));
     let at = (j - band.y0 as i64) as usize * width + x;
     // SAFETY: `at + 8 <= depth.len()` (`draw` checked it for the last row and
-    // register; `draw_runs` keeps every register inside its row).
+    // register).
     let dp = band.depth.as_mut_ptr().add(at) as *mut i32;
     let old = _mm256_maskload_epi32(dp, covered);
     // stored depths are all in the top 2^24 of the u32s: the signed compare is the
@@ -527,7 +457,7 @@ unsafe fn register(
     _mm256_maskstore_epi32(dp, pass, q);
     let row = (band.y0 + band.rows - 1 - j as u32) as usize * width;
     // SAFETY: `(row + x + 8) * 4 <= color.len()` (`draw` checked it for the first
-    // row, the last in memory, and the last register; `draw_runs` as above).
+    // row, the last in memory, and the last register).
     let cp = band.color.as_mut_ptr().add((row + x) * 4) as *mut i32;
     let bits = _mm256_movemask_ps(_mm256_castsi256_ps(pass));
     match ink {
@@ -553,6 +483,7 @@ unsafe fn register(
 pub(crate) mod tests {
     use super::*;
     use crate::render::raster::{quantize_depth, setup, WindowVertex, DEPTH_MAX};
+    use crate::render::simd::depth::quantize_depth_16;
 
     /// The scalar reference: `raster::scan_tested` (each row run through
     /// `raster::scan_run`) with the band loop's depth test and the scalar colors,
@@ -713,19 +644,23 @@ pub(crate) mod tests {
     /// of registers (so the last register of a row is shifted back): the same
     /// depth, colors and count as the scalar path. The sizes give runs of every
     /// kind, edge values in i32, in f64 and past 2^52 (a pixel at a time), and the
-    /// test checks that each kind came up. Where AVX-512 is here, the runs also
-    /// go sixteen pixels a register ([`run_16`]).
+    /// test checks that each kind came up. The runs go eight pixels a register
+    /// with AVX2, sixteen with AVX-512 where it is here, and eight and sixteen
+    /// over the portable lanes on any CPU ([`draw_runs_lanes`], the one body).
     #[test]
     fn big_triangles_give_the_scalar_bytes() {
-        if !crate::lanes::avx2::available() {
-            return;
-        }
-        // (and sixteen at a time where AVX-512 is here)
-        let avx512_here = crate::lanes::isa_or_skip(
-            crate::lanes::avx512::available(),
-            "AVX-512",
-            "small: big triangles' 16-pixel runs",
+        use crate::lanes::Portable;
+        let avx2_here = crate::lanes::isa_or_skip(
+            crate::lanes::avx2::available(),
+            "AVX2",
+            "small: big triangles' 8-pixel runs with AVX2 (the portable lanes ran)",
         );
+        let avx512_here = avx2_here
+            && crate::lanes::isa_or_skip(
+                crate::lanes::avx512::available(),
+                "AVX-512",
+                "small: big triangles' 16-pixel runs with AVX-512 (the portable lanes ran)",
+            );
         let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
         let (width, rows, y0) = (301u32, 24u32, 40u32);
         let n = (width * rows) as usize;
@@ -775,14 +710,28 @@ pub(crate) mod tests {
                 &mut test_band(&mut d1, &mut c1, [width, y0, rows]),
                 paint,
             );
-            for avx512 in [false, avx512_here] {
+            let widths: &[&str] = match (avx2_here, avx512_here) {
+                (true, true) => &["avx2", "avx512", "portable8", "portable16"],
+                (true, false) => &["avx2", "portable8", "portable16"],
+                _ => &["portable8", "portable16"],
+            };
+            for &lanes in widths {
                 let (mut d2, mut c2) = (depth0.clone(), color0.clone());
                 let mut target = test_band(&mut d2, &mut c2, [width, y0, rows]);
-                // SAFETY: AVX2 and FMA checked above, AVX-512F where `avx512`.
-                let got = unsafe { draw_runs(&s, &mut target, paint, avx512) };
-                assert_eq!(got, Some(want), "trial {trial}, AVX-512 {avx512}: count");
-                assert!(d1 == d2, "trial {trial}, AVX-512 {avx512}: depth");
-                assert!(c1 == c2, "trial {trial}, AVX-512 {avx512}: color");
+                // SAFETY: AVX2 and FMA where named, AVX-512F for "avx512" (checked
+                // above); the portable lanes need nothing. The band holds its rows
+                // and is wider than sixteen pixels.
+                let got = unsafe {
+                    match lanes {
+                        "avx2" => draw_runs(&s, &mut target, paint, false).unwrap(),
+                        "avx512" => draw_runs(&s, &mut target, paint, true).unwrap(),
+                        "portable8" => draw_runs_lanes::<Portable<8>>(&s, &mut target, paint),
+                        _ => draw_runs_lanes::<Portable<16>>(&s, &mut target, paint),
+                    }
+                };
+                assert_eq!(got, want, "trial {trial}, {lanes}: count");
+                assert!(d1 == d2, "trial {trial}, {lanes}: depth");
+                assert!(c1 == c2, "trial {trial}, {lanes}: color");
             }
         }
         assert!(
