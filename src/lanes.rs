@@ -303,6 +303,14 @@ pub struct V3<R> {
     pub z: R,
 }
 
+impl V3<f32> {
+    /// The one-lane vector as a `glam::Vec3` (the inverse of [`V3::splat`]).
+    #[inline(always)]
+    pub fn to_vec3(self) -> glam::Vec3 {
+        glam::Vec3::new(self.x, self.y, self.z)
+    }
+}
+
 // Named methods rather than operator traits: the order of every operation stays
 // visible where the lighting equation is written.
 #[allow(clippy::should_implement_trait)]

@@ -408,8 +408,8 @@ fn shade_scalar(material: &Material, lighting: &Lighting, pos_eye: Vec3, normal:
 impl From<ShadeLanes<f32>> for Shade {
     fn from(s: ShadeLanes<f32>) -> Shade {
         Shade {
-            primary: Vec4::new(s.primary.x, s.primary.y, s.primary.z, s.alpha),
-            secondary: Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
+            primary: s.primary.to_vec3().extend(s.alpha),
+            secondary: s.secondary.to_vec3(),
         }
     }
 }
@@ -459,7 +459,7 @@ pub struct ShadeLanes<R> {
 /// `R = f32` it is [`shade`]. Every lane follows the same operations as the scalar
 /// code, so the SIMD instantiations give the same bits.
 ///
-/// It is [`MaterialTerms::start`], [`MaterialTerms::light`] for each light and
+/// It is [`MaterialTerms::start`], [`MaterialTerms::light_with`] for each light and
 /// [`MaterialTerms::end`]: a caller with many lanes can also run each light over
 /// all of them before the next (the sums between lights are f32 either way, so the
 /// bits are the same).
@@ -796,7 +796,7 @@ impl<'a> MaterialTerms<'a> {
     }
 
     /// The sums with every light's terms added, one light after the other
-    /// ([`MaterialTerms::light`]), at `pos_eye` with unit `normal` and viewer
+    /// ([`MaterialTerms::light_with`]), at `pos_eye` with unit `normal` and viewer
     /// direction `v` (from [`MaterialTerms::start`]).
     #[inline(always)]
     pub fn lights<R: Real>(
@@ -840,23 +840,10 @@ impl<'a> MaterialTerms<'a> {
     }
 
     /// The sums with `light`'s terms added, at `pos_eye` with unit `normal` and the
-    /// viewer's [`ViewTerms`]; `light_terms` is [`MaterialTerms::light_terms`] of
-    /// the light. It is [`MaterialTerms::incidence`] then (where the light reaches
-    /// some lane) [`MaterialTerms::add_light`].
-    #[inline(always)]
-    pub fn light<R: Real>(
-        &self,
-        light_terms: &LightTerms,
-        light: &EyeLight,
-        pos_eye: V3<R>,
-        normal: V3<R>,
-        view: &ViewTerms<R>,
-        sums: Sums<R>,
-    ) -> Sums<R> {
-        self.light_with(light_terms, light, pos_eye, normal, view, sums, &GlLobe)
-    }
-
-    /// [`MaterialTerms::light`] with the specular factor of `lobe`.
+    /// viewer's [`ViewTerms`], its specular factor `lobe`'s; `light_terms` is
+    /// [`MaterialTerms::light_terms`] of the light. It is
+    /// [`MaterialTerms::incidence`] then (where the light reaches some lane)
+    /// [`MaterialTerms::add_terms`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn light_with<R: Real, L: Lobe<R>>(
@@ -1108,31 +1095,25 @@ mod tests {
     #[test]
     fn incidence_cosines_are_the_vector_ones() {
         let mut rng = crate::test_rng::XorShift64(0x2545_f491_4f6c_dd1d);
-        let unit = |rng: &mut crate::test_rng::XorShift64| loop {
-            let v = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * 2.0 - 1.0;
-            if v.length() > 0.1 {
-                break v.normalize();
-            }
-        };
         let material = Material::default();
         for trial in 0..4000 {
-            let (n, p) = (unit(&mut rng), unit(&mut rng) * 3.0);
+            let (n, p) = (rng.unit_vector(), rng.unit_vector() * 3.0);
             let v = if trial % 7 == 0 {
                 Vec3::ZERO
             } else {
-                unit(&mut rng)
+                rng.unit_vector()
             };
             let position = match trial % 5 {
-                0 => (unit(&mut rng) * 2.0).extend(0.0),
+                0 => (rng.unit_vector() * 2.0).extend(0.0),
                 1 if trial % 10 == 1 => Vec4::ZERO,
                 2 => p.extend(1.0),
-                _ => (p + unit(&mut rng) * (0.1 + 4.0 * rng.unit())).extend(1.0),
+                _ => (p + rng.unit_vector() * (0.1 + 4.0 * rng.unit())).extend(1.0),
             };
             let light = Light {
                 position,
                 spot_cutoff: if trial % 3 == 0 { 40.0 } else { 180.0 },
                 spot_exponent: 2.0,
-                spot_direction: unit(&mut rng),
+                spot_direction: rng.unit_vector(),
                 // (both attenuated and constant ones: `LightShape::attenuated`)
                 attenuation: [1.0, 0.5 * (trial % 2) as f32, 0.25 * (trial / 2 % 2) as f32],
                 ..Light::default()
@@ -1205,15 +1186,12 @@ mod tests {
         for _ in 0..20_000 {
             let (n, p) = (vector(&mut rng), vector(&mut rng));
             let (un, uv) = unit_normal_and_view(V3::<f32>::splat(n), V3::splat(p), true);
-            let (un, uv) = (Vec3::new(un.x, un.y, un.z), Vec3::new(uv.x, uv.y, uv.z));
+            let (un, uv) = (un.to_vec3(), uv.to_vec3());
             let (alone_n, alone_v) = (
                 V3::<f32>::splat(n).normalize_or_zero(),
                 V3::<f32>::splat(-p).normalize_or_zero(),
             );
-            let (alone_n, alone_v) = (
-                Vec3::new(alone_n.x, alone_n.y, alone_n.z),
-                Vec3::new(alone_v.x, alone_v.y, alone_v.z),
-            );
+            let (alone_n, alone_v) = (alone_n.to_vec3(), alone_v.to_vec3());
             let inside = |v: Vec3| {
                 let l = v.length();
                 l > 2f32.powi(-63) && l <= 2f32.powi(63)

@@ -18,6 +18,18 @@ impl XorShift64 {
     pub fn unit(&mut self) -> f32 {
         (self.next() >> 40) as f32 / (1u64 << 24) as f32
     }
+
+    /// A unit vector: a point of the cube [-1, 1)^3 farther than 0.1 from its
+    /// center, normalized (not uniform on the sphere; the loops need spread, not a
+    /// distribution).
+    pub fn unit_vector(&mut self) -> glam::Vec3 {
+        loop {
+            let v = glam::Vec3::new(self.unit(), self.unit(), self.unit()) * 2.0 - 1.0;
+            if v.length() > 0.1 {
+                break v.normalize();
+            }
+        }
+    }
 }
 
 /// 32-bit xorshift (shifts 13, 17, 5); the seed must not be 0.

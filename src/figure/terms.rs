@@ -106,10 +106,7 @@ mod tests {
         let terms = MaterialTerms::new(m, l);
         let (v, sums) = terms.start(V3::<f32>::splat(pos));
         let s = terms.lights(V3::splat(pos), V3::splat(n), v, sums);
-        (
-            Vec3::new(s.primary.x, s.primary.y, s.primary.z),
-            Vec3::new(s.secondary.x, s.secondary.y, s.secondary.z),
-        )
+        (s.primary.to_vec3(), s.secondary.to_vec3())
     }
 
     #[test]

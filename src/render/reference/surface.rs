@@ -179,16 +179,17 @@ impl Lobe<f32> for WardLobe<'_> {
         v: V3<f32>,
     ) -> f32 {
         let to_light = if light.is_positional() {
-            (light.position.xyz() - vec3(pos_eye)).normalize_or_zero()
+            (light.position.xyz() - pos_eye.to_vec3()).normalize_or_zero()
         } else {
             light.direction
         };
-        ward_factor(self.a, self.frame, to_light.as_dvec3(), vec3(v).as_dvec3()) as f32
+        ward_factor(
+            self.a,
+            self.frame,
+            to_light.as_dvec3(),
+            v.to_vec3().as_dvec3(),
+        ) as f32
     }
-}
-
-fn vec3(v: V3<f32>) -> Vec3 {
-    Vec3::new(v.x, v.y, v.z)
 }
 
 // max/min rather than clamp: NaN becomes 0.
@@ -447,12 +448,6 @@ mod tests {
         use crate::lighting::{Light, LightModel, Specular};
         use glam::{Mat4, Vec4};
         let mut rng = crate::test_rng::XorShift64(0x9e37_79b9_7f4a_7c15);
-        let unit = |rng: &mut crate::test_rng::XorShift64| loop {
-            let v = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * 2.0 - 1.0;
-            if v.length() > 0.1 {
-                break v.normalize();
-            }
-        };
         let a = Anisotropy {
             alpha_t: 0.05,
             alpha_b: 0.4,
@@ -465,15 +460,15 @@ mod tests {
             let lights: Vec<Light> = (0..1 + trial % 3)
                 .map(|i| Light {
                     position: if (trial + i) % 2 == 0 {
-                        unit(&mut rng).extend(0.0)
+                        rng.unit_vector().extend(0.0)
                     } else {
-                        (unit(&mut rng) * 3.0).extend(1.0)
+                        (rng.unit_vector() * 3.0).extend(1.0)
                     },
                     ambient: color(&mut rng) * 0.2,
                     diffuse: color(&mut rng),
                     specular: color(&mut rng),
                     spot_cutoff: if trial % 5 == 0 { 50.0 } else { 180.0 },
-                    spot_direction: unit(&mut rng),
+                    spot_direction: rng.unit_vector(),
                     spot_exponent: 3.0,
                     attenuation: [1.0, 0.3 * (trial % 2) as f32, 0.1],
                 })
@@ -484,8 +479,8 @@ mod tests {
                 ..LightModel::default()
             };
             let lighting = Lighting::new(&model, &lights, &Mat4::IDENTITY, Specular::BlinnPhong);
-            let (p, n) = (unit(&mut rng) * 2.0 - Vec3::Z * 4.0, unit(&mut rng));
-            let frame = Frame::from_normal_tangent(n.as_dvec3(), unit(&mut rng).as_dvec3());
+            let (p, n) = (rng.unit_vector() * 2.0 - Vec3::Z * 4.0, rng.unit_vector());
+            let frame = Frame::from_normal_tangent(n.as_dvec3(), rng.unit_vector().as_dvec3());
             let matte = Material {
                 ambient: color(&mut rng),
                 diffuse: color(&mut rng),
@@ -503,7 +498,7 @@ mod tests {
 
             // only the specular term: one directional light, Ward's factor times it
             let light = Light {
-                position: unit(&mut rng).extend(0.0),
+                position: rng.unit_vector().extend(0.0),
                 specular: Vec4::ONE,
                 ..Light::default()
             };
