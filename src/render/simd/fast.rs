@@ -541,7 +541,7 @@ fn shade_fragments<L: crate::lanes::Lanes>(
                 .primary;
             MaterialConstants {
                 exponent,
-                primary: Vec3::new(p.x, p.y, p.z),
+                primary: p.to_vec3(),
             }
         })
     })[f.back_lit as usize];
@@ -941,14 +941,11 @@ pub(crate) trait RowLanes: Lanes {
     unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M;
     /// The i32 lanes as f32 (exact below 2^24).
     fn to_f32(v: Self::I) -> Self;
-    /// Four channels as RGBA8 words (`r` in the low byte), each as `to_rgba8`
-    /// quantizes: clamped (NaN to 0), times 255, rounded to nearest even.
-    fn rgba_words(c: [Self; 4]) -> Self::I;
-    /// `v`'s lanes of `m` into `dst` (the others are not accessed).
+    /// The lanes of `m` of `words[..N]` into `dst` (the others are not accessed).
     ///
     /// # Safety
     /// The lanes of `m` of `dst[..N]` are writable.
-    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I);
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, words: &[u32; 16]);
     /// The permutation that puts the lanes of `m` first, in order.
     fn pack(m: Self::M) -> Self::Pack;
     /// `v`'s lanes permuted by `p` into `dst[..N]` (the lanes past the packed ones
@@ -1253,28 +1250,9 @@ impl RowLanes for crate::lanes::avx512::F32x16 {
         unsafe { Self(std::arch::x86_64::_mm512_cvtepi32_ps(v)) }
     }
     #[inline(always)]
-    fn rgba_words(c: [Self; 4]) -> Self::I {
-        use crate::lanes::Real;
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, words: &[u32; 16]) {
         use std::arch::x86_64::*;
-        #[inline(always)]
-        fn q(x: crate::lanes::avx512::F32x16) -> __m512i {
-            use crate::lanes::avx512::F32x16;
-            let v =
-                (x.max(F32x16::splat(0.0)).min(F32x16::splat(1.0)) * F32x16::splat(255.0)).round();
-            unsafe { _mm512_cvttps_epi32(v.0) }
-        }
-        unsafe {
-            let rg = _mm512_or_si512(q(c[0]), _mm512_slli_epi32::<8>(q(c[1])));
-            let ba = _mm512_or_si512(
-                _mm512_slli_epi32::<16>(q(c[2])),
-                _mm512_slli_epi32::<24>(q(c[3])),
-            );
-            _mm512_or_si512(rg, ba)
-        }
-    }
-    #[inline(always)]
-    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I) {
-        std::arch::x86_64::_mm512_mask_storeu_epi32(dst.cast(), m, v)
+        _mm512_mask_storeu_epi32(dst.cast(), m, _mm512_loadu_si512(words.as_ptr().cast()))
     }
     #[inline(always)]
     fn pack(m: Self::M) -> Self::Pack {
@@ -1408,12 +1386,9 @@ impl RowLanes for crate::lanes::avx2::F32x8 {
         unsafe { Self(std::arch::x86_64::_mm256_cvtepi32_ps(v)) }
     }
     #[inline(always)]
-    fn rgba_words(c: [Self; 4]) -> Self::I {
-        unsafe { pack_rgba(c[0], c[1], c[2], c[3]) }
-    }
-    #[inline(always)]
-    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I) {
-        std::arch::x86_64::_mm256_maskstore_epi32(dst.cast(), m, v)
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, words: &[u32; 16]) {
+        use std::arch::x86_64::*;
+        _mm256_maskstore_epi32(dst.cast(), m, _mm256_loadu_si256(words.as_ptr().cast()))
     }
     #[inline(always)]
     fn pack(m: Self::M) -> Self::Pack {
@@ -1437,7 +1412,7 @@ impl RowLanes for crate::lanes::avx2::F32x8 {
 }
 
 /// The portable lanes: each lane the scalar reference's operation (edges in
-/// wrapping i32 or exact f64, `raster::plane_depth` and `raster::quantize_depth`),
+/// wrapping i32 or exact f64, `raster::DepthPlane::at` and `raster::quantize_depth`),
 /// so the kernel's lane logic runs, and is tested, at 8 and 16 lanes on any CPU.
 impl<const N: usize> RowLanes for crate::lanes::Portable<N> {
     type I = [i32; N];
@@ -1503,13 +1478,8 @@ impl<const N: usize> RowLanes for crate::lanes::Portable<N> {
     }
     #[inline(always)]
     fn depth(s: &Setup, x: i64, j: i64) -> Self::I {
-        use crate::render::raster::{plane_depth, quantize_depth};
-        let d = &s.depth;
-        let y = (d.top - j as i32) as f32;
-        std::array::from_fn(|l| {
-            let x = (x as i32 + l as i32) as f32;
-            quantize_depth(plane_depth([d.dzdx, d.dzdy, d.a0], x, y)) as i32
-        })
+        use crate::render::raster::quantize_depth;
+        std::array::from_fn(|l| quantize_depth(s.depth.at(x as u32 + l as u32, j as u32)) as i32)
     }
     #[inline(always)]
     unsafe fn depth_test(at: *mut u32, covered: Self::M, depth: Self::I) -> Self::M {
@@ -1531,20 +1501,11 @@ impl<const N: usize> RowLanes for crate::lanes::Portable<N> {
         Self(v.map(|v| v as f32))
     }
     #[inline(always)]
-    fn rgba_words(c: [Self; 4]) -> Self::I {
-        // `as i32` truncates as `cvttps` does
-        use crate::lanes::Real;
-        let q = |x: f32| (Real::round(Real::min(Real::max(x, 0.0), 1.0) * 255.0) as i32) & 0xff;
-        std::array::from_fn(|l| {
-            q(c[0].0[l]) | q(c[1].0[l]) << 8 | q(c[2].0[l]) << 16 | q(c[3].0[l]) << 24
-        })
-    }
-    #[inline(always)]
-    unsafe fn store_masked(dst: *mut u32, m: Self::M, v: Self::I) {
+    unsafe fn store_masked(dst: *mut u32, m: Self::M, words: &[u32; 16]) {
         for (l, &m) in m.iter().enumerate() {
             if m {
                 // SAFETY: lane `l` is writable (the caller's promise).
-                unsafe { *dst.add(l) = v[l] as u32 };
+                unsafe { *dst.add(l) = words[l] };
             }
         }
     }
@@ -1597,6 +1558,14 @@ pub(crate) unsafe fn shade_8_rgba(
     out.map(u32::to_ne_bytes)
 }
 
+/// A channel as `to_rgba8` quantizes it, in levels: clamped to [0, 1] (NaN to 0),
+/// times 255, rounded to nearest even (an integer in [0, 255], for
+/// [`crate::lanes::Lanes::pack_rgba8`] or a truncating conversion).
+#[inline(always)]
+pub(crate) fn to_levels<R: crate::lanes::Real>(x: R) -> R {
+    (x.max(R::splat(0.0)).min(R::splat(1.0)) * R::splat(255.0)).round()
+}
+
 /// Four channels to RGBA8 in memory order, each as `to_rgba8` quantizes: clamped
 /// (NaN to 0), times 255, rounded to nearest even.
 #[cfg(target_arch = "x86_64")]
@@ -1611,13 +1580,8 @@ pub(crate) unsafe fn pack_rgba(
     b: crate::lanes::avx2::F32x8,
     a: crate::lanes::avx2::F32x8,
 ) -> std::arch::x86_64::__m256i {
-    use crate::lanes::avx2::F32x8;
-    use crate::lanes::Real;
     use std::arch::x86_64::*;
-    let q = |x: F32x8| {
-        let v = (x.max(F32x8::splat(0.0)).min(F32x8::splat(1.0)) * F32x8::splat(255.0)).round();
-        _mm256_cvttps_epi32(v.0)
-    };
+    let q = |x: crate::lanes::avx2::F32x8| _mm256_cvttps_epi32(to_levels(x).0);
     let rg = _mm256_or_si256(q(r), _mm256_slli_epi32::<8>(q(g)));
     let ba = _mm256_or_si256(_mm256_slli_epi32::<16>(q(b)), _mm256_slli_epi32::<24>(q(a)));
     _mm256_or_si256(rg, ba)

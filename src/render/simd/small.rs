@@ -27,7 +27,7 @@
 #![cfg(target_arch = "x86_64")]
 
 use super::depth::{plane_depth_8, quantize_depth};
-use super::fast::{GouraudPlanes, RowLanes};
+use super::fast::{to_levels, GouraudPlanes, RowLanes};
 use crate::lanes::avx2::F32x8;
 use crate::render::raster::{Setup, Varyings, ONE};
 use std::arch::x86_64::*;
@@ -306,7 +306,7 @@ unsafe fn draw_runs_lanes<L: RowLanes>(s: &Setup, band: &mut Band, paint: Paint)
     let n = L::N as i64;
     let rect = [0, band.y0, band.width, band.y0 + band.rows];
     let (flat, planes) = match paint {
-        Paint::Flat(c) => (Some(L::splat_i(i32::from_ne_bytes(c))), None),
+        Paint::Flat(c) => (Some([u32::from_ne_bytes(c); 16]), None),
         Paint::Gouraud(v) => (None, Some(GouraudPlanes::<L>::splat(v))),
     };
     let mut shaded = 0;
@@ -350,7 +350,7 @@ unsafe fn draw_runs_lanes<L: RowLanes>(s: &Setup, band: &mut Band, paint: Paint)
             let pass = L::depth_test(dp, covered, q);
             let cp = band.color.as_mut_ptr().add((color_row + xs as usize) * 4);
             shaded += L::count(pass) as u64;
-            if let Some(rgba) = flat {
+            if let Some(rgba) = &flat {
                 L::store_masked(cp.cast(), pass, rgba);
                 continue;
             }
@@ -358,7 +358,16 @@ unsafe fn draw_runs_lanes<L: RowLanes>(s: &Setup, band: &mut Band, paint: Paint)
                 continue;
             };
             let x = L::to_f32(L::add_i(L::splat_i(xs as i32), L::lane_ids()));
-            L::store_masked(cp.cast(), pass, L::rgba_words(planes.channels(x, y)));
+            let [r, g, b, a] = planes.channels(x, y);
+            let mut words = [0; 16];
+            L::pack_rgba8(
+                to_levels(r),
+                to_levels(g),
+                to_levels(b),
+                to_levels(a),
+                &mut words,
+            );
+            L::store_masked(cp.cast(), pass, &words);
         }
     });
     shaded
